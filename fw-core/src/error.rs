@@ -1,0 +1,242 @@
+//! Configuration errors (returned once, by validation) and run-time faults (flagged by `step`).
+
+use core::fmt;
+
+/// The configuration field a [`ConfigError`] refers to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Field {
+    /// Gear ratio `N` (motor turns per link turn).
+    GearRatio,
+    /// A spring stiffness (`K`, `K1`, `K2`, `K3`).
+    SpringStiffness,
+    /// Cubic coefficient `K_3` of a hardening spring.
+    SpringCubicCoefficient,
+    /// A harmonic-drive torque breakpoint `T1`/`T2`.
+    SpringTorqueBreakpoint,
+    /// Gravity vector of the base frame.
+    GravityVector,
+    /// Joint origin (translation or roll/pitch/yaw) in the parent frame.
+    JointOrigin,
+    /// Joint axis.
+    JointAxis,
+    /// Link mass.
+    LinkMass,
+    /// Link centre of mass.
+    LinkCenterOfMass,
+    /// Rotor mass.
+    RotorMass,
+    /// Position gain `K_p`.
+    PositionGain,
+    /// Static velocity gain `K_v`, or the gain of the velocity filter.
+    VelocityGain,
+    /// Zero of the lead/lag velocity filter.
+    FilterZero,
+    /// Pole of the lead/lag velocity filter.
+    FilterPole,
+    /// Controller sample period.
+    SamplePeriod,
+    /// Motor-side torque limit.
+    TorqueLimit,
+    /// Link-angle limit (measurement and reference range).
+    LinkAngleLimit,
+    /// Link-velocity limit.
+    LinkVelocityLimit,
+    /// Motor-angle limit.
+    MotorAngleLimit,
+    /// Motor-velocity limit.
+    MotorVelocityLimit,
+    /// The FF8 matrix `R`.
+    RMatrix,
+    /// Plant link damping given for the Assumption 8.1 report.
+    LinkDamping,
+}
+
+/// Why a configuration was rejected. `joint` is zero-based.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ConfigError {
+    /// A parameter is NaN or infinite.
+    NonFinite {
+        /// Which parameter.
+        field: Field,
+        /// Which joint (0 for arm-wide fields).
+        joint: u8,
+    },
+    /// A parameter that must be strictly positive is not.
+    NotPositive {
+        /// Which parameter.
+        field: Field,
+        /// Which joint (0 for arm-wide fields).
+        joint: u8,
+    },
+    /// A parameter that must be non-negative is negative.
+    Negative {
+        /// Which parameter.
+        field: Field,
+        /// Which joint (0 for arm-wide fields).
+        joint: u8,
+    },
+    /// Harmonic-drive breakpoints must satisfy `0 < T1 < T2`.
+    SpringBreakpointsNotIncreasing {
+        /// Which joint.
+        joint: u8,
+    },
+    /// A joint axis has zero length.
+    ZeroAxis {
+        /// Which joint.
+        joint: u8,
+    },
+    /// A link-angle limit exceeds the range where the `f32` sine/cosine keeps its accuracy.
+    LinkAngleLimitBeyondTrigRange {
+        /// Which joint.
+        joint: u8,
+    },
+    /// `R` must be symmetric: the storage function `½ Δθᵀ(R + B K_p Bᵀ)Δθ` of (6.3) has the
+    /// time derivative `Δθ̇ᵀ(R + B K_p Bᵀ)Δθ` that (6.4) uses only for symmetric `R`.
+    RNotSymmetric {
+        /// Row of the first asymmetric entry (0-based, in `[θ_l; θ_m]` order).
+        row: u8,
+        /// Column of that entry.
+        col: u8,
+    },
+    /// `R_12` is singular or so ill-conditioned (∞-norm condition estimate above `1e12`) that
+    /// (5.38) cannot be evaluated reliably.
+    R12Singular {
+        /// ∞-norm condition number estimate (`+∞` when exactly singular).
+        condition_estimate: f64,
+    },
+    /// Assumption 6.1 fails: `R + B K_p Bᵀ` is not positive definite.
+    Assumption61Violated {
+        /// Which Cholesky factorization failed: the motor block `R_22 + K_p`, or the Schur
+        /// complement `R_11 − R_12 (R_22 + K_p)⁻¹ R_21`.
+        block: PdBlock,
+    },
+    /// A velocity filter `C_v` is not strictly passive (or not stable) after discretization.
+    FilterNotStrictlyPassive {
+        /// Which joint.
+        joint: u8,
+        /// `min over the unit circle of Re C_v(e^{jΩ})` (must be > 0), N·m·s/rad.
+        min_real_part: f64,
+        /// Discrete pole magnitude (must be < 1).
+        pole_magnitude: f64,
+    },
+}
+
+/// The block of `R + B K_p Bᵀ` whose positive-definiteness test failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum PdBlock {
+    /// `R_22 + K_p` (motor block).
+    MotorBlock,
+    /// `R_11 − R_12 (R_22 + K_p)⁻¹ R_21`.
+    SchurComplement,
+}
+
+impl fmt::Display for Field {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = match self {
+            Field::GearRatio => "gear ratio",
+            Field::SpringStiffness => "spring stiffness",
+            Field::SpringCubicCoefficient => "spring cubic coefficient",
+            Field::SpringTorqueBreakpoint => "spring torque breakpoint",
+            Field::GravityVector => "gravity vector",
+            Field::JointOrigin => "joint origin",
+            Field::JointAxis => "joint axis",
+            Field::LinkMass => "link mass",
+            Field::LinkCenterOfMass => "link centre of mass",
+            Field::RotorMass => "rotor mass",
+            Field::PositionGain => "position gain K_p",
+            Field::VelocityGain => "velocity gain K_v",
+            Field::FilterZero => "velocity filter zero",
+            Field::FilterPole => "velocity filter pole",
+            Field::SamplePeriod => "sample period",
+            Field::TorqueLimit => "torque limit",
+            Field::LinkAngleLimit => "link angle limit",
+            Field::LinkVelocityLimit => "link velocity limit",
+            Field::MotorAngleLimit => "motor angle limit",
+            Field::MotorVelocityLimit => "motor velocity limit",
+            Field::RMatrix => "R matrix",
+            Field::LinkDamping => "link damping",
+        };
+        f.write_str(s)
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            ConfigError::NonFinite { field, joint } => write!(f, "{field} of joint {joint} is not finite"),
+            ConfigError::NotPositive { field, joint } => write!(f, "{field} of joint {joint} must be > 0"),
+            ConfigError::Negative { field, joint } => write!(f, "{field} of joint {joint} must be >= 0"),
+            ConfigError::SpringBreakpointsNotIncreasing { joint } => {
+                write!(f, "harmonic-drive spring of joint {joint}: need 0 < T1 < T2")
+            }
+            ConfigError::ZeroAxis { joint } => write!(f, "joint {joint} axis has zero length"),
+            ConfigError::LinkAngleLimitBeyondTrigRange { joint } => write!(
+                f,
+                "link angle limit of joint {joint} exceeds {} rad, the accurate range of the f32 sin/cos",
+                crate::scalar::SIN_COS_F32_ACCURATE_RANGE_RAD
+            ),
+            ConfigError::RNotSymmetric { row, col } => {
+                write!(f, "R is not symmetric (entry {row},{col} differs from {col},{row})")
+            }
+            ConfigError::R12Singular { condition_estimate } => {
+                write!(f, "R_12 is singular or ill-conditioned (condition ~{condition_estimate:e}); FF8 (5.38) needs it invertible")
+            }
+            ConfigError::Assumption61Violated { block } => match block {
+                PdBlock::MotorBlock => write!(f, "Assumption 6.1 fails: R_22 + K_p is not positive definite"),
+                PdBlock::SchurComplement => write!(
+                    f,
+                    "Assumption 6.1 fails: R + B K_p B^T is not positive definite (Schur complement of the motor block)"
+                ),
+            },
+            ConfigError::FilterNotStrictlyPassive { joint, min_real_part, pole_magnitude } => write!(
+                f,
+                "velocity filter of joint {joint} is not strictly passive: min Re C_v = {min_real_part:e} (need > 0), |pole| = {pole_magnitude} (need < 1)"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+/// Stable numeric fault codes (they appear in logs and on the C ABI: never renumber).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[repr(u8)]
+pub enum FaultCode {
+    /// A measured angle or velocity is NaN or infinite.
+    MeasurementNonFinite = 1,
+    /// A measured angle or velocity is outside its configured limit.
+    MeasurementOutOfRange = 2,
+    /// A reference angle or velocity is NaN or infinite.
+    ReferenceNonFinite = 3,
+    /// A reference angle or velocity is outside its configured limit.
+    ReferenceOutOfRange = 4,
+    /// The computed torque was not finite (cannot happen for in-range inputs; a guard).
+    OutputNonFinite = 5,
+}
+
+/// A latched fault: what happened first, and on which joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Fault {
+    /// What was wrong.
+    pub code: FaultCode,
+    /// Zero-based joint index.
+    pub joint: u8,
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.code {
+            FaultCode::MeasurementNonFinite => "measurement not finite",
+            FaultCode::MeasurementOutOfRange => "measurement out of range",
+            FaultCode::ReferenceNonFinite => "reference not finite",
+            FaultCode::ReferenceOutOfRange => "reference out of range",
+            FaultCode::OutputNonFinite => "computed torque not finite",
+        };
+        write!(f, "fault {} ({what}) on joint {}", self.code as u8, self.joint)
+    }
+}

@@ -1,0 +1,487 @@
+//! Joint spring laws, motor side.
+//!
+//! Conventions (DESIGN.md): motor-side deflection `δ = N θ_l − θ_m`, motor-side spring torque
+//! `k_1(δ)`, so `r_1 = g_l(θ_l) + N k_1(δ)` and `r_2 = −k_1(δ)` (3.11). Catalogs give link-side
+//! data: link-side deflection `φ = δ / N`, link-side torque `τ_l = N k_1`. Hence
+//! `k_1(δ) = τ_l(δ / N) / N`, and a link-side stiffness `K_l` becomes `K_m = K_l / N²`.
+//!
+//! Every law here is odd, strictly increasing with slope bounded below by a positive constant,
+//! and has range ℝ — the conditions of Example 5.6 under which `k_1` is globally invertible and
+//! FF7's (5.33) has a unique solution for every desired link angle.
+
+use crate::error::{ConfigError, Field};
+use crate::scalar::Real;
+
+/// Spring data as a catalog gives it: link side, SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum SpringSpec {
+    /// `τ_l = K_l φ`.
+    Linear {
+        /// Link-side stiffness `K_l`, N·m/rad.
+        stiffness_link_side_nm_per_rad: f64,
+    },
+    /// Hardening spring `τ_l = K_l φ + K_3 φ³`.
+    CubicHardening {
+        /// Link-side stiffness at zero deflection, N·m/rad.
+        stiffness_link_side_nm_per_rad: f64,
+        /// Link-side cubic coefficient `K_3 ≥ 0`, N·m/rad³.
+        cubic_link_side_nm_per_rad3: f64,
+    },
+    /// The three-segment piecewise-linear torque–deflection curve of harmonic-drive catalogs:
+    /// slope `K1` for `|τ| ≤ T1`, `K2` for `T1 < |τ| ≤ T2`, `K3` beyond, odd symmetric.
+    HarmonicDrive {
+        /// Link-side stiffness below `T1`, N·m/rad.
+        k1_link_side_nm_per_rad: f64,
+        /// Link-side stiffness between `T1` and `T2`, N·m/rad.
+        k2_link_side_nm_per_rad: f64,
+        /// Link-side stiffness above `T2`, N·m/rad.
+        k3_link_side_nm_per_rad: f64,
+        /// First torque breakpoint `T1 > 0`, link side, N·m.
+        t1_link_side_nm: f64,
+        /// Second torque breakpoint `T2 > T1`, link side, N·m.
+        t2_link_side_nm: f64,
+    },
+}
+
+/// Motor-side piecewise-linear stiffness (built from [`SpringSpec::HarmonicDrive`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PiecewiseLinear<S> {
+    /// Segment slopes, motor side, N·m/rad.
+    pub stiffness_nm_per_rad: [S; 3],
+    /// Torque breakpoints `T1/N`, `T2/N`, motor side, N·m.
+    pub torque_breakpoints_nm: [S; 2],
+    /// Deflection breakpoints where the torque reaches them, motor side, rad.
+    pub deflection_breakpoints_rad: [S; 2],
+}
+
+/// A spring law on the motor side: `k_1(δ)` and what the controller and the plant need of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpringLaw<S> {
+    /// `k_1 = K δ`.
+    Linear {
+        /// Motor-side stiffness, N·m/rad.
+        stiffness_nm_per_rad: S,
+    },
+    /// `k_1 = K δ + K_3 δ³`.
+    CubicHardening {
+        /// Motor-side stiffness at zero deflection, N·m/rad.
+        stiffness_nm_per_rad: S,
+        /// Motor-side cubic coefficient, N·m/rad³.
+        cubic_nm_per_rad3: S,
+    },
+    /// Three-segment piecewise linear.
+    PiecewiseLinear(PiecewiseLinear<S>),
+}
+
+/// Result of inverting a spring law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpringInverse<S> {
+    /// Deflection `δ` with `k_1(δ) ≈ τ`, rad.
+    pub deflection_rad: S,
+    /// `|k_1(δ) − τ| ≤` [`SpringLaw::inverse_residual_tolerance`]; always true for closed forms.
+    pub converged: bool,
+}
+
+fn positive_finite(value: f64, field: Field, joint: usize) -> Result<f64, ConfigError> {
+    if !value.is_finite() {
+        Err(ConfigError::NonFinite { field, joint: joint as u8 })
+    } else if value <= 0.0 {
+        Err(ConfigError::NotPositive { field, joint: joint as u8 })
+    } else {
+        Ok(value)
+    }
+}
+
+impl SpringSpec {
+    /// Validate the catalog data and express it on the motor side for gear ratio `N`
+    /// (already validated positive). `joint` only labels errors.
+    pub fn to_motor_side(&self, gear_ratio: f64, joint: usize) -> Result<SpringLaw<f64>, ConfigError> {
+        let n2 = gear_ratio * gear_ratio;
+        match *self {
+            SpringSpec::Linear { stiffness_link_side_nm_per_rad } => {
+                let k = positive_finite(stiffness_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                Ok(SpringLaw::Linear { stiffness_nm_per_rad: k / n2 })
+            }
+            SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad, cubic_link_side_nm_per_rad3 } => {
+                let k = positive_finite(stiffness_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let k3 = cubic_link_side_nm_per_rad3;
+                if !k3.is_finite() {
+                    return Err(ConfigError::NonFinite { field: Field::SpringCubicCoefficient, joint: joint as u8 });
+                }
+                if k3 < 0.0 {
+                    return Err(ConfigError::Negative { field: Field::SpringCubicCoefficient, joint: joint as u8 });
+                }
+                // τ_l(φ) = K φ + K3 φ³ with φ = δ/N, k_1 = τ_l / N.
+                Ok(SpringLaw::CubicHardening { stiffness_nm_per_rad: k / n2, cubic_nm_per_rad3: k3 / (n2 * n2) })
+            }
+            SpringSpec::HarmonicDrive {
+                k1_link_side_nm_per_rad,
+                k2_link_side_nm_per_rad,
+                k3_link_side_nm_per_rad,
+                t1_link_side_nm,
+                t2_link_side_nm,
+            } => {
+                let k1 = positive_finite(k1_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let k2 = positive_finite(k2_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let k3 = positive_finite(k3_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let t1 = positive_finite(t1_link_side_nm, Field::SpringTorqueBreakpoint, joint)?;
+                let t2 = positive_finite(t2_link_side_nm, Field::SpringTorqueBreakpoint, joint)?;
+                if t2 <= t1 {
+                    return Err(ConfigError::SpringBreakpointsNotIncreasing { joint: joint as u8 });
+                }
+                let stiffness = [k1 / n2, k2 / n2, k3 / n2];
+                let torque = [t1 / gear_ratio, t2 / gear_ratio];
+                let d1 = torque[0] / stiffness[0];
+                let d2 = d1 + (torque[1] - torque[0]) / stiffness[1];
+                Ok(SpringLaw::PiecewiseLinear(PiecewiseLinear {
+                    stiffness_nm_per_rad: stiffness,
+                    torque_breakpoints_nm: torque,
+                    deflection_breakpoints_rad: [d1, d2],
+                }))
+            }
+        }
+    }
+}
+
+impl SpringLaw<f64> {
+    /// Convert the (validated) law to the controller's scalar.
+    pub fn cast<S: Real>(&self) -> SpringLaw<S> {
+        let c = S::from_f64;
+        match *self {
+            SpringLaw::Linear { stiffness_nm_per_rad } => SpringLaw::Linear { stiffness_nm_per_rad: c(stiffness_nm_per_rad) },
+            SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => SpringLaw::CubicHardening {
+                stiffness_nm_per_rad: c(stiffness_nm_per_rad),
+                cubic_nm_per_rad3: c(cubic_nm_per_rad3),
+            },
+            SpringLaw::PiecewiseLinear(p) => SpringLaw::PiecewiseLinear(PiecewiseLinear {
+                stiffness_nm_per_rad: p.stiffness_nm_per_rad.map(c),
+                torque_breakpoints_nm: p.torque_breakpoints_nm.map(c),
+                deflection_breakpoints_rad: p.deflection_breakpoints_rad.map(c),
+            }),
+        }
+    }
+}
+
+#[inline(always)]
+fn odd<S: Real>(x: S, f: impl FnOnce(S) -> S) -> S {
+    if x < S::ZERO { -f(-x) } else { f(x) }
+}
+
+impl<S: Real> SpringLaw<S> {
+    /// Motor-side spring torque `k_1(δ)`, N·m.
+    #[inline]
+    pub fn torque_nm(&self, deflection_rad: S) -> S {
+        let d = deflection_rad;
+        match self {
+            SpringLaw::Linear { stiffness_nm_per_rad } => *stiffness_nm_per_rad * d,
+            SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => {
+                d * (*stiffness_nm_per_rad + *cubic_nm_per_rad3 * d * d)
+            }
+            SpringLaw::PiecewiseLinear(p) => odd(d, |a| {
+                let [k1, k2, k3] = p.stiffness_nm_per_rad;
+                let [t1, t2] = p.torque_breakpoints_nm;
+                let [d1, d2] = p.deflection_breakpoints_rad;
+                if a <= d1 {
+                    k1 * a
+                } else if a <= d2 {
+                    t1 + k2 * (a - d1)
+                } else {
+                    t2 + k3 * (a - d2)
+                }
+            }),
+        }
+    }
+
+    /// Tangent stiffness `k_1'(δ)`, N·m/rad (right derivative at the piecewise breakpoints).
+    #[inline]
+    pub fn stiffness_nm_per_rad(&self, deflection_rad: S) -> S {
+        let d = deflection_rad;
+        match self {
+            SpringLaw::Linear { stiffness_nm_per_rad } => *stiffness_nm_per_rad,
+            SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => {
+                let three = S::ONE + S::ONE + S::ONE;
+                *stiffness_nm_per_rad + three * *cubic_nm_per_rad3 * d * d
+            }
+            SpringLaw::PiecewiseLinear(p) => {
+                let a = d.abs();
+                let [k1, k2, k3] = p.stiffness_nm_per_rad;
+                let [d1, d2] = p.deflection_breakpoints_rad;
+                if a < d1 {
+                    k1
+                } else if a < d2 {
+                    k2
+                } else {
+                    k3
+                }
+            }
+        }
+    }
+
+    /// Slope at zero deflection: the linear part used by the default `R` of FF8 (3.9).
+    #[inline]
+    pub fn stiffness_at_zero_nm_per_rad(&self) -> S {
+        match self {
+            SpringLaw::Linear { stiffness_nm_per_rad } | SpringLaw::CubicHardening { stiffness_nm_per_rad, .. } => {
+                *stiffness_nm_per_rad
+            }
+            SpringLaw::PiecewiseLinear(p) => p.stiffness_nm_per_rad[0],
+        }
+    }
+
+    /// A lower bound on `k_1'` over all deflections (> 0 for every validated law).
+    #[inline]
+    pub fn min_stiffness_nm_per_rad(&self) -> S {
+        match self {
+            SpringLaw::Linear { stiffness_nm_per_rad } | SpringLaw::CubicHardening { stiffness_nm_per_rad, .. } => {
+                *stiffness_nm_per_rad
+            }
+            SpringLaw::PiecewiseLinear(p) => {
+                let [k1, k2, k3] = p.stiffness_nm_per_rad;
+                k1.min_of(k2).min_of(k3)
+            }
+        }
+    }
+
+    /// Stored energy `∫₀^δ k_1`, J (for the plant's energy balance).
+    pub fn potential_energy_j(&self, deflection_rad: S) -> S {
+        let d = deflection_rad;
+        let half = S::ONE / (S::ONE + S::ONE);
+        match self {
+            SpringLaw::Linear { stiffness_nm_per_rad } => half * *stiffness_nm_per_rad * d * d,
+            SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => {
+                let quarter = half * half;
+                d * d * (half * *stiffness_nm_per_rad + quarter * *cubic_nm_per_rad3 * d * d)
+            }
+            SpringLaw::PiecewiseLinear(p) => {
+                let a = d.abs();
+                let [k1, k2, k3] = p.stiffness_nm_per_rad;
+                let [t1, t2] = p.torque_breakpoints_nm;
+                let [d1, d2] = p.deflection_breakpoints_rad;
+                let e1 = half * t1 * d1;
+                let e2 = e1 + (t1 + half * k2 * (d2 - d1)) * (d2 - d1);
+                if a <= d1 {
+                    half * k1 * a * a
+                } else if a <= d2 {
+                    let x = a - d1;
+                    e1 + (t1 + half * k2 * x) * x
+                } else {
+                    let x = a - d2;
+                    e2 + (t2 + half * k3 * x) * x
+                }
+            }
+        }
+    }
+
+    /// Residual tolerance of [`Self::inverse`] at target torque `τ`: `16 ε |τ|` (zero target is
+    /// solved exactly by `δ = 0`).
+    #[inline]
+    pub fn inverse_residual_tolerance(&self, torque_nm: S) -> S {
+        let sixteen = S::from_f64(16.0);
+        sixteen * S::EPSILON * torque_nm.abs()
+    }
+
+    /// `δ` with `k_1(δ) = τ`: closed form for linear and piecewise-linear laws, the safeguarded
+    /// Newton solve [`Self::newton_inverse`] for the cubic law (warm-started at `guess`).
+    #[inline]
+    pub fn inverse(&self, torque_nm: S, guess_rad: S) -> SpringInverse<S> {
+        match self {
+            SpringLaw::Linear { stiffness_nm_per_rad } => {
+                SpringInverse { deflection_rad: torque_nm / *stiffness_nm_per_rad, converged: true }
+            }
+            SpringLaw::CubicHardening { .. } => self.newton_inverse(torque_nm, guess_rad),
+            SpringLaw::PiecewiseLinear(p) => {
+                let [k1, k2, k3] = p.stiffness_nm_per_rad;
+                let [t1, t2] = p.torque_breakpoints_nm;
+                let [d1, d2] = p.deflection_breakpoints_rad;
+                let deflection_rad = odd(torque_nm, |t| {
+                    if t <= t1 {
+                        t / k1
+                    } else if t <= t2 {
+                        d1 + (t - t1) / k2
+                    } else {
+                        d2 + (t - t2) / k3
+                    }
+                });
+                SpringInverse { deflection_rad, converged: true }
+            }
+        }
+    }
+
+    /// Safeguarded Newton solve of `k_1(δ) = τ` for any law here (monotone, slope `≥ k_min > 0`).
+    ///
+    /// The root lies in the bracket between `0` and `τ / k_min`. Each iteration shrinks the
+    /// bracket by the residual's sign and takes the Newton step if it stays strictly inside,
+    /// else bisects — so it converges for every input, at most
+    /// [`Real::NEWTON_MAX_ITERATIONS`] iterations, and stops early once the residual is within
+    /// [`Self::inverse_residual_tolerance`]. `converged` reports the final residual check.
+    pub fn newton_inverse(&self, torque_nm: S, guess_rad: S) -> SpringInverse<S> {
+        let tolerance = self.inverse_residual_tolerance(torque_nm);
+        let bound = torque_nm / self.min_stiffness_nm_per_rad();
+        let (mut lo, mut hi) = if bound < S::ZERO { (bound, S::ZERO) } else { (S::ZERO, bound) };
+        let half = S::ONE / (S::ONE + S::ONE);
+        let mut x = if guess_rad > lo && guess_rad < hi { guess_rad } else { half * (lo + hi) };
+        if !x.is_finite() {
+            return SpringInverse { deflection_rad: S::ZERO, converged: false };
+        }
+        for _ in 0..S::NEWTON_MAX_ITERATIONS {
+            let residual = self.torque_nm(x) - torque_nm;
+            if residual.abs() <= tolerance {
+                return SpringInverse { deflection_rad: x, converged: true };
+            }
+            if residual > S::ZERO {
+                hi = x;
+            } else {
+                lo = x;
+            }
+            let next = x - residual / self.stiffness_nm_per_rad(x);
+            x = if next > lo && next < hi { next } else { half * (lo + hi) };
+        }
+        let converged = (self.torque_nm(x) - torque_nm).abs() <= tolerance;
+        SpringInverse { deflection_rad: x, converged }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const N: f64 = 100.0;
+
+    fn harmonic() -> SpringLaw<f64> {
+        // CSF-25-100-like catalog: K1 = 3.1e4, K2 = 5.0e4, K3 = 5.7e4 N·m/rad, T1 = 14, T2 = 48 N·m.
+        SpringSpec::HarmonicDrive {
+            k1_link_side_nm_per_rad: 3.1e4,
+            k2_link_side_nm_per_rad: 5.0e4,
+            k3_link_side_nm_per_rad: 5.7e4,
+            t1_link_side_nm: 14.0,
+            t2_link_side_nm: 48.0,
+        }
+        .to_motor_side(N, 0)
+        .unwrap()
+    }
+
+    fn cubic() -> SpringLaw<f64> {
+        SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad: 2.0e4, cubic_link_side_nm_per_rad3: 4.0e9 }
+            .to_motor_side(N, 0)
+            .unwrap()
+    }
+
+    #[test]
+    fn link_side_catalog_maps_to_motor_side() {
+        let s = SpringSpec::Linear { stiffness_link_side_nm_per_rad: 1.0e4 }.to_motor_side(N, 0).unwrap();
+        // Link-side torque at link-side deflection φ: N k_1(N φ) = K_l φ.
+        let phi = 1e-3;
+        assert!((N * s.torque_nm(N * phi) - 1.0e4 * phi).abs() < 1e-12);
+        let c = cubic();
+        let phi = 2e-3;
+        let tau_link = 2.0e4 * phi + 4.0e9 * phi * phi * phi;
+        assert!((N * c.torque_nm(N * phi) - tau_link).abs() < 1e-9 * tau_link);
+        let h = harmonic();
+        // Link-side: at T1 the deflection is T1/K1; at T2 it is T1/K1 + (T2-T1)/K2.
+        let phi1 = 14.0 / 3.1e4;
+        let phi2 = phi1 + 34.0 / 5.0e4;
+        assert!((N * h.torque_nm(N * phi1) - 14.0).abs() < 1e-9);
+        assert!((N * h.torque_nm(N * phi2) - 48.0).abs() < 1e-9);
+        assert!((N * h.torque_nm(-N * (phi2 + 1e-3)) + 48.0 + 5.7e4 * 1e-3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn laws_are_odd_monotone_and_derivative_matches_torque() {
+        for law in [harmonic(), cubic()] {
+            let mut prev = f64::NEG_INFINITY;
+            for i in -2000..=2000 {
+                let d = i as f64 * 1e-4;
+                let t = law.torque_nm(d);
+                assert!(t > prev, "not increasing at {d}");
+                prev = t;
+                assert!((t + law.torque_nm(-d)).abs() <= 1e-12 * (1.0 + t.abs()));
+                let h = 1e-8;
+                let fd = (law.torque_nm(d + h) - law.torque_nm(d - h)) / (2.0 * h);
+                let k = law.stiffness_nm_per_rad(d);
+                // Away from kinks the tangent stiffness equals the difference quotient.
+                let at_kink = matches!(law, SpringLaw::PiecewiseLinear(p)
+                    if p.deflection_breakpoints_rad.iter().any(|b| (d.abs() - b).abs() < 2e-8));
+                if !at_kink {
+                    assert!((fd - k).abs() <= 1e-5 * k, "{d}: {fd} vs {k}");
+                }
+                assert!(k >= law.min_stiffness_nm_per_rad());
+            }
+        }
+    }
+
+    #[test]
+    fn potential_energy_is_the_integral_of_torque() {
+        for law in [harmonic(), cubic(), SpringLaw::Linear { stiffness_nm_per_rad: 3.0 }] {
+            for &d in &[-0.25, -0.05, 0.01, 0.08, 0.2] {
+                // Simpson on a fine grid.
+                let n = 20_000;
+                let h = d / n as f64;
+                let mut sum = law.torque_nm(0.0) + law.torque_nm(d);
+                for i in 1..n {
+                    let w = if i % 2 == 1 { 4.0 } else { 2.0 };
+                    sum += w * law.torque_nm(i as f64 * h);
+                }
+                let integral = sum * h / 3.0;
+                let e = law.potential_energy_j(d);
+                assert!((e - integral).abs() <= 1e-7 * e.abs().max(1e-12), "{d}: {e} vs {integral}");
+            }
+        }
+    }
+
+    fn check_newton_residual<S: Real>(law: SpringLaw<S>, max_torque: f64) {
+        let n = 4001;
+        for i in 0..n {
+            let tau = S::from_f64(-max_torque + 2.0 * max_torque * i as f64 / (n - 1) as f64);
+            for guess in [S::ZERO, S::from_f64(1e3), -tau] {
+                let inv = law.newton_inverse(tau, guess);
+                let residual = (law.torque_nm(inv.deflection_rad) - tau).abs();
+                assert!(inv.converged, "{law:?} τ={tau:?}");
+                assert!(residual <= law.inverse_residual_tolerance(tau), "{law:?} τ={tau:?} r={residual:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn newton_residual_below_tolerance_over_the_range_for_every_nonlinear_spring() {
+        // Range: ±5 × the second harmonic-drive breakpoint, motor side (well past T2), and a cubic
+        // spring driven deep into its hardening region.
+        let max_motor_torque = 5.0 * 48.0 / N;
+        check_newton_residual(harmonic(), max_motor_torque);
+        check_newton_residual(cubic(), max_motor_torque);
+        check_newton_residual(harmonic().cast::<f32>(), max_motor_torque);
+        check_newton_residual(cubic().cast::<f32>(), max_motor_torque);
+    }
+
+    #[test]
+    fn closed_form_inverses_agree_with_newton() {
+        let h = harmonic();
+        for i in -100..=100 {
+            let tau = i as f64 * 0.02;
+            let a = h.inverse(tau, 0.0).deflection_rad;
+            let b = h.newton_inverse(tau, 0.0).deflection_rad;
+            assert!((a - b).abs() <= 1e-12 + 1e-9 * a.abs());
+            assert!((h.torque_nm(a) - tau).abs() <= 1e-12);
+        }
+    }
+
+    #[test]
+    fn bad_catalog_data_is_rejected_with_the_field() {
+        let e = SpringSpec::Linear { stiffness_link_side_nm_per_rad: -1.0 }.to_motor_side(N, 3).unwrap_err();
+        assert_eq!(e, ConfigError::NotPositive { field: Field::SpringStiffness, joint: 3 });
+        let e = SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad: 1.0, cubic_link_side_nm_per_rad3: f64::NAN }
+            .to_motor_side(N, 1)
+            .unwrap_err();
+        assert_eq!(e, ConfigError::NonFinite { field: Field::SpringCubicCoefficient, joint: 1 });
+        let e = SpringSpec::HarmonicDrive {
+            k1_link_side_nm_per_rad: 1.0,
+            k2_link_side_nm_per_rad: 1.0,
+            k3_link_side_nm_per_rad: 1.0,
+            t1_link_side_nm: 5.0,
+            t2_link_side_nm: 5.0,
+        }
+        .to_motor_side(N, 2)
+        .unwrap_err();
+        assert_eq!(e, ConfigError::SpringBreakpointsNotIncreasing { joint: 2 });
+    }
+}
