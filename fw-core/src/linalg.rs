@@ -78,18 +78,34 @@ pub fn is_positive_definite<const M: usize>(a: &Mat<f64, M>) -> bool {
     Cholesky::new(to_na(a)).is_some()
 }
 
-/// Positive-definiteness of the symmetric block matrix `[[A11, A12], [A12ᵀ, A22]]` through
-/// Schur complements: `A22 > 0` and `A11 − A12 A22⁻¹ A12ᵀ > 0`.
-/// `Err(true)` when `A22` fails, `Err(false)` when the complement fails.
+/// Smallest eigenvalue the Jacobi-scaled matrix (unit diagonal) must exceed to count as
+/// positive definite: a semidefinite matrix must not pass on round-off.
+pub const PD_MARGIN: f64 = 1e-9;
+
+/// Positive-definiteness, with margin [`PD_MARGIN`], of the symmetric block matrix
+/// `A = [[A11, A12], [A12ᵀ, A22]]`: after the scaling `D^{-1/2} A D^{-1/2}`, `D = diag(A)`, both
+/// `Â22 − m I > 0` and `Â11 − m I − Â12 (Â22 − m I)⁻¹ Â12ᵀ > 0` (Schur complement).
+/// `Err(true)` when the motor block `A22` fails, `Err(false)` when the complement (or `A11`) fails.
 pub fn is_block_positive_definite<const M: usize>(
     a11: &Mat<f64, M>,
     a12: &Mat<f64, M>,
     a22: &Mat<f64, M>,
 ) -> Result<(), bool> {
-    let chol = Cholesky::new(to_na(a22)).ok_or(true)?;
-    let a12n = to_na(a12);
-    let x = chol.solve(&a12n.transpose()); // A22⁻¹ A12ᵀ
-    let schur = to_na(a11) - a12n * x;
+    if (0..M).any(|i| !(a22[i][i] > 0.0)) {
+        return Err(true);
+    }
+    if (0..M).any(|i| !(a11[i][i] > 0.0)) {
+        return Err(false);
+    }
+    let s1: [f64; M] = core::array::from_fn(|i| 1.0 / libm::sqrt(a11[i][i]));
+    let s2: [f64; M] = core::array::from_fn(|i| 1.0 / libm::sqrt(a22[i][i]));
+    let shift = |i: usize, j: usize| if i == j { PD_MARGIN } else { 0.0 };
+    let b11 = SMatrix::<f64, M, M>::from_fn(|i, j| s1[i] * a11[i][j] * s1[j] - shift(i, j));
+    let b12 = SMatrix::<f64, M, M>::from_fn(|i, j| s1[i] * a12[i][j] * s2[j]);
+    let b22 = SMatrix::<f64, M, M>::from_fn(|i, j| s2[i] * a22[i][j] * s2[j] - shift(i, j));
+    let chol = Cholesky::new(b22).ok_or(true)?;
+    let x = chol.solve(&b12.transpose()); // B22⁻¹ B12ᵀ
+    let schur = b11 - b12 * x;
     let sym = (schur + schur.transpose()) * 0.5;
     Cholesky::new(sym).map(|_| ()).ok_or(false)
 }
@@ -164,6 +180,10 @@ mod tests {
         assert_eq!(is_block_positive_definite(&[[2.0]], &[[1.0]], &[[1.0]]), Ok(()));
         assert_eq!(is_block_positive_definite(&[[1.0]], &[[2.0]], &[[1.0]]), Err(false));
         assert_eq!(is_block_positive_definite(&[[1.0]], &[[0.0]], &[[-1.0]]), Err(true));
+        // Semidefinite (the spring R without position gain) fails despite round-off.
+        let (k, n) = (2.0e4 / 1.0e4, 100.0);
+        assert_eq!(is_block_positive_definite(&[[k * n * n]], &[[-k * n]], &[[k]]), Err(false));
+        assert_eq!(is_block_positive_definite(&[[k * n * n]], &[[-k * n]], &[[k + 1e-3]]), Ok(()));
         assert!(is_positive_definite(&[[2.0, -1.0], [-1.0, 2.0]]));
         assert!(!is_positive_definite(&[[1.0, 2.0], [2.0, 1.0]]));
     }

@@ -44,15 +44,94 @@ pub enum SpringSpec {
     },
 }
 
-/// Motor-side piecewise-linear stiffness (built from [`SpringSpec::HarmonicDrive`]).
+/// Half-width of the C¹ blend at each harmonic-drive breakpoint, as a fraction of the shorter
+/// adjacent segment (in deflection). See [`PiecewiseLinear`].
+pub const HARMONIC_DRIVE_CORNER_FRACTION: f64 = 0.1;
+
+/// One piece of a [`PiecewiseLinear`] curve, valid for `|δ| ≥ start_rad` up to the next piece:
+/// `k_1 = torque_nm + stiffness_nm_per_rad·x + curvature_nm_per_rad2·x²`, `x = |δ| − start_rad`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece<S> {
+    /// Start of the piece, motor-side deflection, rad.
+    pub start_rad: S,
+    /// Torque at the start, N·m.
+    pub torque_nm: S,
+    /// Slope at the start, N·m/rad.
+    pub stiffness_nm_per_rad: S,
+    /// Half the second derivative, N·m/rad² (zero on straight pieces).
+    pub curvature_nm_per_rad2: S,
+    /// Stored energy at the start, J.
+    pub energy_j: S,
+}
+
+/// The catalog's three-segment curve on the motor side, with its two corners rounded.
+///
+/// FF7's `θ̇_md` (5.31) and FF8's (derivative of (5.38)) need `k_1` differentiable (the paper
+/// says so below (5.39)); the catalog curve has slope jumps, which make `θ̇_md` jump by
+/// `(K2/K1 − 1)·δ̇` when the deflection crosses a breakpoint. Each corner is therefore replaced,
+/// over `±h` around it (`h` = [`HARMONIC_DRIVE_CORNER_FRACTION`] of the shorter adjacent segment),
+/// by the quadratic whose slope goes linearly from one segment's stiffness to the next. Outside
+/// the blends the curve is exactly the catalog's; at a breakpoint the torque differs from the
+/// catalog by `(K_b − K_a) h / 4` (about 1.5 % of `T1` for typical CSF data).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PiecewiseLinear<S> {
-    /// Segment slopes, motor side, N·m/rad.
+    /// Catalog segment slopes, motor side, N·m/rad.
     pub stiffness_nm_per_rad: [S; 3],
-    /// Torque breakpoints `T1/N`, `T2/N`, motor side, N·m.
-    pub torque_breakpoints_nm: [S; 2],
-    /// Deflection breakpoints where the torque reaches them, motor side, rad.
-    pub deflection_breakpoints_rad: [S; 2],
+    /// Straight, blend, straight, blend, straight.
+    pub pieces: [Piece<S>; 5],
+}
+
+impl<S: Real> PiecewiseLinear<S> {
+    /// The piece containing `a ≥ 0` (by deflection).
+    #[inline(always)]
+    fn piece_at(&self, a: S) -> &Piece<S> {
+        let mut p = &self.pieces[0];
+        for q in &self.pieces[1..] {
+            if a >= q.start_rad {
+                p = q;
+            }
+        }
+        p
+    }
+    /// The piece containing torque `t ≥ 0` (the torque is increasing).
+    #[inline(always)]
+    fn piece_at_torque(&self, t: S) -> &Piece<S> {
+        let mut p = &self.pieces[0];
+        for q in &self.pieces[1..] {
+            if t >= q.torque_nm {
+                p = q;
+            }
+        }
+        p
+    }
+}
+
+fn harmonic_pieces(k: [f64; 3], t: [f64; 2]) -> [Piece<f64>; 5] {
+    let d1 = t[0] / k[0];
+    let d2 = d1 + (t[1] - t[0]) / k[1];
+    let h1 = HARMONIC_DRIVE_CORNER_FRACTION * d1.min(d2 - d1);
+    let h2 = HARMONIC_DRIVE_CORNER_FRACTION * (d2 - d1);
+    let straight = |start: f64, torque: f64, stiffness: f64| Piece {
+        start_rad: start,
+        torque_nm: torque,
+        stiffness_nm_per_rad: stiffness,
+        curvature_nm_per_rad2: 0.0,
+        energy_j: 0.0,
+    };
+    let mut pieces = [
+        straight(0.0, 0.0, k[0]),
+        Piece { curvature_nm_per_rad2: (k[1] - k[0]) / (4.0 * h1), ..straight(d1 - h1, k[0] * (d1 - h1), k[0]) },
+        straight(d1 + h1, t[0] + k[1] * h1, k[1]),
+        Piece { curvature_nm_per_rad2: (k[2] - k[1]) / (4.0 * h2), ..straight(d2 - h2, t[0] + k[1] * (d2 - h2 - d1), k[1]) },
+        straight(d2 + h2, t[1] + k[2] * h2, k[2]),
+    ];
+    for i in 1..5 {
+        let p = pieces[i - 1];
+        let x = pieces[i].start_rad - p.start_rad;
+        pieces[i].energy_j = p.energy_j
+            + x * (p.torque_nm + x * (0.5 * p.stiffness_nm_per_rad + x * p.curvature_nm_per_rad2 / 3.0));
+    }
+    pieces
 }
 
 /// A spring law on the motor side: `k_1(δ)` and what the controller and the plant need of it.
@@ -132,12 +211,9 @@ impl SpringSpec {
                 }
                 let stiffness = [k1 / n2, k2 / n2, k3 / n2];
                 let torque = [t1 / gear_ratio, t2 / gear_ratio];
-                let d1 = torque[0] / stiffness[0];
-                let d2 = d1 + (torque[1] - torque[0]) / stiffness[1];
                 Ok(SpringLaw::PiecewiseLinear(PiecewiseLinear {
                     stiffness_nm_per_rad: stiffness,
-                    torque_breakpoints_nm: torque,
-                    deflection_breakpoints_rad: [d1, d2],
+                    pieces: harmonic_pieces(stiffness, torque),
                 }))
             }
         }
@@ -156,8 +232,13 @@ impl SpringLaw<f64> {
             },
             SpringLaw::PiecewiseLinear(p) => SpringLaw::PiecewiseLinear(PiecewiseLinear {
                 stiffness_nm_per_rad: p.stiffness_nm_per_rad.map(c),
-                torque_breakpoints_nm: p.torque_breakpoints_nm.map(c),
-                deflection_breakpoints_rad: p.deflection_breakpoints_rad.map(c),
+                pieces: p.pieces.map(|q| Piece {
+                    start_rad: c(q.start_rad),
+                    torque_nm: c(q.torque_nm),
+                    stiffness_nm_per_rad: c(q.stiffness_nm_per_rad),
+                    curvature_nm_per_rad2: c(q.curvature_nm_per_rad2),
+                    energy_j: c(q.energy_j),
+                }),
             }),
         }
     }
@@ -179,21 +260,14 @@ impl<S: Real> SpringLaw<S> {
                 d * (*stiffness_nm_per_rad + *cubic_nm_per_rad3 * d * d)
             }
             SpringLaw::PiecewiseLinear(p) => odd(d, |a| {
-                let [k1, k2, k3] = p.stiffness_nm_per_rad;
-                let [t1, t2] = p.torque_breakpoints_nm;
-                let [d1, d2] = p.deflection_breakpoints_rad;
-                if a <= d1 {
-                    k1 * a
-                } else if a <= d2 {
-                    t1 + k2 * (a - d1)
-                } else {
-                    t2 + k3 * (a - d2)
-                }
+                let q = p.piece_at(a);
+                let x = a - q.start_rad;
+                q.torque_nm + x * (q.stiffness_nm_per_rad + x * q.curvature_nm_per_rad2)
             }),
         }
     }
 
-    /// Tangent stiffness `k_1'(δ)`, N·m/rad (right derivative at the piecewise breakpoints).
+    /// Tangent stiffness `k_1'(δ)`, N·m/rad (continuous for every law).
     #[inline]
     pub fn stiffness_nm_per_rad(&self, deflection_rad: S) -> S {
         let d = deflection_rad;
@@ -205,15 +279,9 @@ impl<S: Real> SpringLaw<S> {
             }
             SpringLaw::PiecewiseLinear(p) => {
                 let a = d.abs();
-                let [k1, k2, k3] = p.stiffness_nm_per_rad;
-                let [d1, d2] = p.deflection_breakpoints_rad;
-                if a < d1 {
-                    k1
-                } else if a < d2 {
-                    k2
-                } else {
-                    k3
-                }
+                let q = p.piece_at(a);
+                let x = a - q.start_rad;
+                q.stiffness_nm_per_rad + (x + x) * q.curvature_nm_per_rad2
             }
         }
     }
@@ -255,20 +323,10 @@ impl<S: Real> SpringLaw<S> {
             }
             SpringLaw::PiecewiseLinear(p) => {
                 let a = d.abs();
-                let [k1, k2, k3] = p.stiffness_nm_per_rad;
-                let [t1, t2] = p.torque_breakpoints_nm;
-                let [d1, d2] = p.deflection_breakpoints_rad;
-                let e1 = half * t1 * d1;
-                let e2 = e1 + (t1 + half * k2 * (d2 - d1)) * (d2 - d1);
-                if a <= d1 {
-                    half * k1 * a * a
-                } else if a <= d2 {
-                    let x = a - d1;
-                    e1 + (t1 + half * k2 * x) * x
-                } else {
-                    let x = a - d2;
-                    e2 + (t2 + half * k3 * x) * x
-                }
+                let q = p.piece_at(a);
+                let x = a - q.start_rad;
+                let third = S::ONE / (S::ONE + S::ONE + S::ONE);
+                q.energy_j + x * (q.torque_nm + x * (half * q.stiffness_nm_per_rad + x * q.curvature_nm_per_rad2 * third))
             }
         }
     }
@@ -281,8 +339,10 @@ impl<S: Real> SpringLaw<S> {
         sixteen * S::EPSILON * torque_nm.abs()
     }
 
-    /// `δ` with `k_1(δ) = τ`: closed form for linear and piecewise-linear laws, the safeguarded
-    /// Newton solve [`Self::newton_inverse`] for the cubic law (warm-started at `guess`).
+    /// `δ` with `k_1(δ) = τ`: closed form for the linear law and on the straight pieces of the
+    /// piecewise-linear law; the safeguarded Newton solve [`Self::newton_inverse`] for the cubic
+    /// law (warm-started at `guess`) and inside the piecewise law's rounded corners (started
+    /// from the tangent line of the piece).
     #[inline]
     pub fn inverse(&self, torque_nm: S, guess_rad: S) -> SpringInverse<S> {
         match self {
@@ -291,19 +351,13 @@ impl<S: Real> SpringLaw<S> {
             }
             SpringLaw::CubicHardening { .. } => self.newton_inverse(torque_nm, guess_rad),
             SpringLaw::PiecewiseLinear(p) => {
-                let [k1, k2, k3] = p.stiffness_nm_per_rad;
-                let [t1, t2] = p.torque_breakpoints_nm;
-                let [d1, d2] = p.deflection_breakpoints_rad;
-                let deflection_rad = odd(torque_nm, |t| {
-                    if t <= t1 {
-                        t / k1
-                    } else if t <= t2 {
-                        d1 + (t - t1) / k2
-                    } else {
-                        d2 + (t - t2) / k3
-                    }
-                });
-                SpringInverse { deflection_rad, converged: true }
+                let q = p.piece_at_torque(torque_nm.abs());
+                let linear = odd(torque_nm, |t| q.start_rad + (t - q.torque_nm) / q.stiffness_nm_per_rad);
+                if q.curvature_nm_per_rad2 == S::ZERO {
+                    SpringInverse { deflection_rad: linear, converged: true }
+                } else {
+                    self.newton_inverse(torque_nm, linear)
+                }
             }
         }
     }
@@ -379,11 +433,17 @@ mod tests {
         assert!((N * c.torque_nm(N * phi) - tau_link).abs() < 1e-9 * tau_link);
         let h = harmonic();
         // Link-side: at T1 the deflection is T1/K1; at T2 it is T1/K1 + (T2-T1)/K2.
+        // Outside the rounded corners the curve is the catalog's three lines.
         let phi1 = 14.0 / 3.1e4;
         let phi2 = phi1 + 34.0 / 5.0e4;
-        assert!((N * h.torque_nm(N * phi1) - 14.0).abs() < 1e-9);
-        assert!((N * h.torque_nm(N * phi2) - 48.0).abs() < 1e-9);
-        assert!((N * h.torque_nm(-N * (phi2 + 1e-3)) + 48.0 + 5.7e4 * 1e-3).abs() < 1e-9);
+        let link = |phi: f64| N * h.torque_nm(N * phi);
+        assert!((link(0.5 * phi1) - 3.1e4 * 0.5 * phi1).abs() < 1e-9);
+        assert!((link(0.5 * (phi1 + phi2)) - (14.0 + 5.0e4 * 0.5 * (phi2 - phi1))).abs() < 1e-9);
+        assert!((link(-(phi2 + 1e-3)) + 48.0 + 5.7e4 * 1e-3).abs() < 1e-9);
+        // At a breakpoint the blend sits (K2 − K1) h / 4 above it, h = 10 % of the shorter segment.
+        let h1 = HARMONIC_DRIVE_CORNER_FRACTION * phi1.min(phi2 - phi1);
+        assert!((link(phi1) - (14.0 + (5.0e4 - 3.1e4) * h1 / 4.0)).abs() < 1e-9);
+        assert!((link(phi1) - 14.0) / 14.0 < 0.016);
     }
 
     #[test]
@@ -399,12 +459,8 @@ mod tests {
                 let h = 1e-8;
                 let fd = (law.torque_nm(d + h) - law.torque_nm(d - h)) / (2.0 * h);
                 let k = law.stiffness_nm_per_rad(d);
-                // Away from kinks the tangent stiffness equals the difference quotient.
-                let at_kink = matches!(law, SpringLaw::PiecewiseLinear(p)
-                    if p.deflection_breakpoints_rad.iter().any(|b| (d.abs() - b).abs() < 2e-8));
-                if !at_kink {
-                    assert!((fd - k).abs() <= 1e-5 * k, "{d}: {fd} vs {k}");
-                }
+                // The tangent stiffness is the difference quotient everywhere (C¹ curve).
+                assert!((fd - k).abs() <= 1e-5 * k, "{d}: {fd} vs {k}");
                 assert!(k >= law.min_stiffness_nm_per_rad());
             }
         }
