@@ -184,12 +184,27 @@ impl<S: Real, const M: usize> Controller<S, M> {
         let l = &self.limits;
         use FaultCode::*;
         check_range(&r.link_angle_rad, &l.link_angle_limit_rad, ReferenceNonFinite, ReferenceOutOfRange)?;
-        check_range(&r.link_velocity_rad_per_s, &l.link_velocity_limit_rad_per_s, ReferenceNonFinite, ReferenceOutOfRange)?;
+        check_range(
+            &r.link_velocity_rad_per_s,
+            &l.link_velocity_limit_rad_per_s,
+            ReferenceNonFinite,
+            ReferenceOutOfRange,
+        )?;
         check_range(&m.motor_angle_rad, &l.motor_angle_limit_rad, MeasurementNonFinite, MeasurementOutOfRange)?;
-        check_range(&m.motor_velocity_rad_per_s, &l.motor_velocity_limit_rad_per_s, MeasurementNonFinite, MeasurementOutOfRange)?;
+        check_range(
+            &m.motor_velocity_rad_per_s,
+            &l.motor_velocity_limit_rad_per_s,
+            MeasurementNonFinite,
+            MeasurementOutOfRange,
+        )?;
         if self.needs_link_sensors() {
             check_range(&m.link_angle_rad, &l.link_angle_limit_rad, MeasurementNonFinite, MeasurementOutOfRange)?;
-            check_range(&m.link_velocity_rad_per_s, &l.link_velocity_limit_rad_per_s, MeasurementNonFinite, MeasurementOutOfRange)?;
+            check_range(
+                &m.link_velocity_rad_per_s,
+                &l.link_velocity_limit_rad_per_s,
+                MeasurementNonFinite,
+                MeasurementOutOfRange,
+            )?;
         }
         Ok(())
     }
@@ -203,7 +218,8 @@ impl<S: Real, const M: usize> Controller<S, M> {
         for i in 0..M {
             let v = measurement.motor_velocity_rad_per_s[i];
             if v.is_finite() && v.abs() <= self.limits.motor_velocity_limit_rad_per_s[i] {
-                let (u, sat) = (-(self.velocity_feedback[i].dc_gain_nm_s_per_rad() * v)).clamp_symmetric(self.limits.torque_limit_nm[i]);
+                let (u, sat) = (-(self.velocity_feedback[i].dc_gain_nm_s_per_rad() * v))
+                    .clamp_symmetric(self.limits.torque_limit_nm[i]);
                 torque[i] = u;
                 if sat {
                     saturated |= 1 << i;

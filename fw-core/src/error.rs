@@ -182,7 +182,10 @@ impl fmt::Display for ConfigError {
                 write!(f, "R is not symmetric (entry {row},{col} differs from {col},{row})")
             }
             ConfigError::R12Singular { condition_estimate } => {
-                write!(f, "R_12 is singular or ill-conditioned (condition ~{condition_estimate:e}); FF8 (5.38) needs it invertible")
+                write!(
+                    f,
+                    "R_12 is singular or ill-conditioned (condition ~{condition_estimate:e}); FF8 (5.38) needs it invertible"
+                )
             }
             ConfigError::Assumption61Violated { block } => match block {
                 PdBlock::MotorBlock => write!(f, "Assumption 6.1 fails: R_22 + K_p is not positive definite"),

@@ -80,7 +80,9 @@ impl VelocityFeedbackSpec {
             }
         };
         let (b0, b1, a1) = match *self {
-            VelocityFeedbackSpec::Static { gain_nm_s_per_rad } => (check(gain_nm_s_per_rad, Field::VelocityGain)?, 0.0, 0.0),
+            VelocityFeedbackSpec::Static { gain_nm_s_per_rad } => {
+                (check(gain_nm_s_per_rad, Field::VelocityGain)?, 0.0, 0.0)
+            }
             VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad, zero_rad_per_s, pole_rad_per_s } => {
                 let k = check(gain_nm_s_per_rad, Field::VelocityGain)?;
                 let z = check(zero_rad_per_s, Field::FilterZero)?;
@@ -92,7 +94,8 @@ impl VelocityFeedbackSpec {
             }
         };
         let pole_magnitude = libm::fabs(a1);
-        let min_real_part = if pole_magnitude < 1.0 { DiscreteFilter::min_real_part(b0, b1, a1) } else { f64::NEG_INFINITY };
+        let min_real_part =
+            if pole_magnitude < 1.0 { DiscreteFilter::min_real_part(b0, b1, a1) } else { f64::NEG_INFINITY };
         if !(pole_magnitude < 1.0 && min_real_part > 0.0) {
             return Err(ConfigError::FilterNotStrictlyPassive { joint: j, min_real_part, pole_magnitude });
         }
@@ -179,7 +182,12 @@ mod tests {
                 // White noise, random walks (low frequency) and alternating sequences (Nyquist).
                 let signal: Vec<f64> = match trial % 3 {
                     0 => (0..len).map(|_| rng.next()).collect(),
-                    1 => (0..len).scan(0.0, |s, _| { *s += rng.next(); Some(*s) }).collect(),
+                    1 => (0..len)
+                        .scan(0.0, |s, _| {
+                            *s += rng.next();
+                            Some(*s)
+                        })
+                        .collect(),
                     _ => (0..len).map(|k| if k % 2 == 0 { 1.0 } else { -1.0 } * (1.0 + 0.1 * rng.next())).collect(),
                 };
                 worst = worst.min(energy_ratio(&f, &signal));
@@ -204,9 +212,15 @@ mod tests {
     #[test]
     fn non_passive_filters_are_rejected() {
         let bad = VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: 0.1, zero_rad_per_s: -5.0, pole_rad_per_s: 50.0 };
-        assert_eq!(bad.discretize(1e-3, 2).unwrap_err(), ConfigError::NotPositive { field: Field::FilterZero, joint: 2 });
+        assert_eq!(
+            bad.discretize(1e-3, 2).unwrap_err(),
+            ConfigError::NotPositive { field: Field::FilterZero, joint: 2 }
+        );
         let bad = VelocityFeedbackSpec::Static { gain_nm_s_per_rad: 0.0 };
-        assert_eq!(bad.discretize(1e-3, 1).unwrap_err(), ConfigError::NotPositive { field: Field::VelocityGain, joint: 1 });
+        assert_eq!(
+            bad.discretize(1e-3, 1).unwrap_err(),
+            ConfigError::NotPositive { field: Field::VelocityGain, joint: 1 }
+        );
         // A pole beyond what the period can represent is still a valid Tustin filter (|a1| < 1):
         let ok = VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: 0.1, zero_rad_per_s: 1.0, pole_rad_per_s: 1e9 };
         assert!(ok.discretize(1e-3, 0).is_ok());

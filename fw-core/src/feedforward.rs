@@ -121,7 +121,10 @@ pub struct FeedforwardOutput<S, const M: usize> {
 }
 
 /// Build the FF8 data for `r` (validated model in f64).
-pub(crate) fn build_ff8<S: Real, const M: usize>(model: &ArmModel<f64, M>, r: &RMatrix<M>) -> Result<Ff8<S, M>, ConfigError> {
+pub(crate) fn build_ff8<S: Real, const M: usize>(
+    model: &ArmModel<f64, M>,
+    r: &RMatrix<M>,
+) -> Result<Ff8<S, M>, ConfigError> {
     r.check()?;
     let r12_inv = linalg::inverse(&r.r12).ok_or(ConfigError::R12Singular { condition_estimate: f64::INFINITY })?;
     let condition_estimate = linalg::norm_inf(&r.r12) * linalg::norm_inf(&r12_inv);
@@ -139,7 +142,9 @@ pub(crate) fn build_ff8<S: Real, const M: usize>(model: &ArmModel<f64, M>, r: &R
         r22_r12_inv: BlockMatrix::from_f64(&r22_r12_inv),
         schur: BlockMatrix::from_f64(&schur),
         delta_r: [d(&r.r11, &spring.r11), d(&r.r12, &spring.r12), d(&r.r21, &spring.r21), d(&r.r22, &spring.r22)],
-        spring_linear_nm_per_rad: core::array::from_fn(|i| S::from_f64(model.springs()[i].stiffness_at_zero_nm_per_rad())),
+        spring_linear_nm_per_rad: core::array::from_fn(|i| {
+            S::from_f64(model.springs()[i].stiffness_at_zero_nm_per_rad())
+        }),
     })
 }
 

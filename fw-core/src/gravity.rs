@@ -37,7 +37,14 @@ pub struct JointGravitySpec {
 impl JointGravitySpec {
     /// A massless joint about `axis` at `origin_xyz_m`, no rotation of the frame.
     pub const fn revolute(origin_xyz_m: [f64; 3], axis: [f64; 3]) -> Self {
-        Self { origin_xyz_m, origin_rpy_rad: [0.0; 3], axis, link_mass_kg: 0.0, link_com_m: [0.0; 3], rotor_mass_kg: 0.0 }
+        Self {
+            origin_xyz_m,
+            origin_rpy_rad: [0.0; 3],
+            axis,
+            link_mass_kg: 0.0,
+            link_com_m: [0.0; 3],
+            rotor_mass_kg: 0.0,
+        }
     }
 }
 
@@ -213,7 +220,8 @@ impl<S: Real, const M: usize> GravityModel<S, M> {
         let mut gamma: [[T; 3]; M] = [[T::ZERO; 3]; M];
         let mut trig: [(T, T); M] = [(T::ZERO, T::ZERO); M];
         let mut parent = self.gravity_m_per_s2.map(T::lift);
-        for ((joint, qi), (g_out, t_out)) in self.joints.iter().zip(q.iter()).zip(gamma.iter_mut().zip(trig.iter_mut())) {
+        for ((joint, qi), (g_out, t_out)) in self.joints.iter().zip(q.iter()).zip(gamma.iter_mut().zip(trig.iter_mut()))
+        {
             let f = &joint.fixed_rotation;
             // v = Fᵀ γ_parent
             let v: [T; 3] = core::array::from_fn(|j| {
@@ -237,7 +245,9 @@ impl<S: Real, const M: usize> GravityModel<S, M> {
                 let rz = [c * h_child[0] - s * h_child[1], s * h_child[0] + c * h_child[1], h_child[2]];
                 let f = &cj.fixed_rotation;
                 for (k, hk) in h.iter_mut().enumerate() {
-                    *hk += rz[0].scale(f[k][0]) + rz[1].scale(f[k][1]) + rz[2].scale(f[k][2])
+                    *hk += rz[0].scale(f[k][0])
+                        + rz[1].scale(f[k][1])
+                        + rz[2].scale(f[k][2])
                         + T::lift(child_mass * cj.origin_m[k]);
                 }
             }
@@ -266,8 +276,9 @@ impl<S: Real, const M: usize> GravityModel<S, M> {
             pos = core::array::from_fn(|k| pos[k] + offset[k]);
             energy -= joint.rotor_mass_kg * dot(&pos);
             let f = &joint.fixed_rotation;
-            let rf: [[S; 3]; 3] =
-                core::array::from_fn(|i| core::array::from_fn(|j| rot[i][0] * f[0][j] + rot[i][1] * f[1][j] + rot[i][2] * f[2][j]));
+            let rf: [[S; 3]; 3] = core::array::from_fn(|i| {
+                core::array::from_fn(|j| rot[i][0] * f[0][j] + rot[i][1] * f[1][j] + rot[i][2] * f[2][j])
+            });
             let (s, c) = q.sin_cos();
             rot = core::array::from_fn(|i| [c * rf[i][0] + s * rf[i][1], c * rf[i][1] - s * rf[i][0], rf[i][2]]);
             let com = r3(&rot, &joint.link_com_m);

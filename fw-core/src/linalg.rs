@@ -91,10 +91,10 @@ pub fn is_block_positive_definite<const M: usize>(
     a12: &Mat<f64, M>,
     a22: &Mat<f64, M>,
 ) -> Result<(), bool> {
-    if (0..M).any(|i| !(a22[i][i] > 0.0)) {
+    if (0..M).any(|i| a22[i][i].is_nan() || a22[i][i] <= 0.0) {
         return Err(true);
     }
-    if (0..M).any(|i| !(a11[i][i] > 0.0)) {
+    if (0..M).any(|i| a11[i][i].is_nan() || a11[i][i] <= 0.0) {
         return Err(false);
     }
     let s1: [f64; M] = core::array::from_fn(|i| 1.0 / libm::sqrt(a11[i][i]));

@@ -334,8 +334,7 @@ mod tests {
         let mut worst = 0.0f64;
         let n = 2_000_000;
         for i in 0..=n {
-            let x = -SIN_COS_F32_ACCURATE_RANGE_RAD
-                + 2.0 * SIN_COS_F32_ACCURATE_RANGE_RAD * (i as f64) / (n as f64);
+            let x = -SIN_COS_F32_ACCURATE_RANGE_RAD + 2.0 * SIN_COS_F32_ACCURATE_RANGE_RAD * (i as f64) / (n as f64);
             let xf = x as f32;
             let (s, c) = sin_cos_f32(xf);
             let (se, ce) = libm::sincos(f64::from(xf));

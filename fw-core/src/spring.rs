@@ -122,14 +122,17 @@ fn harmonic_pieces(k: [f64; 3], t: [f64; 2]) -> [Piece<f64>; 5] {
         straight(0.0, 0.0, k[0]),
         Piece { curvature_nm_per_rad2: (k[1] - k[0]) / (4.0 * h1), ..straight(d1 - h1, k[0] * (d1 - h1), k[0]) },
         straight(d1 + h1, t[0] + k[1] * h1, k[1]),
-        Piece { curvature_nm_per_rad2: (k[2] - k[1]) / (4.0 * h2), ..straight(d2 - h2, t[0] + k[1] * (d2 - h2 - d1), k[1]) },
+        Piece {
+            curvature_nm_per_rad2: (k[2] - k[1]) / (4.0 * h2),
+            ..straight(d2 - h2, t[0] + k[1] * (d2 - h2 - d1), k[1])
+        },
         straight(d2 + h2, t[1] + k[2] * h2, k[2]),
     ];
     for i in 1..5 {
         let p = pieces[i - 1];
         let x = pieces[i].start_rad - p.start_rad;
-        pieces[i].energy_j = p.energy_j
-            + x * (p.torque_nm + x * (0.5 * p.stiffness_nm_per_rad + x * p.curvature_nm_per_rad2 / 3.0));
+        pieces[i].energy_j =
+            p.energy_j + x * (p.torque_nm + x * (0.5 * p.stiffness_nm_per_rad + x * p.curvature_nm_per_rad2 / 3.0));
     }
     pieces
 }
@@ -225,7 +228,9 @@ impl SpringLaw<f64> {
     pub fn cast<S: Real>(&self) -> SpringLaw<S> {
         let c = S::from_f64;
         match *self {
-            SpringLaw::Linear { stiffness_nm_per_rad } => SpringLaw::Linear { stiffness_nm_per_rad: c(stiffness_nm_per_rad) },
+            SpringLaw::Linear { stiffness_nm_per_rad } => {
+                SpringLaw::Linear { stiffness_nm_per_rad: c(stiffness_nm_per_rad) }
+            }
             SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => SpringLaw::CubicHardening {
                 stiffness_nm_per_rad: c(stiffness_nm_per_rad),
                 cubic_nm_per_rad3: c(cubic_nm_per_rad3),
@@ -326,7 +331,8 @@ impl<S: Real> SpringLaw<S> {
                 let q = p.piece_at(a);
                 let x = a - q.start_rad;
                 let third = S::ONE / (S::ONE + S::ONE + S::ONE);
-                q.energy_j + x * (q.torque_nm + x * (half * q.stiffness_nm_per_rad + x * q.curvature_nm_per_rad2 * third))
+                q.energy_j
+                    + x * (q.torque_nm + x * (half * q.stiffness_nm_per_rad + x * q.curvature_nm_per_rad2 * third))
             }
         }
     }
@@ -525,9 +531,10 @@ mod tests {
     fn bad_catalog_data_is_rejected_with_the_field() {
         let e = SpringSpec::Linear { stiffness_link_side_nm_per_rad: -1.0 }.to_motor_side(N, 3).unwrap_err();
         assert_eq!(e, ConfigError::NotPositive { field: Field::SpringStiffness, joint: 3 });
-        let e = SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad: 1.0, cubic_link_side_nm_per_rad3: f64::NAN }
-            .to_motor_side(N, 1)
-            .unwrap_err();
+        let e =
+            SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad: 1.0, cubic_link_side_nm_per_rad3: f64::NAN }
+                .to_motor_side(N, 1)
+                .unwrap_err();
         assert_eq!(e, ConfigError::NonFinite { field: Field::SpringCubicCoefficient, joint: 1 });
         let e = SpringSpec::HarmonicDrive {
             k1_link_side_nm_per_rad: 1.0,

@@ -16,39 +16,125 @@ fn validation_rejects_each_bad_config_with_the_right_error() {
     let model = ok.model.validate().unwrap();
     let j = |joint: u8, field: Field| (joint, field);
     let cases: Vec<(Config<2>, ConfigError)> = vec![
-        ({ let mut c = ok; c.model.gear_ratio[1] = 0.0; c }, { let (joint, field) = j(1, Field::GearRatio); ConfigError::NotPositive { field, joint } }),
-        ({ let mut c = ok; c.model.gear_ratio[0] = f64::NAN; c }, ConfigError::NonFinite { field: Field::GearRatio, joint: 0 }),
-        ({ let mut c = ok; c.model.springs[0] = linear(-5.0); c }, ConfigError::NotPositive { field: Field::SpringStiffness, joint: 0 }),
-        ({ let mut c = ok; c.model.gravity.joints[1].link_mass_kg = -2.0; c }, ConfigError::Negative { field: Field::LinkMass, joint: 1 }),
-        ({ let mut c = ok; c.model.gravity.joints[0].axis = [0.0; 3]; c }, ConfigError::ZeroAxis { joint: 0 }),
-        ({ let mut c = ok; c.position_gain_nm_per_rad[1] = -1.0; c }, ConfigError::Negative { field: Field::PositionGain, joint: 1 }),
-        ({ let mut c = ok; c.sample_period_s = 0.0; c }, ConfigError::NotPositive { field: Field::SamplePeriod, joint: 0 }),
         (
-            { let mut c = ok; c.velocity_feedback[1] = VelocityFeedbackSpec::Static { gain_nm_s_per_rad: f64::INFINITY }; c },
+            {
+                let mut c = ok;
+                c.model.gear_ratio[1] = 0.0;
+                c
+            },
+            {
+                let (joint, field) = j(1, Field::GearRatio);
+                ConfigError::NotPositive { field, joint }
+            },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.model.gear_ratio[0] = f64::NAN;
+                c
+            },
+            ConfigError::NonFinite { field: Field::GearRatio, joint: 0 },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.model.springs[0] = linear(-5.0);
+                c
+            },
+            ConfigError::NotPositive { field: Field::SpringStiffness, joint: 0 },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.model.gravity.joints[1].link_mass_kg = -2.0;
+                c
+            },
+            ConfigError::Negative { field: Field::LinkMass, joint: 1 },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.model.gravity.joints[0].axis = [0.0; 3];
+                c
+            },
+            ConfigError::ZeroAxis { joint: 0 },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.position_gain_nm_per_rad[1] = -1.0;
+                c
+            },
+            ConfigError::Negative { field: Field::PositionGain, joint: 1 },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.sample_period_s = 0.0;
+                c
+            },
+            ConfigError::NotPositive { field: Field::SamplePeriod, joint: 0 },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.velocity_feedback[1] = VelocityFeedbackSpec::Static { gain_nm_s_per_rad: f64::INFINITY };
+                c
+            },
             ConfigError::NonFinite { field: Field::VelocityGain, joint: 1 },
         ),
         (
             {
                 let mut c = ok;
-                c.velocity_feedback[0] = VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: 0.1, zero_rad_per_s: 10.0, pole_rad_per_s: -3.0 };
+                c.velocity_feedback[0] = VelocityFeedbackSpec::LeadLag {
+                    gain_nm_s_per_rad: 0.1,
+                    zero_rad_per_s: 10.0,
+                    pole_rad_per_s: -3.0,
+                };
                 c
             },
             ConfigError::NotPositive { field: Field::FilterPole, joint: 0 },
         ),
-        ({ let mut c = ok; c.limits.torque_limit_nm[0] = 0.0; c }, ConfigError::NotPositive { field: Field::TorqueLimit, joint: 0 }),
-        ({ let mut c = ok; c.limits.link_angle_limit_rad[1] = 5000.0; c }, ConfigError::LinkAngleLimitBeyondTrigRange { joint: 1 }),
         (
-            { let mut c = ok; c.plant_link_damping_nm_s_per_rad = Some([0.1, -0.1]); c },
+            {
+                let mut c = ok;
+                c.limits.torque_limit_nm[0] = 0.0;
+                c
+            },
+            ConfigError::NotPositive { field: Field::TorqueLimit, joint: 0 },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.limits.link_angle_limit_rad[1] = 5000.0;
+                c
+            },
+            ConfigError::LinkAngleLimitBeyondTrigRange { joint: 1 },
+        ),
+        (
+            {
+                let mut c = ok;
+                c.plant_link_damping_nm_s_per_rad = Some([0.1, -0.1]);
+                c
+            },
             ConfigError::Negative { field: Field::LinkDamping, joint: 1 },
         ),
         // Assumption 6.1 with the spring R: R is only semidefinite, K_p = 0 leaves it singular.
         (
-            { let mut c = ok; c.position_gain_nm_per_rad = [0.0, 2.0]; c },
+            {
+                let mut c = ok;
+                c.position_gain_nm_per_rad = [0.0, 2.0];
+                c
+            },
             ConfigError::Assumption61Violated { block: PdBlock::SchurComplement },
         ),
         // Same for FF7, whose analysis uses the same R.
         (
-            { let mut c = planar_config(FeedforwardSpec::Ff7); c.position_gain_nm_per_rad = [2.0, 0.0]; c },
+            {
+                let mut c = planar_config(FeedforwardSpec::Ff7);
+                c.position_gain_nm_per_rad = [2.0, 0.0];
+                c
+            },
             ConfigError::Assumption61Violated { block: PdBlock::SchurComplement },
         ),
         (
@@ -94,7 +180,10 @@ fn validation_rejects_each_bad_config_with_the_right_error() {
         ),
     ];
     for (i, (cfg, expected)) in cases.into_iter().enumerate() {
-        let got = match cfg.validate::<f32>() { Ok(_) => panic!("case {i} accepted, expected {expected:?}"), Err(e) => e };
+        let got = match cfg.validate::<f32>() {
+            Ok(_) => panic!("case {i} accepted, expected {expected:?}"),
+            Err(e) => e,
+        };
         assert_eq!(got, expected, "case {i}");
         // Every error explains itself.
         assert!(!got.to_string().is_empty());
@@ -132,8 +221,7 @@ fn feedback_law_is_pd_on_the_motor_state_error() {
     let mut c: Controller<f64, 2> = planar_config(FeedforwardSpec::Ff7).validate().unwrap();
     let r = Reference { link_angle_rad: [0.1, 0.2], link_velocity_rad_per_s: [0.0; 2] };
     let base = c.step(&Measurement::default(), &r);
-    let mut m = Measurement::default();
-    m.motor_angle_rad = base.motor_angle_desired_rad;
+    let mut m = Measurement { motor_angle_rad: base.motor_angle_desired_rad, ..Measurement::default() };
     m.motor_angle_rad[0] += 0.01;
     m.motor_velocity_rad_per_s[1] = -3.0;
     let out = c.step(&m, &r);
@@ -200,7 +288,11 @@ fn faults_latch_until_reset_and_the_safe_torque_is_damping_only() {
 #[test]
 fn ff7_ignores_link_sensors() {
     let mut c: Controller<f32, 2> = planar_config(FeedforwardSpec::Ff7).validate().unwrap();
-    let m = Measurement { link_angle_rad: [f32::NAN; 2], link_velocity_rad_per_s: [f32::INFINITY; 2], ..Measurement::default() };
+    let m = Measurement {
+        link_angle_rad: [f32::NAN; 2],
+        link_velocity_rad_per_s: [f32::INFINITY; 2],
+        ..Measurement::default()
+    };
     assert!(!c.needs_link_sensors());
     assert_eq!(c.step(&m, &Reference::default()).fault, None);
 }

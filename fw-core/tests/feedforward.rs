@@ -4,7 +4,12 @@ mod common;
 use common::*;
 use fw_core::*;
 
-fn at_rest<const M: usize>(c: &mut Controller<f64, M>, q_ld: [f64; M], v_ld: [f64; M], meas: Measurement<f64, M>) -> Output<f64, M> {
+fn at_rest<const M: usize>(
+    c: &mut Controller<f64, M>,
+    q_ld: [f64; M],
+    v_ld: [f64; M],
+    meas: Measurement<f64, M>,
+) -> Output<f64, M> {
     c.step(&meas, &Reference { link_angle_rad: q_ld, link_velocity_rad_per_s: v_ld })
 }
 
@@ -69,7 +74,9 @@ fn ff7_velocity_is_the_time_derivative_of_the_motor_reference() {
     for spring in all_springs() {
         let spec = planar2([spring, spring], [100.0, 80.0]);
         let mut c: Controller<f64, 2> = config(spec, FeedforwardSpec::Ff7).validate().unwrap();
-        let traj = |t: f64| ([0.8 * f64::sin(t), -0.5 + 0.6 * f64::cos(1.7 * t)], [0.8 * f64::cos(t), -1.02 * f64::sin(1.7 * t)]);
+        let traj = |t: f64| {
+            ([0.8 * f64::sin(t), -0.5 + 0.6 * f64::cos(1.7 * t)], [0.8 * f64::cos(t), -1.02 * f64::sin(1.7 * t)])
+        };
         let h = 1e-6;
         for &t in &[0.1, 0.9, 2.3] {
             let (q, v) = traj(t);
@@ -80,7 +87,10 @@ fn ff7_velocity_is_the_time_derivative_of_the_motor_reference() {
             let minus = at_rest(&mut c, qm, vm, Measurement::default()).motor_angle_desired_rad;
             for i in 0..2 {
                 let fd = (plus[i] - minus[i]) / (2.0 * h);
-                assert!((out.motor_velocity_desired_rad_per_s[i] - fd).abs() < 1e-4 * (1.0 + fd.abs()), "{spring:?} {i}");
+                assert!(
+                    (out.motor_velocity_desired_rad_per_s[i] - fd).abs() < 1e-4 * (1.0 + fd.abs()),
+                    "{spring:?} {i}"
+                );
             }
         }
     }
@@ -118,10 +128,14 @@ fn ff8_equals_ff7_when_the_state_is_on_the_desired_trajectory() {
             let b = at_rest(&mut ff8, q, v, on_trajectory);
             for i in 0..2 {
                 let s = 1.0 + a.motor_angle_desired_rad[i].abs();
-                assert!((a.motor_angle_desired_rad[i] - b.motor_angle_desired_rad[i]).abs() < 1e-11 * s, "{spring:?} {r:?}");
+                assert!(
+                    (a.motor_angle_desired_rad[i] - b.motor_angle_desired_rad[i]).abs() < 1e-11 * s,
+                    "{spring:?} {r:?}"
+                );
                 assert!((a.feedforward_torque_nm[i] - b.feedforward_torque_nm[i]).abs() < 1e-9, "{spring:?} {r:?}");
                 assert!(
-                    (a.motor_velocity_desired_rad_per_s[i] - b.motor_velocity_desired_rad_per_s[i]).abs() < 1e-8 * (1.0 + s),
+                    (a.motor_velocity_desired_rad_per_s[i] - b.motor_velocity_desired_rad_per_s[i]).abs()
+                        < 1e-8 * (1.0 + s),
                     "{spring:?} {r:?}"
                 );
                 // And the feedback is then zero: u = u_ff.
@@ -140,7 +154,12 @@ fn ff8_matches_its_definition_off_the_trajectory() {
     let r = user_r(&model);
     let mut c: Controller<f64, 2> = config(spec, FeedforwardSpec::Ff8 { r: Some(r) }).validate().unwrap();
     let (ql, qm, qld) = ([0.3, -0.8], [31.0, -63.5], [0.35, -0.7]);
-    let m = Measurement { link_angle_rad: ql, link_velocity_rad_per_s: [0.0; 2], motor_angle_rad: qm, motor_velocity_rad_per_s: [0.0; 2] };
+    let m = Measurement {
+        link_angle_rad: ql,
+        link_velocity_rad_per_s: [0.0; 2],
+        motor_angle_rad: qm,
+        motor_velocity_rad_per_s: [0.0; 2],
+    };
     let out = at_rest(&mut c, qld, [0.0; 2], m);
     let (r1, r2) = model.r(&ql, &qm);
     let mv = |a: &[[f64; 2]; 2], x: &[f64; 2]| [a[0][0] * x[0] + a[0][1] * x[1], a[1][0] * x[0] + a[1][1] * x[1]];
@@ -185,7 +204,11 @@ fn ff8_velocity_is_the_time_derivative_of_the_motor_reference() {
         let minus = at_rest(&mut c, qm, vm, mm).motor_angle_desired_rad;
         for i in 0..2 {
             let fd = (plus[i] - minus[i]) / (2.0 * h);
-            assert!((out.motor_velocity_desired_rad_per_s[i] - fd).abs() < 1e-4 * (1.0 + fd.abs()), "{i}: {} vs {fd}", out.motor_velocity_desired_rad_per_s[i]);
+            assert!(
+                (out.motor_velocity_desired_rad_per_s[i] - fd).abs() < 1e-4 * (1.0 + fd.abs()),
+                "{i}: {} vs {fd}",
+                out.motor_velocity_desired_rad_per_s[i]
+            );
         }
     }
 }
@@ -234,7 +257,10 @@ fn f32_controller_tracks_the_f64_controller() {
                 motor_angle_rad: cast(m.motor_angle_rad),
                 motor_velocity_rad_per_s: cast(m.motor_velocity_rad_per_s),
             };
-            let r32 = Reference { link_angle_rad: cast(r.link_angle_rad), link_velocity_rad_per_s: cast(r.link_velocity_rad_per_s) };
+            let r32 = Reference {
+                link_angle_rad: cast(r.link_angle_rad),
+                link_velocity_rad_per_s: cast(r.link_velocity_rad_per_s),
+            };
             let b = c32.step(&m32, &r32);
             assert_eq!(a.fault, None);
             assert_eq!(b.fault, None);

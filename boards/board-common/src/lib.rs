@@ -1,0 +1,28 @@
+//! The concrete controller instances board firmware links.
+//!
+//! `fw-core` is generic over the joint count and the scalar, so building it alone for a target
+//! compiles none of the step. These non-generic, never-inlined entry points monomorphize the
+//! step for the shapes we ship (f32; 1, 2 and 6 joints), so a cross build of this crate compiles
+//! the real per-tick code for the MCU, and board crates (and, later, instruction counts) have one
+//! symbol per shape.
+#![no_std]
+
+use fw_core::{Controller, Measurement, Output, Reference};
+
+macro_rules! instance {
+    ($name:ident, $m:literal) => {
+        /// One control tick of an `f32` controller with this many joints.
+        #[inline(never)]
+        pub fn $name(
+            controller: &mut Controller<f32, $m>,
+            measurement: &Measurement<f32, $m>,
+            reference: &Reference<f32, $m>,
+        ) -> Output<f32, $m> {
+            controller.step(measurement, reference)
+        }
+    };
+}
+
+instance!(step_f32_m1, 1);
+instance!(step_f32_m2, 2);
+instance!(step_f32_m6, 6);

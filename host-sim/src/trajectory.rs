@@ -1,0 +1,105 @@
+//! Reference trajectories for the link angles.
+
+/// Septic smooth step `s(τ) = 35τ⁴ − 84τ⁵ + 70τ⁶ − 20τ⁷` on `τ ∈ [0, 1]`: zero velocity,
+/// acceleration and jerk at both ends (C³ when held at the ends). Returns `(s, ds/dτ, d²s/dτ²)`.
+pub fn smooth_step(tau: f64) -> (f64, f64, f64) {
+    let t = tau.clamp(0.0, 1.0);
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let s = t3 * t * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t)));
+    let ds = t3 * (140.0 + t * (-420.0 + t * (420.0 - 140.0 * t)));
+    let dds = t2 * (420.0 + t * (-1680.0 + t * (2100.0 - 840.0 * t)));
+    (s, ds, dds)
+}
+
+/// A sequence of rest-to-rest moves through `waypoints_rad`, each taking `move_s` and followed by
+/// a hold of `hold_s`. `speed_scale` divides every time: the same path, faster or slower.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointToPoint<const M: usize> {
+    /// Start configuration, then one configuration per move, rad.
+    pub waypoints_rad: Vec<[f64; M]>,
+    /// Duration of each move at `speed_scale = 1`, s.
+    pub move_s: f64,
+    /// Hold after each move at `speed_scale = 1`, s.
+    pub hold_s: f64,
+    /// Time scaling: 2 runs the path twice as fast.
+    pub speed_scale: f64,
+}
+
+/// A sample of the reference: angle, velocity, acceleration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<const M: usize> {
+    /// rad
+    pub angle_rad: [f64; M],
+    /// rad/s
+    pub velocity_rad_per_s: [f64; M],
+    /// rad/s²
+    pub acceleration_rad_per_s2: [f64; M],
+}
+
+impl<const M: usize> PointToPoint<M> {
+    /// Total duration, s.
+    pub fn duration_s(&self) -> f64 {
+        (self.waypoints_rad.len().saturating_sub(1)) as f64 * (self.move_s + self.hold_s) / self.speed_scale
+    }
+
+    /// The reference at time `t_s` (held at the ends outside `[0, duration]`).
+    pub fn sample(&self, t_s: f64) -> Sample<M> {
+        let move_s = self.move_s / self.speed_scale;
+        let period = (self.move_s + self.hold_s) / self.speed_scale;
+        let moves = self.waypoints_rad.len().saturating_sub(1);
+        let hold =
+            |q: [f64; M]| Sample { angle_rad: q, velocity_rad_per_s: [0.0; M], acceleration_rad_per_s2: [0.0; M] };
+        let Some(first) = self.waypoints_rad.first() else {
+            return hold([0.0; M]);
+        };
+        if moves == 0 || t_s <= 0.0 {
+            return hold(*first);
+        }
+        let k = ((t_s / period) as usize).min(moves - 1);
+        let local = t_s - k as f64 * period;
+        let (a, b) = (self.waypoints_rad[k], self.waypoints_rad[k + 1]);
+        let (s, ds, dds) = smooth_step(local / move_s);
+        Sample {
+            angle_rad: core::array::from_fn(|i| a[i] + (b[i] - a[i]) * s),
+            velocity_rad_per_s: core::array::from_fn(|i| (b[i] - a[i]) * ds / move_s),
+            acceleration_rad_per_s2: core::array::from_fn(|i| (b[i] - a[i]) * dds / (move_s * move_s)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smooth_step_derivatives_and_end_conditions() {
+        assert_eq!(smooth_step(0.0), (0.0, 0.0, 0.0));
+        let (s, ds, dds) = smooth_step(1.0);
+        assert!((s - 1.0).abs() < 1e-12 && ds.abs() < 1e-12 && dds.abs() < 1e-12);
+        for i in 1..100 {
+            let t = i as f64 / 100.0;
+            let h = 1e-6;
+            let (s, ds, dds) = smooth_step(t);
+            assert!((ds - (smooth_step(t + h).0 - smooth_step(t - h).0) / (2.0 * h)).abs() < 1e-6);
+            assert!((dds - (smooth_step(t + h).1 - smooth_step(t - h).1) / (2.0 * h)).abs() < 1e-5);
+            assert!((0.0..=1.0).contains(&s));
+        }
+    }
+
+    #[test]
+    fn speed_scale_compresses_time() {
+        let mut p =
+            PointToPoint { waypoints_rad: vec![[0.0], [1.0], [0.0]], move_s: 1.0, hold_s: 0.5, speed_scale: 1.0 };
+        let slow = p.sample(0.5);
+        assert_eq!(p.duration_s(), 3.0);
+        p.speed_scale = 2.0;
+        assert_eq!(p.duration_s(), 1.5);
+        let fast = p.sample(0.25);
+        assert!((fast.angle_rad[0] - slow.angle_rad[0]).abs() < 1e-12);
+        assert!((fast.velocity_rad_per_s[0] - 2.0 * slow.velocity_rad_per_s[0]).abs() < 1e-12);
+        // Second move comes back.
+        assert!((p.sample(1.5).angle_rad[0]).abs() < 1e-12);
+        assert!((p.sample(0.6).angle_rad[0] - 1.0).abs() < 1e-12);
+    }
+}
