@@ -54,6 +54,27 @@
 //! // Holding the horizontal link: u_ff = g_l / N = 2 · 9.81 · 0.3 / 100.
 //! assert!((out.feedforward_torque_nm[0] - 0.05886).abs() < 1e-6);
 //! ```
+//!
+//! The joint count is checked at compile time: seven joints build,
+//!
+//! ```
+//! # use fw_core::*;
+//! fn build(spec: &ArmModelSpec<7>) { let _ = spec.validate(); }
+//! let f: fn(&ArmModelSpec<7>) = build;
+//! core::hint::black_box(f);
+//! ```
+//!
+//! while `M = 0` or `M > 7` is rejected ("fw-core supports 1 to 7 joints"):
+//!
+//! ```compile_fail
+//! # use fw_core::*;
+//! fn build(spec: &ArmModelSpec<8>) { let _ = spec.validate(); }
+//! let f: fn(&ArmModelSpec<8>) = build; // referencing it instantiates it
+//! core::hint::black_box(f);
+//! ```
+//!
+//! Panic-freedom of `validate` and `step` is checked at link time on Cortex-M0+ and M4F by
+//! `boards/no-panic-check`.
 #![no_std]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 #![warn(missing_docs)]

@@ -1,8 +1,9 @@
 //! `cargo xtask <command>`: the workspace's automation.
 //!
 //! - `test`: everything CI runs, on a fresh clone — installs the cross targets, then format and
-//!   lint checks, host tests (unit, integration, doc, benchmarks in test mode), and release cross
-//!   builds of the firmware-side crates for Cortex-M4F and Cortex-M0+.
+//!   lint checks, host tests (unit, integration, doc, benchmarks in test mode), release cross
+//!   builds of the firmware-side crates for Cortex-M4F and Cortex-M0+, and the link-time check
+//!   that `validate` and `step` keep no panic path (`boards/no-panic-check`).
 //! - `bench`: the criterion benchmarks of `fw-core`'s step.
 
 use std::path::{Path, PathBuf};
@@ -60,6 +61,12 @@ fn test() -> Result<(), String> {
         let mut c = cargo();
         c.args(["build", "--release", "-p", "board-common", "--target", target]);
         run(&format!("fw-core step, release, {target}"), c)?;
+    }
+    for target in TARGETS {
+        let mut c = cargo();
+        c.args(["build", "--release", "--manifest-path", "boards/no-panic-check/Cargo.toml", "--target-dir", "target"]);
+        c.args(["--target", target]);
+        run(&format!("no panic path in validate/step (link check), {target}"), c)?;
     }
     let mut c = cargo();
     c.args(["build", "--release", "-p", "fw-core", "--features", "defmt", "--target", "thumbv7em-none-eabihf"]);

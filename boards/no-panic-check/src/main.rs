@@ -1,0 +1,100 @@
+//! Link-time proof that `fw-core`'s `Config::validate` and `Controller::step` keep no panic path
+//! after optimization, for the shipped shapes (f32; 1, 2, 6 joints; FF7 and FF8).
+//!
+//! The panic handler calls a function that is declared but defined nowhere. If the optimizer
+//! cannot remove every panic (bounds check, overflow, `unwrap`, assertion) reachable from the
+//! calls below, the handler stays in the binary and the link fails with an undefined symbol
+//! naming this check. Inputs pass through `black_box`, so nothing is constant-folded away.
+//! Build only for a bare-metal target, in release:
+//! `cargo build --release -p no-panic-check --target thumbv7em-none-eabihf`.
+#![no_std]
+#![no_main]
+// The entry symbol and the deliberately undefined extern function are the only unsafe items.
+#![allow(unsafe_code)]
+
+use core::hint::black_box;
+use fw_core::*;
+
+unsafe extern "Rust" {
+    /// Intentionally undefined: referencing it means a panic path survived.
+    fn fw_core_contains_a_reachable_panic_path() -> !;
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    // SAFETY: never defined; a surviving reference is a link error, which is the point.
+    unsafe { fw_core_contains_a_reachable_panic_path() }
+}
+
+fn limits<const M: usize>() -> LimitsSpec<M> {
+    LimitsSpec {
+        torque_limit_nm: black_box([5.0; M]),
+        link_angle_limit_rad: black_box([7.0; M]),
+        link_velocity_limit_rad_per_s: black_box([20.0; M]),
+        motor_angle_limit_rad: black_box([2000.0; M]),
+        motor_velocity_limit_rad_per_s: black_box([3000.0; M]),
+    }
+}
+
+fn exercise<const M: usize>(
+    step: fn(&mut Controller<f32, M>, &Measurement<f32, M>, &Reference<f32, M>) -> Output<f32, M>,
+) {
+    let joint = JointGravitySpec {
+        origin_xyz_m: black_box([0.1, 0.0, 0.3]),
+        origin_rpy_rad: black_box([0.2, 0.0, 0.0]),
+        axis: black_box([0.0, 1.0, 0.0]),
+        link_mass_kg: black_box(2.0),
+        link_com_m: black_box([0.3, 0.0, 0.0]),
+        rotor_mass_kg: black_box(0.5),
+    };
+    let springs = black_box(
+        [SpringSpec::HarmonicDrive {
+            k1_link_side_nm_per_rad: 3.1e4,
+            k2_link_side_nm_per_rad: 5.0e4,
+            k3_link_side_nm_per_rad: 5.7e4,
+            t1_link_side_nm: 14.0,
+            t2_link_side_nm: 48.0,
+        }; M],
+    );
+    let model = ArmModelSpec {
+        gear_ratio: black_box([100.0; M]),
+        springs,
+        gravity: GravitySpec { gravity_m_per_s2: black_box([0.0, 0.0, -9.81]), joints: [joint; M] },
+    };
+    let velocity = black_box(
+        [VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: 0.05, zero_rad_per_s: 30.0, pole_rad_per_s: 600.0 }; M],
+    );
+    for feedforward in [FeedforwardSpec::Ff7, FeedforwardSpec::Ff8 { r: None }, FeedforwardSpec::RigidNone] {
+        let config = Config {
+            model,
+            feedforward: black_box(feedforward),
+            position_gain_nm_per_rad: black_box([2.0; M]),
+            velocity_feedback: velocity,
+            sample_period_s: black_box(1e-4),
+            limits: limits(),
+            plant_link_damping_nm_s_per_rad: black_box(Some([0.1; M])),
+        };
+        match config.validate::<f32>() {
+            Ok(mut controller) => {
+                let m = black_box(Measurement::<f32, M>::default());
+                let r = black_box(Reference::<f32, M>::default());
+                black_box(step(&mut controller, &m, &r));
+                controller.reset();
+            }
+            Err(e) => {
+                black_box(e);
+            }
+        }
+    }
+}
+
+/// Entry point (never run: this binary exists to be linked).
+#[unsafe(no_mangle)]
+pub extern "C" fn _start() -> ! {
+    exercise::<1>(board_common::step_f32_m1);
+    exercise::<2>(board_common::step_f32_m2);
+    exercise::<6>(board_common::step_f32_m6);
+    loop {
+        core::hint::spin_loop();
+    }
+}
