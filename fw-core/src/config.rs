@@ -8,23 +8,6 @@ use crate::linalg;
 use crate::model::{ArmModel, ArmModelSpec};
 use crate::scalar::{Real, SIN_COS_F32_ACCURATE_RANGE_RAD};
 
-/// Range limits, motor side for torques and motor quantities (f64, SI).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LimitsSpec<const M: usize> {
-    /// Saturation of the commanded motor torque `|u_i|`, N·m.
-    pub torque_limit_nm: [f64; M],
-    /// Largest valid `|θ_l|` (measured and reference), rad; at most
-    /// [`SIN_COS_F32_ACCURATE_RANGE_RAD`].
-    pub link_angle_limit_rad: [f64; M],
-    /// Largest valid `|θ̇_l|`, rad/s.
-    pub link_velocity_limit_rad_per_s: [f64; M],
-    /// Largest valid `|θ_m|`, rad (multi-turn, motor side). In `f32` the motor angle resolution
-    /// at this magnitude is about `limit · 6e-8` rad: choose the encoder zero accordingly.
-    pub motor_angle_limit_rad: [f64; M],
-    /// Largest valid `|θ̇_m|`, rad/s.
-    pub motor_velocity_limit_rad_per_s: [f64; M],
-}
-
 /// Everything the controller needs, as the user writes it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config<const M: usize> {
@@ -39,7 +22,7 @@ pub struct Config<const M: usize> {
     /// Control sample period, s (the only time quantity the step depends on).
     pub sample_period_s: f64,
     /// Measurement/reference ranges and torque saturation.
-    pub limits: LimitsSpec<M>,
+    pub limits: Limits<f64, M>,
     /// The plant's linear link-side damping `b_l`, N·m·s/rad, if known: only used to report
     /// Assumption 8.1 (`D_0 + B K_v Bᵀ > 0`), which depends on the plant, not the controller.
     pub plant_link_damping_nm_s_per_rad: Option<[f64; M]>,
@@ -153,20 +136,12 @@ impl<const M: usize> Config<M> {
             assumption_8_1,
             velocity_passivity_margin_nm_s_per_rad: filters.map(|f| f.passivity_margin_nm_s_per_rad),
         };
-        let c = |a: &[f64; M]| a.map(S::from_f64);
-        let limits = Limits {
-            torque_limit_nm: c(&l.torque_limit_nm),
-            link_angle_limit_rad: c(&l.link_angle_limit_rad),
-            link_velocity_limit_rad_per_s: c(&l.link_velocity_limit_rad_per_s),
-            motor_angle_limit_rad: c(&l.motor_angle_limit_rad),
-            motor_velocity_limit_rad_per_s: c(&l.motor_velocity_limit_rad_per_s),
-        };
         Ok(Controller::from_validated(
             model.cast(),
             feedforward,
-            c(&self.position_gain_nm_per_rad),
+            self.position_gain_nm_per_rad.map(S::from_f64),
             filters.map(|f| f.cast()),
-            limits,
+            l.cast(),
             report,
         ))
     }

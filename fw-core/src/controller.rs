@@ -9,19 +9,36 @@ use crate::feedforward::{self, Feedforward, FeedforwardOutput};
 use crate::model::ArmModel;
 use crate::scalar::Real;
 
-/// Validated limits in the controller's scalar.
+/// Range limits, motor side for torques and motor quantities, SI. Configured in `f64`
+/// ([`crate::Config::limits`]), held by the controller in its scalar.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits<S, const M: usize> {
-    /// `|u|` saturation, N·m (motor side).
+    /// Saturation of the commanded motor torque `|u_i|`, N·m.
     pub torque_limit_nm: [S; M],
-    /// Valid `|θ_l|`, rad.
+    /// Largest valid `|θ_l|` (measured and reference), rad; at most
+    /// [`crate::scalar::SIN_COS_F32_ACCURATE_RANGE_RAD`].
     pub link_angle_limit_rad: [S; M],
-    /// Valid `|θ̇_l|`, rad/s.
+    /// Largest valid `|θ̇_l|`, rad/s.
     pub link_velocity_limit_rad_per_s: [S; M],
-    /// Valid `|θ_m|`, rad.
+    /// Largest valid `|θ_m|`, rad (multi-turn, motor side). In `f32` the motor angle resolution
+    /// at this magnitude is about `limit · 6e-8` rad: choose the encoder zero accordingly.
     pub motor_angle_limit_rad: [S; M],
-    /// Valid `|θ̇_m|`, rad/s.
+    /// Largest valid `|θ̇_m|`, rad/s.
     pub motor_velocity_limit_rad_per_s: [S; M],
+}
+
+impl<const M: usize> Limits<f64, M> {
+    /// Convert to the controller's scalar.
+    pub fn cast<S: Real>(&self) -> Limits<S, M> {
+        let c = |a: &[f64; M]| a.map(S::from_f64);
+        Limits {
+            torque_limit_nm: c(&self.torque_limit_nm),
+            link_angle_limit_rad: c(&self.link_angle_limit_rad),
+            link_velocity_limit_rad_per_s: c(&self.link_velocity_limit_rad_per_s),
+            motor_angle_limit_rad: c(&self.motor_angle_limit_rad),
+            motor_velocity_limit_rad_per_s: c(&self.motor_velocity_limit_rad_per_s),
+        }
+    }
 }
 
 /// Sensor readings of one tick. Link-side fields are read only by FF8.

@@ -39,7 +39,7 @@
 //!     position_gain_nm_per_rad: [2.0],
 //!     velocity_feedback: [VelocityFeedbackSpec::Static { gain_nm_s_per_rad: 0.05 }],
 //!     sample_period_s: 1e-4,
-//!     limits: LimitsSpec {
+//!     limits: Limits {
 //!         torque_limit_nm: [1.0],
 //!         link_angle_limit_rad: [3.2],
 //!         link_velocity_limit_rad_per_s: [10.0],
@@ -92,7 +92,7 @@ pub mod model;
 pub mod scalar;
 pub mod spring;
 
-pub use config::{Assumption81, Config, LimitsSpec, ValidationReport};
+pub use config::{Assumption81, Config, ValidationReport};
 pub use controller::{Controller, JointMask, Limits, Measurement, Output, Reference};
 pub use error::{ConfigError, Fault, FaultCode, Field, PdBlock};
 pub use feedback::VelocityFeedbackSpec;

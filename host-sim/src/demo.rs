@@ -44,7 +44,7 @@ pub fn config(spring: SpringSpec, ff: FeedforwardSpec<1>) -> Config<1> {
         position_gain_nm_per_rad: [0.4],
         velocity_feedback: [VelocityFeedbackSpec::Static { gain_nm_s_per_rad: 0.006 }],
         sample_period_s: 1.0 / CONTROL_RATE_HZ,
-        limits: LimitsSpec {
+        limits: Limits {
             torque_limit_nm: [0.5],
             link_angle_limit_rad: [3.5],
             link_velocity_limit_rad_per_s: [20.0],

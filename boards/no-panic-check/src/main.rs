@@ -26,8 +26,8 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
     unsafe { fw_core_contains_a_reachable_panic_path() }
 }
 
-fn limits<const M: usize>() -> LimitsSpec<M> {
-    LimitsSpec {
+fn limits<const M: usize>() -> Limits<f64, M> {
+    Limits {
         torque_limit_nm: black_box([5.0; M]),
         link_angle_limit_rad: black_box([7.0; M]),
         link_velocity_limit_rad_per_s: black_box([20.0; M]),

@@ -5,8 +5,8 @@ use fw_core::*;
 
 pub const G: f64 = 9.81;
 
-pub fn limits<const M: usize>() -> LimitsSpec<M> {
-    LimitsSpec {
+pub fn limits<const M: usize>() -> Limits<f64, M> {
+    Limits {
         torque_limit_nm: [5.0; M],
         link_angle_limit_rad: [7.0; M],
         link_velocity_limit_rad_per_s: [20.0; M],
