@@ -8,7 +8,10 @@
 //! hold. The multi-body plant built from URDF, the scenarios, the certificate and the sweeps
 //! are planned (issues 3 and 6) and are not here yet.
 
+pub mod arm;
 pub mod closed_loop;
 pub mod demo;
+pub mod dynamics;
 pub mod single_joint;
+pub mod spatial;
 pub mod trajectory;
