@@ -275,7 +275,7 @@ fn dot6<T: Real>(a: &V6<T>, b: &V6<T>) -> T {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::arm::{Drive, Inertial, Joint};
     use fw_core::SpringSpec;

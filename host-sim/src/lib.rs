@@ -12,6 +12,8 @@ pub mod arm;
 pub mod closed_loop;
 pub mod demo;
 pub mod dynamics;
+pub mod integrate;
+pub mod plant;
 pub mod single_joint;
 pub mod spatial;
 pub mod trajectory;

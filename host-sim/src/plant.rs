@@ -1,0 +1,261 @@
+//! The full flexible-joint plant (3.1): `M(q) q̈ + C(q, q̇) q̇ + D(q̇) + r(q) = B u`, with
+//! `q = [θ_l; θ_m]`, `r = [g_l + N k_1; −k_1]` from fw-core's model, `B = [0; I]`.
+//!
+//! Forward dynamics: `M` by CRBA, `C q̇` by RNEA, then a Cholesky solve. With `n = 2m ≤ 14`
+//! coordinates the `O(n³)` factorization is a few hundred flops and is exact up to round-off,
+//! so an `O(n)` articulated-body solve would buy nothing here.
+
+use crate::arm::{Arm, Drive};
+use crate::dynamics::Dynamics;
+use crate::integrate::System;
+use fw_core::{ArmModel, ConfigError};
+
+/// Coulomb friction is smoothed as `F_c tanh(v / v_s)` with this `v_s`, rad/s, so the ODE stays
+/// Lipschitz; `tanh(v)·v ≥ 0` keeps the friction dissipative.
+pub const COULOMB_SMOOTHING_RAD_PER_S: f64 = 1e-3;
+
+/// Plant state `x = [θ_l; θ_m; θ̇_l; θ̇_m]` (length `4m`).
+pub type PlantState = Vec<f64>;
+
+/// Why an arm cannot be simulated with `M` joints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PlantError {
+    /// The arm has a different number of joints.
+    JointCount {
+        /// Joints in the arm.
+        arm: usize,
+        /// Joints requested.
+        requested: usize,
+    },
+    /// fw-core rejected the model (springs, gravity table).
+    Model(ConfigError),
+}
+
+impl std::fmt::Display for PlantError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlantError::JointCount { arm, requested } => write!(f, "arm has {arm} joints, {requested} requested"),
+            PlantError::Model(e) => write!(f, "arm model: {e}"),
+        }
+    }
+}
+impl std::error::Error for PlantError {}
+
+/// The plant of an `M`-joint arm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plant<const M: usize> {
+    dynamics: Dynamics,
+    model: ArmModel<f64, M>,
+    drives: [Drive; M],
+}
+
+/// Generalized forces acting on the plant at a state, for checking a model (`host-sim dynamics`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Forces {
+    /// `M(q)`.
+    pub mass_matrix: Vec<Vec<f64>>,
+    /// `C(q, q̇) q̇`.
+    pub bias: Vec<f64>,
+    /// `g(q)` (link rows from fw-core's gravity model, motor rows zero).
+    pub gravity: Vec<f64>,
+    /// `k(q) = [N k_1; −k_1]`.
+    pub spring: Vec<f64>,
+    /// `D(q̇)`.
+    pub friction: Vec<f64>,
+}
+
+impl<const M: usize> Plant<M> {
+    /// Build the plant of `arm`.
+    pub fn new(arm: &Arm) -> Result<Self, PlantError> {
+        let spec = arm.arm_model_spec::<M>().ok_or(PlantError::JointCount { arm: arm.joint_count(), requested: M })?;
+        let model = spec.validate().map_err(PlantError::Model)?;
+        Ok(Self { dynamics: Dynamics::new(arm), model, drives: core::array::from_fn(|i| arm.joints[i].drive) })
+    }
+
+    /// The fw-core model the plant uses (the controller is configured from the same spec).
+    pub fn model(&self) -> &ArmModel<f64, M> {
+        &self.model
+    }
+
+    /// The rigid-body dynamics.
+    pub fn dynamics(&self) -> &Dynamics {
+        &self.dynamics
+    }
+
+    /// The drives.
+    pub fn drives(&self) -> &[Drive; M] {
+        &self.drives
+    }
+
+    fn split(x: &[f64]) -> ([f64; M], [f64; M], &[f64], &[f64]) {
+        let ql: [f64; M] = core::array::from_fn(|i| x[i]);
+        let qm: [f64; M] = core::array::from_fn(|i| x[M + i]);
+        (ql, qm, &x[..2 * M], &x[2 * M..])
+    }
+
+    /// All generalized forces at state `x`.
+    pub fn forces(&self, x: &[f64]) -> Forces {
+        let (ql, qm, q, qd) = Self::split(x);
+        let g = self.model.gravity().torques(&ql);
+        let k = self.model.spring_torques_nm(&ql, &qm);
+        let n = self.model.gear_ratio();
+        let smooth = |v: f64, c: f64| c * (v / COULOMB_SMOOTHING_RAD_PER_S).tanh();
+        let mut gravity = vec![0.0; 2 * M];
+        let mut spring = vec![0.0; 2 * M];
+        let mut friction = vec![0.0; 2 * M];
+        for i in 0..M {
+            let d = &self.drives[i];
+            gravity[i] = g[i];
+            spring[i] = n[i] * k[i];
+            spring[M + i] = -k[i];
+            friction[i] = d.link_viscous_nm_s_per_rad * qd[i] + smooth(qd[i], d.link_coulomb_nm);
+            friction[M + i] = d.motor_viscous_nm_s_per_rad * qd[M + i] + smooth(qd[M + i], d.motor_coulomb_nm);
+        }
+        Forces { mass_matrix: self.dynamics.mass_matrix(q), bias: self.dynamics.bias(q, qd), gravity, spring, friction }
+    }
+
+    /// `ẋ` for motor torques `u` (N·m, motor side).
+    pub fn derivative(&self, x: &[f64], u_nm: &[f64; M], dx: &mut [f64]) {
+        let f = self.forces(x);
+        let n = 2 * M;
+        let mass = nalgebra::DMatrix::from_fn(n, n, |r, c| f.mass_matrix[r][c]);
+        let rhs = nalgebra::DVector::from_fn(n, |r, _| {
+            let u = if r >= M { u_nm[r - M] } else { 0.0 };
+            u - f.bias[r] - f.friction[r] - f.gravity[r] - f.spring[r]
+        });
+        // M is symmetric positive definite for every physical arm (checked in the tests); a
+        // failed factorization means a broken arm description, reported as NaN accelerations.
+        let qdd = match nalgebra::Cholesky::new(mass) {
+            Some(ch) => ch.solve(&rhs),
+            None => nalgebra::DVector::from_element(n, f64::NAN),
+        };
+        dx[..n].copy_from_slice(&x[n..]);
+        for r in 0..n {
+            dx[n + r] = qdd[r];
+        }
+    }
+
+    /// Total energy `½ q̇ᵀ M q̇ + P_gravity + P_spring`, J.
+    pub fn energy_j(&self, x: &[f64]) -> f64 {
+        self.kinetic_energy_j(x) + self.potential_energy_j(x)
+    }
+
+    /// `½ q̇ᵀ M q̇`, J.
+    pub fn kinetic_energy_j(&self, x: &[f64]) -> f64 {
+        let (_, _, q, qd) = Self::split(x);
+        let m = self.dynamics.mass_matrix(q);
+        0.5 * (0..2 * M).map(|r| (0..2 * M).map(|c| qd[r] * m[r][c] * qd[c]).sum::<f64>()).sum::<f64>()
+    }
+
+    /// Gravity and spring potential, J.
+    pub fn potential_energy_j(&self, x: &[f64]) -> f64 {
+        let (ql, qm, _, _) = Self::split(x);
+        self.model.potential_energy_j(&ql, &qm)
+    }
+
+    /// The state at rest with the links at `θ_l` and each motor where its spring holds gravity
+    /// (`N k_1(δ) = −g_l`), i.e. FF7's `θ_md` for a resting reference.
+    pub fn equilibrium(&self, link_angle_rad: &[f64; M]) -> PlantState {
+        let g = self.model.gravity().torques(link_angle_rad);
+        let n = self.model.gear_ratio();
+        let mut x = vec![0.0; 4 * M];
+        for i in 0..M {
+            let d = self.model.springs()[i].newton_inverse(-g[i] / n[i], 0.0).deflection_rad;
+            x[i] = link_angle_rad[i];
+            x[M + i] = n[i] * link_angle_rad[i] - d;
+        }
+        x
+    }
+}
+
+/// The plant with motor torques held constant (zero-order hold between controller ticks).
+#[derive(Debug)]
+pub struct Held<'a, const M: usize> {
+    /// The plant.
+    pub plant: &'a Plant<M>,
+    /// Held motor torques, N·m.
+    pub torque_nm: [f64; M],
+}
+
+impl<const M: usize> System for Held<'_, M> {
+    fn dim(&self) -> usize {
+        4 * M
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        self.plant.derivative(x, &self.torque_nm, dx);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arm::RotorMounting;
+    use crate::dynamics::tests::{planar2, spatial3};
+    use crate::integrate::{Dopri54, rk4_step};
+
+    fn perturbed<const M: usize>(plant: &Plant<M>, ql: [f64; M]) -> PlantState {
+        let mut x = plant.equilibrium(&ql);
+        for i in 0..M {
+            x[M + i] += 0.05 * (i as f64 + 1.0); // deflect the springs
+            x[2 * M + i] = 0.8 - 0.3 * i as f64; // link velocities
+            x[3 * M + i] = -20.0 + 15.0 * i as f64; // motor velocities
+        }
+        x
+    }
+
+    #[test]
+    fn energy_is_conserved_without_damping_adaptive_10_s() {
+        for mounting in [RotorMounting::PrecedingLink, RotorMounting::Inertial] {
+            let plant = Plant::<3>::new(&spatial3(mounting)).unwrap();
+            let mut x = perturbed(&plant, [0.3, -0.6, 1.0]);
+            let e0 = plant.energy_j(&x);
+            let held = Held { plant: &plant, torque_nm: [0.0; 3] };
+            let dp = Dopri54 { rtol: 1e-12, atol: 1e-12, max_step_s: 1e-2, min_step_s: 1e-12 };
+            let (mut worst, mut ke_max, mut h) = (0.0f64, 0.0f64, 0.0);
+            for k in 0..100 {
+                let stats = dp.integrate(&held, 0.1 * k as f64, 0.1 * (k + 1) as f64, &mut x, h).unwrap();
+                h = stats.last_step_s;
+                worst = worst.max((plant.energy_j(&x) - e0).abs());
+                ke_max = ke_max.max(plant.kinetic_energy_j(&x));
+            }
+            // Relative to the energy that sloshes between kinetic and potential.
+            let relative = worst / ke_max;
+            assert!(relative < 1e-8, "{mounting:?}: drift {relative:e} of the kinetic energy scale {ke_max} J");
+        }
+    }
+
+    #[test]
+    fn energy_never_increases_with_damping_and_no_input() {
+        let mut arm = planar2(RotorMounting::PrecedingLink);
+        for j in &mut arm.joints {
+            j.drive.link_viscous_nm_s_per_rad = 0.2;
+            j.drive.link_coulomb_nm = 0.3;
+            j.drive.motor_viscous_nm_s_per_rad = 1e-4;
+            j.drive.motor_coulomb_nm = 2e-3;
+        }
+        let plant = Plant::<2>::new(&arm).unwrap();
+        let mut x = perturbed(&plant, [0.2, 0.5]);
+        let held = Held { plant: &plant, torque_nm: [0.0; 2] };
+        let mut e = plant.energy_j(&x);
+        let e0 = e;
+        for k in 0..20_000 {
+            rk4_step(&held, k as f64 * 1e-4, &mut x, 1e-4);
+            let e1 = plant.energy_j(&x);
+            assert!(e1 <= e + 1e-9 * e0.abs(), "energy rose at step {k}: {e} -> {e1}");
+            e = e1;
+        }
+        assert!(e < e0 - 1.0, "friction dissipated only {} J", e0 - e);
+    }
+
+    #[test]
+    fn equilibrium_holds_with_the_feedforward_torque() {
+        let plant = Plant::<3>::new(&spatial3(RotorMounting::PrecedingLink)).unwrap();
+        let ql = [0.4, -0.3, 0.8];
+        let x = plant.equilibrium(&ql);
+        // u = −k_1 on each motor (= g_l/N, FF7's u_ff) keeps it at rest.
+        let k = plant.model().spring_torques_nm(&ql, &core::array::from_fn(|i| x[3 + i]));
+        let mut dx = vec![0.0; 12];
+        plant.derivative(&x, &k.map(|v| -v), &mut dx);
+        assert!(dx.iter().all(|v| v.abs() < 1e-9), "{dx:?}");
+    }
+}
