@@ -13,6 +13,11 @@ use crate::scalar::Real;
 /// Velocity feedback of one joint, as configured (motor side, SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)
+)]
 pub enum VelocityFeedbackSpec {
     /// `C_v(w) = K_v w`.
     Static {

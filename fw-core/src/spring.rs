@@ -15,6 +15,11 @@ use crate::scalar::Real;
 /// Spring data as a catalog gives it: link side, SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)
+)]
 pub enum SpringSpec {
     /// `τ_l = K_l φ`.
     Linear {

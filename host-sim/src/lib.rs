@@ -13,6 +13,7 @@ pub mod closed_loop;
 pub mod demo;
 pub mod dynamics;
 pub mod integrate;
+pub mod load;
 pub mod plant;
 pub mod single_joint;
 pub mod spatial;
