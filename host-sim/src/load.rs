@@ -164,7 +164,7 @@ fn chain(
         }
     };
     let link_by_name: BTreeMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-    let mut out: Vec<(String, [f64; 3], [f64; 3], [f64; 3], Inertial)> = Vec::new();
+    let mut out: Vec<ChainJoint> = Vec::new();
     let mut current = root;
     // Pose of the current URDF link's frame in the frame of the last movable joint (fixed-joint
     // merging); identity until a fixed joint is met.
