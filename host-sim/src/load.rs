@@ -145,11 +145,11 @@ fn merge(a: &Inertial, b: &Inertial, rotation: &Mat3, offset: &[f64; 3]) -> Iner
     }
 }
 
-/// Parse a URDF into the chain of revolute joints: `(name, origin xyz, origin rpy, axis, link)`.
-fn chain(
-    robot: &urdf_rs::Robot,
-    file: &Path,
-) -> Result<Vec<(String, [f64; 3], [f64; 3], [f64; 3], Inertial)>, LoadError> {
+/// A movable joint of the URDF chain: name, origin xyz, origin rpy, unit axis, child link.
+type ChainJoint = (String, [f64; 3], [f64; 3], [f64; 3], Inertial);
+
+/// Parse a URDF into the chain of revolute joints.
+fn chain(robot: &urdf_rs::Robot, file: &Path) -> Result<Vec<ChainJoint>, LoadError> {
     use urdf_rs::JointType;
     let children: std::collections::HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
     let roots: Vec<&urdf_rs::Link> = robot.links.iter().filter(|l| !children.contains(l.name.as_str())).collect();
