@@ -1,108 +1,240 @@
-//! Sampled-data closed loop: the plant integrated between ticks, the controller's torque held
-//! (zero-order hold) over each sample period, exactly as a drive runs it.
+//! Sampled-data closed loop: the plant integrated between controller ticks with the torque held
+//! (zero-order hold), the controller being fw-core's real `step`, sensors in between.
 
-use crate::single_joint::{SingleJointPlant, State};
+use crate::integrate::{Dopri54, StepTooSmall, rk4_step};
+use crate::plant::{Held, Plant, PlantState};
 use crate::trajectory::PointToPoint;
 use fw_core::{Controller, Measurement, Real, Reference};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+
+/// How the plant is integrated over one sample period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Integrator {
+    /// `substeps` classical RK4 steps per sample period.
+    Rk4 {
+        /// Steps per sample period.
+        substeps: usize,
+    },
+    /// Adaptive Dormand–Prince 5(4), restarted at every tick (the held torque jumps there).
+    Dopri54 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+}
+
+/// Sensor model between plant and controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sensors {
+    /// Round angles to the drives' encoder resolution (counts per revolution of the drive file).
+    pub quantize: bool,
+    /// Standard deviation of additive angle noise, rad (both sides).
+    pub angle_noise_rad: f64,
+    /// Standard deviation of additive velocity noise, rad/s (motor side; link side scaled by
+    /// `1/N`). Velocities are what a drive's estimator delivers, modelled as the true velocity
+    /// plus this noise.
+    pub velocity_noise_rad_per_s: f64,
+    /// Measurement delay in samples.
+    pub delay_samples: usize,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+impl Default for Sensors {
+    fn default() -> Self {
+        Self { quantize: false, angle_noise_rad: 0.0, velocity_noise_rad_per_s: 0.0, delay_samples: 0, seed: 1 }
+    }
+}
 
 /// One logged tick.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TraceRow {
+pub struct TraceRow<const M: usize> {
     /// s
     pub time_s: f64,
     /// θ_ld, rad
-    pub link_angle_desired_rad: f64,
-    /// θ_l, rad
-    pub link_angle_rad: f64,
-    /// θ_m, rad
-    pub motor_angle_rad: f64,
+    pub link_angle_desired_rad: [f64; M],
+    /// θ_l (true), rad
+    pub link_angle_rad: [f64; M],
+    /// θ_m (true), rad
+    pub motor_angle_rad: [f64; M],
     /// θ_md, rad
-    pub motor_angle_desired_rad: f64,
+    pub motor_angle_desired_rad: [f64; M],
     /// u, N·m
-    pub torque_nm: f64,
+    pub torque_nm: [f64; M],
     /// u_ff, N·m
-    pub feedforward_torque_nm: f64,
-    /// Torque saturated this tick.
-    pub saturated: bool,
+    pub feedforward_torque_nm: [f64; M],
+    /// Saturated joints (bit mask).
+    pub saturated: u8,
+    /// Fault code, 0 if none.
+    pub fault_code: u8,
 }
 
-/// Tracking figures of a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Per-joint tracking figures of a run.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
-    /// max |θ_l − θ_ld|, rad
-    pub max_link_error_rad: f64,
-    /// RMS of θ_l − θ_ld, rad
-    pub rms_link_error_rad: f64,
-    /// |θ_l − θ_ld| at the end, rad
-    pub final_link_error_rad: f64,
-    /// max |u|, N·m
-    pub max_torque_nm: f64,
-    /// Fraction of ticks with saturated torque.
-    pub saturated_fraction: f64,
-    /// Whether any tick faulted.
-    pub faulted: bool,
+    /// max |θ_l − θ_ld| per joint, rad
+    pub max_link_error_rad: Vec<f64>,
+    /// RMS of θ_l − θ_ld per joint, rad
+    pub rms_link_error_rad: Vec<f64>,
+    /// |θ_l − θ_ld| at the end per joint, rad
+    pub final_link_error_rad: Vec<f64>,
+    /// max |u| per joint, N·m
+    pub max_torque_nm: Vec<f64>,
+    /// Time spent saturated per joint, s
+    pub saturation_time_s: Vec<f64>,
+    /// First fault, as `(time, code, joint)`.
+    pub first_fault: Option<(f64, u8, u8)>,
 }
 
-/// Run `controller` against `plant` along `trajectory` for `duration_s`.
-///
-/// The plant starts at rest in equilibrium at the trajectory's start; each sample period is
-/// `substeps` RK4 steps. Link sensors are ideal (the controller reads what FF8 needs).
-pub fn run_single_joint<S: Real>(
-    plant: &SingleJointPlant,
-    controller: &mut Controller<S, 1>,
-    trajectory: &PointToPoint<1>,
-    duration_s: f64,
-    sample_period_s: f64,
-    substeps: usize,
-) -> (Vec<TraceRow>, Summary) {
-    let ticks = (duration_s / sample_period_s).round() as usize;
-    let h = sample_period_s / substeps as f64;
-    let mut x: State = plant.equilibrium(trajectory.sample(0.0).angle_rad[0]);
-    let mut trace = Vec::with_capacity(ticks);
-    let (mut max_e, mut sum_e2, mut max_u, mut sat, mut faulted) = (0.0f64, 0.0, 0.0f64, 0usize, false);
-    for k in 0..ticks {
-        let t = k as f64 * sample_period_s;
-        let r = trajectory.sample(t);
-        let s = S::from_f64;
-        let m = Measurement {
-            link_angle_rad: [s(x.link_angle_rad)],
-            link_velocity_rad_per_s: [s(x.link_velocity_rad_per_s)],
-            motor_angle_rad: [s(x.motor_angle_rad)],
-            motor_velocity_rad_per_s: [s(x.motor_velocity_rad_per_s)],
-        };
-        let reference =
-            Reference { link_angle_rad: [s(r.angle_rad[0])], link_velocity_rad_per_s: [s(r.velocity_rad_per_s[0])] };
-        let out = controller.step(&m, &reference);
-        let u = out.torque_nm[0].to_f64();
-        let e = x.link_angle_rad - r.angle_rad[0];
-        max_e = max_e.max(e.abs());
-        sum_e2 += e * e;
-        max_u = max_u.max(u.abs());
-        sat += usize::from(out.saturated.any());
-        faulted |= out.fault.is_some();
-        trace.push(TraceRow {
-            time_s: t,
-            link_angle_desired_rad: r.angle_rad[0],
-            link_angle_rad: x.link_angle_rad,
-            motor_angle_rad: x.motor_angle_rad,
-            motor_angle_desired_rad: out.motor_angle_desired_rad[0].to_f64(),
-            torque_nm: u,
-            feedforward_torque_nm: out.feedforward_torque_nm[0].to_f64(),
-            saturated: out.saturated.any(),
-        });
-        for _ in 0..substeps {
-            x = plant.rk4_step(&x, u, h);
+/// A run could not be completed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RunError {
+    /// The adaptive integrator failed.
+    Integrator(StepTooSmall),
+    /// The plant state became non-finite (unstable loop or too large a step).
+    Diverged {
+        /// s
+        time_s: f64,
+    },
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Integrator(e) => write!(f, "{e}"),
+            RunError::Diverged { time_s } => write!(f, "plant state not finite at t = {time_s} s"),
         }
     }
-    let final_e = trace.last().map_or(0.0, |row| (row.link_angle_rad - row.link_angle_desired_rad).abs());
-    let n = ticks.max(1) as f64;
-    let summary = Summary {
-        max_link_error_rad: max_e,
-        rms_link_error_rad: (sum_e2 / n).sqrt(),
-        final_link_error_rad: final_e,
-        max_torque_nm: max_u,
-        saturated_fraction: sat as f64 / n,
-        faulted,
+}
+impl std::error::Error for RunError {}
+
+/// Timing of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// Run length, s.
+    pub duration_s: f64,
+    /// Controller sample period, s.
+    pub sample_period_s: f64,
+    /// Plant integration.
+    pub integrator: Integrator,
+}
+
+fn quantize(x: f64, counts_per_rev: Option<u32>) -> f64 {
+    match counts_per_rev {
+        Some(c) if c > 0 => {
+            let res = std::f64::consts::TAU / f64::from(c);
+            (x / res).round() * res
+        }
+        _ => x,
+    }
+}
+
+/// Run `controller` against `plant` along `trajectory`. The plant starts at rest in the static
+/// equilibrium of the trajectory's start. `progress` is called with the fraction done.
+pub fn run<S: Real, const M: usize>(
+    plant: &Plant<M>,
+    controller: &mut Controller<S, M>,
+    trajectory: &PointToPoint<M>,
+    timing: &Timing,
+    sensors: &Sensors,
+    mut progress: impl FnMut(f64),
+) -> Result<(Vec<TraceRow<M>>, Summary), RunError> {
+    let period = timing.sample_period_s;
+    let ticks = (timing.duration_s / period).round() as usize;
+    let mut x: PlantState = plant.equilibrium(&trajectory.sample(0.0).angle_rad);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(sensors.seed);
+    let angle_noise = Normal::new(0.0, sensors.angle_noise_rad.max(0.0)).ok();
+    let velocity_noise = Normal::new(0.0, sensors.velocity_noise_rad_per_s.max(0.0)).ok();
+    let drives = plant.drives();
+    let n = plant.model().gear_ratio();
+    let mut history: std::collections::VecDeque<Measurement<S, M>> = std::collections::VecDeque::new();
+    let mut trace = Vec::with_capacity(ticks);
+    let mut summary = Summary {
+        max_link_error_rad: vec![0.0; M],
+        rms_link_error_rad: vec![0.0; M],
+        final_link_error_rad: vec![0.0; M],
+        max_torque_nm: vec![0.0; M],
+        saturation_time_s: vec![0.0; M],
+        first_fault: None,
     };
-    (trace, summary)
+    let mut h_guess = 0.0;
+    for k in 0..ticks {
+        let t = k as f64 * period;
+        let r = trajectory.sample(t);
+        let mut noise = |d: &Option<Normal<f64>>, scale: f64| d.as_ref().map_or(0.0, |d| d.sample(&mut rng) * scale);
+        let mut measured = Measurement::<S, M>::default();
+        for i in 0..M {
+            let (ql, qm, vl, vm) = (x[i], x[M + i], x[2 * M + i], x[3 * M + i]);
+            let (cl, cm) = if sensors.quantize {
+                (drives[i].link_encoder_counts_per_rev, drives[i].motor_encoder_counts_per_rev)
+            } else {
+                (None, None)
+            };
+            measured.link_angle_rad[i] = S::from_f64(quantize(ql + noise(&angle_noise, 1.0), cl));
+            measured.motor_angle_rad[i] = S::from_f64(quantize(qm + noise(&angle_noise, 1.0), cm));
+            measured.link_velocity_rad_per_s[i] = S::from_f64(vl + noise(&velocity_noise, 1.0 / n[i]));
+            measured.motor_velocity_rad_per_s[i] = S::from_f64(vm + noise(&velocity_noise, 1.0));
+        }
+        history.push_back(measured);
+        let delayed =
+            if history.len() > sensors.delay_samples { history.pop_front() } else { history.front().copied() };
+        let m = delayed.unwrap_or(measured);
+        let reference = Reference {
+            link_angle_rad: r.angle_rad.map(S::from_f64),
+            link_velocity_rad_per_s: r.velocity_rad_per_s.map(S::from_f64),
+        };
+        let out = controller.step(&m, &reference);
+        let u: [f64; M] = out.torque_nm.map(|v| v.to_f64());
+        for i in 0..M {
+            let e = (x[i] - r.angle_rad[i]).abs();
+            summary.max_link_error_rad[i] = summary.max_link_error_rad[i].max(e);
+            summary.rms_link_error_rad[i] += e * e;
+            summary.final_link_error_rad[i] = e;
+            summary.max_torque_nm[i] = summary.max_torque_nm[i].max(u[i].abs());
+            if out.saturated.contains(i) {
+                summary.saturation_time_s[i] += period;
+            }
+        }
+        if let (None, Some(f)) = (summary.first_fault, out.fault) {
+            summary.first_fault = Some((t, f.code as u8, f.joint));
+        }
+        trace.push(TraceRow {
+            time_s: t,
+            link_angle_desired_rad: r.angle_rad,
+            link_angle_rad: core::array::from_fn(|i| x[i]),
+            motor_angle_rad: core::array::from_fn(|i| x[M + i]),
+            motor_angle_desired_rad: out.motor_angle_desired_rad.map(|v| v.to_f64()),
+            torque_nm: u,
+            feedforward_torque_nm: out.feedforward_torque_nm.map(|v| v.to_f64()),
+            saturated: out.saturated.0,
+            fault_code: out.fault.map_or(0, |f| f.code as u8),
+        });
+        let held = Held { plant, torque_nm: u };
+        match timing.integrator {
+            Integrator::Rk4 { substeps } => {
+                let h = period / substeps.max(1) as f64;
+                for s in 0..substeps.max(1) {
+                    rk4_step(&held, t + s as f64 * h, &mut x, h);
+                }
+            }
+            Integrator::Dopri54 { rtol, atol } => {
+                let dp = Dopri54 { rtol, atol, max_step_s: period, min_step_s: period * 1e-9 };
+                let stats = dp.integrate(&held, t, t + period, &mut x, h_guess).map_err(RunError::Integrator)?;
+                h_guess = stats.last_step_s;
+            }
+        }
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(RunError::Diverged { time_s: t + period });
+        }
+        if k % 256 == 0 {
+            progress(k as f64 / ticks.max(1) as f64);
+        }
+    }
+    for v in &mut summary.rms_link_error_rad {
+        *v = (*v / ticks.max(1) as f64).sqrt();
+    }
+    progress(1.0);
+    Ok((trace, summary))
 }

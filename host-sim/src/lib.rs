@@ -3,10 +3,18 @@
 //! The std harness that runs `fw-core`'s controller — the very same `step` the firmware runs —
 //! in closed loop against simulated flexible-joint plants.
 //!
-//! Today it holds the single-joint plant (Spong's model, exact for one link whose rotor sits on
-//! the base), a smooth trajectory generator, and the sampled-data closed loop with zero-order
-//! hold. The multi-body plant built from URDF, the scenarios, the certificate and the sweeps
-//! are planned (issues 3 and 6) and are not here yet.
+//! - [`load`]: arms as robotics users write them, a URDF plus a drives file (TOML) keyed by
+//!   joint name; five arms ship in `arms/`.
+//! - [`dynamics`], [`plant`]: the tree of link and rotor bodies (Featherstone's spatial algebra),
+//!   `M(q)`, Christoffel `C(q, q̇)`, and the full plant (3.1) with fw-core's springs and gravity
+//!   and viscous + Coulomb friction on both sides of every spring.
+//! - [`integrate`]: RK4 and adaptive Dormand–Prince 5(4).
+//! - [`closed_loop`], [`scenario`]: the sampled-data loop (zero-order hold, encoder quantization,
+//!   noise, delay) calling the real `Controller::step`, driven by scenario files.
+//! - [`output`], [`demo`]: trace CSV, summary JSON, SVG plots; the shipped demo.
+//!
+//! Not here yet (issues 3 and 6): `host-sim dynamics`/`export`, the Lagrange-stability
+//! certificate, sweeps.
 
 pub mod arm;
 pub mod closed_loop;
@@ -14,7 +22,8 @@ pub mod demo;
 pub mod dynamics;
 pub mod integrate;
 pub mod load;
+pub mod output;
 pub mod plant;
-pub mod single_joint;
+pub mod scenario;
 pub mod spatial;
 pub mod trajectory;

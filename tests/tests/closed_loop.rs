@@ -1,62 +1,132 @@
-//! fw-core's f32 controller in closed loop with the single-joint plant.
+//! fw-core's controller in closed loop with host-sim's full plant, built from the shipped URDFs.
 
-use fw_core::{Controller, FeedforwardSpec, SpringSpec};
-use host_sim::closed_loop::run_single_joint;
+use host_sim::closed_loop::{self, Integrator, Sensors, Timing};
 use host_sim::demo;
+use host_sim::load::load_named;
+use host_sim::plant::Plant;
+use host_sim::scenario::{FeedforwardName, Scenario};
 
-const LINEAR: SpringSpec = SpringSpec::Linear { stiffness_link_side_nm_per_rad: demo::STIFFNESS_LINK_SIDE_NM_PER_RAD };
-const HARMONIC: SpringSpec = SpringSpec::HarmonicDrive {
-    k1_link_side_nm_per_rad: 1.0e4,
-    k2_link_side_nm_per_rad: 1.5e4,
-    k3_link_side_nm_per_rad: 1.8e4,
-    t1_link_side_nm: 2.0,
-    t2_link_side_nm: 6.0,
-};
+fn max(v: &[f64]) -> f64 {
+    v.iter().copied().fold(0.0, f64::max)
+}
 
 #[test]
 fn ff7_and_ff8_remove_the_static_error_the_rigid_baseline_leaves() {
-    for spring in [LINEAR, HARMONIC] {
-        let rigid = demo::run(spring, FeedforwardSpec::RigidNone, 1.0).unwrap();
-        let ff7 = demo::run(spring, FeedforwardSpec::Ff7, 1.0).unwrap();
-        let ff8 = demo::run(spring, FeedforwardSpec::Ff8 { r: None }, 1.0).unwrap();
-        // At rest FF7/FF8 are exact (gravity and spring compensated): the error converges to 0.
-        // The rigid reference leaves the gravity deflection plus the PD's static offset,
-        // g/(N K_p) / N + g/K_l ≈ 1.3 mrad at the final pose.
-        assert!(rigid.final_link_error_rad > 1e-3, "{rigid:?}");
-        assert!(ff7.final_link_error_rad < 1e-5, "{ff7:?}");
-        assert!(ff8.final_link_error_rad < 1e-5, "{ff8:?}");
+    for arm in ["spong1", "planar2"] {
+        let run = |ff| demo::run_variant(arm, ff, 1.0, |_| {}).unwrap().summary;
+        let (rigid, ff7, ff8) = (run(FeedforwardName::Rigid), run(FeedforwardName::Ff7), run(FeedforwardName::Ff8));
+        // At rest FF7/FF8 compensate gravity and spring exactly: the final error converges to 0.
+        // The rigid reference leaves the spring's gravity deflection plus the PD's static
+        // offset g/(N² K_p) (≈ 1.3 mrad on spong1).
+        assert!(max(&rigid.final_link_error_rad) > 1e-3, "{arm}: {rigid:?}");
+        assert!(max(&ff7.final_link_error_rad) < 1e-5, "{arm}: {ff7:?}");
+        assert!(max(&ff8.final_link_error_rad) < 1e-5, "{arm}: {ff8:?}");
         // During motion the missing inertial terms leave a bounded error, smaller than rigid's.
-        for s in [ff7, ff8] {
-            assert!(s.max_link_error_rad < 0.8 * rigid.max_link_error_rad, "{s:?} vs {rigid:?}");
-            assert!(!s.faulted && s.saturated_fraction == 0.0);
+        for s in [&ff7, &ff8] {
+            assert!(max(&s.max_link_error_rad) < 0.8 * max(&rigid.max_link_error_rad), "{arm}: {s:?} vs {rigid:?}");
+            assert!(s.first_fault.is_none() && max(&s.saturation_time_s) == 0.0);
         }
     }
 }
 
 #[test]
 fn tracking_error_grows_with_trajectory_speed() {
-    // Section 8: FF7/FF8 omit M θ̈_d and C θ̇_d, so the ultimate error scales with the desired
-    // velocity and acceleration bounds γ_d, γ_dd.
+    // Section 8: FF7/FF8 omit M θ̈_d and C θ̇_d, so the error scales with the desired velocity
+    // and acceleration bounds γ_d, γ_dd.
     let errors: Vec<f64> = [0.5, 1.0, 2.0]
         .iter()
-        .map(|&speed| demo::run(LINEAR, FeedforwardSpec::Ff7, speed).unwrap().max_link_error_rad)
+        .map(|&speed| {
+            max(&demo::run_variant("spong1", FeedforwardName::Ff7, speed, |_| {}).unwrap().summary.max_link_error_rad)
+        })
         .collect();
     assert!(errors[0] < errors[1] && errors[1] < errors[2], "{errors:?}");
-    // Acceleration-dominated: doubling speed multiplies the error by roughly four (within 2..6).
+    // Acceleration-dominated: doubling the speed multiplies the error by roughly four.
     let ratio = errors[2] / errors[1];
     assert!((2.0..6.0).contains(&ratio), "{errors:?}");
 }
 
 #[test]
 fn f32_and_f64_controllers_give_the_same_closed_loop() {
-    let cfg = demo::config(HARMONIC, FeedforwardSpec::Ff8 { r: None });
-    let plant = demo::plant(HARMONIC);
-    let traj = demo::trajectory(1.0);
-    let mut c32: Controller<f32, 1> = cfg.validate().unwrap();
-    let mut c64: Controller<f64, 1> = cfg.validate().unwrap();
-    let period = 1.0 / demo::CONTROL_RATE_HZ;
-    let (a, _) = run_single_joint(&plant, &mut c32, &traj, 2.0, period, 10);
-    let (b, _) = run_single_joint(&plant, &mut c64, &traj, 2.0, period, 10);
-    let worst = a.iter().zip(&b).map(|(x, y)| (x.link_angle_rad - y.link_angle_rad).abs()).fold(0.0, f64::max);
-    assert!(worst < 2e-6, "closed-loop link angle difference f32 vs f64: {worst:e} rad");
+    let path = demo::scenario_path("planar2");
+    let mut s = Scenario::from_file(&path).unwrap();
+    s.controller.feedforward = FeedforwardName::Ff8;
+    s.duration_s = Some(1.5);
+    let arm = s.load_arm(path.parent().unwrap()).unwrap();
+    let a = s.run(&arm, &path, |_| {}).unwrap();
+    s.controller.scalar = host_sim::scenario::ScalarName::F64;
+    let b = s.run(&arm, &path, |_| {}).unwrap();
+    let worst = a
+        .trace
+        .iter()
+        .zip(&b.trace)
+        .flat_map(|(x, y)| (0..2).map(move |j| (x[3 + j] - y[3 + j]).abs()))
+        .fold(0.0, f64::max);
+    assert!(worst < 5e-6, "closed-loop link angle difference f32 vs f64: {worst:e} rad");
+}
+
+#[test]
+fn quantized_noisy_delayed_sensors_keep_the_loop_stable() {
+    let path = demo::scenario_path("planar2");
+    let s = Scenario::from_file(&path).unwrap();
+    let arm = load_named("planar2").unwrap();
+    let (config, trajectory, mut timing, _) = s.build::<2>(&arm, &path).unwrap();
+    timing.duration_s = 2.5;
+    let plant = Plant::<2>::new(&arm).unwrap();
+    let run = |sensors: Sensors| {
+        let mut c: fw_core::Controller<f32, 2> = config.validate().unwrap();
+        closed_loop::run(&plant, &mut c, &trajectory, &timing, &sensors, |_| {}).unwrap().1
+    };
+    let ideal = run(Sensors::default());
+    let real = run(Sensors {
+        quantize: true,
+        angle_noise_rad: 1e-5,
+        velocity_noise_rad_per_s: 0.05,
+        delay_samples: 1,
+        seed: 7,
+    });
+    assert!(real.first_fault.is_none());
+    // Same order of tracking error; not identical (the sensors do act).
+    let (a, b) = (max(&ideal.max_link_error_rad), max(&real.max_link_error_rad));
+    assert!(b < 2.0 * a && (a - b).abs() > 1e-9, "ideal {a}, real {b}");
+}
+
+#[test]
+fn rk4_at_the_shipped_substeps_matches_the_adaptive_reference() {
+    // The step each arm needs: the scenarios' RK4 substeps against Dormand–Prince at rtol 1e-10
+    // over the first 0.3 s of the closed loop (FF7, f64 controller so only the plant differs).
+    for name in ["spong1", "planar2", "puma6"] {
+        let path = demo::scenario_path(name);
+        let s = Scenario::from_file(&path).unwrap();
+        let arm = load_named(name).unwrap();
+        macro_rules! check {
+            ($m:literal) => {{
+                let (config, trajectory, mut timing, sensors) = s.build::<$m>(&arm, &path).unwrap();
+                timing.duration_s = 0.3;
+                let plant = Plant::<$m>::new(&arm).unwrap();
+                let mut c1: fw_core::Controller<f64, $m> = config.validate().unwrap();
+                let (fixed, _) = closed_loop::run(&plant, &mut c1, &trajectory, &timing, &sensors, |_| {}).unwrap();
+                let mut c2: fw_core::Controller<f64, $m> = config.validate().unwrap();
+                let reference_timing =
+                    Timing { integrator: Integrator::Dopri54 { rtol: 1e-10, atol: 1e-12 }, ..timing };
+                let (adaptive, _) =
+                    closed_loop::run(&plant, &mut c2, &trajectory, &reference_timing, &sensors, |_| {}).unwrap();
+                let worst = fixed
+                    .iter()
+                    .zip(&adaptive)
+                    .flat_map(|(a, b)| (0..$m).map(move |j| (a.link_angle_rad[j] - b.link_angle_rad[j]).abs()))
+                    .fold(0.0, f64::max);
+                assert!(
+                    worst < 1e-7,
+                    "{name}: RK4 at {:?} differs from the reference by {worst:e} rad",
+                    timing.integrator
+                );
+            }};
+        }
+        match arm.joint_count() {
+            1 => check!(1),
+            2 => check!(2),
+            6 => check!(6),
+            n => panic!("{n}"),
+        }
+    }
 }

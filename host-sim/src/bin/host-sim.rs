@@ -1,8 +1,11 @@
 //! `host-sim`: closed-loop runs of fw-core on simulated elastic-joint arms.
 
 use clap::{Parser, Subcommand};
-use fw_core::{FeedforwardSpec, SpringSpec};
-use host_sim::demo;
+use host_sim::demo::{self, DemoRow};
+use host_sim::scenario::{FeedforwardName, Scenario};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(version, about = "Closed-loop runs of fw-core's controller on simulated elastic-joint arms")]
@@ -13,66 +16,76 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Track a trajectory with one elastic joint: rigid baseline vs FF7 vs FF8, f32 controller.
+    /// Run the shipped demo scenarios with the rigid baseline, FF7 and FF8 and print the table.
     Demo {
         /// Trajectory speed scale (2 = twice as fast).
         #[arg(long, default_value_t = 1.0)]
         speed: f64,
+        /// Also write every run's outputs under this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Only these scenarios (default: spong1, planar2, puma6).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+    },
+    /// Run a scenario file and write trace.csv, summary.json and SVG plots.
+    Run {
+        /// Scenario TOML file.
+        scenario: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
-fn main() -> std::process::ExitCode {
+fn bar(len: u64, label: String) -> ProgressBar {
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template("{msg:<24} [{bar:40}] {percent:>3}% {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb.set_message(label);
+    pb
+}
+
+fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Demo { speed } => {
-            let springs = [
-                ("linear", SpringSpec::Linear { stiffness_link_side_nm_per_rad: demo::STIFFNESS_LINK_SIDE_NM_PER_RAD }),
-                (
-                    "harmonic-drive",
-                    SpringSpec::HarmonicDrive {
-                        k1_link_side_nm_per_rad: 1.0e4,
-                        k2_link_side_nm_per_rad: 1.5e4,
-                        k3_link_side_nm_per_rad: 1.8e4,
-                        t1_link_side_nm: 2.0,
-                        t2_link_side_nm: 6.0,
-                    },
-                ),
-            ];
-            println!(
-                "single elastic joint, N = {}, {} Hz f32 controller, speed x{speed}",
-                demo::GEAR_RATIO,
-                demo::CONTROL_RATE_HZ
-            );
-            println!(
-                "{:<15} {:<10} {:>14} {:>14} {:>14} {:>12} {:>6}",
-                "spring", "ff", "max |e| mrad", "rms e mrad", "final e mrad", "max |u| N·m", "sat %"
-            );
-            for (spring_name, spring) in springs {
-                for (name, ff) in [
-                    ("rigid", FeedforwardSpec::RigidNone),
-                    ("FF7", FeedforwardSpec::Ff7),
-                    ("FF8", FeedforwardSpec::Ff8 { r: None }),
-                ] {
-                    match demo::run(spring, ff, speed) {
-                        Ok(s) => println!(
-                            "{:<15} {:<10} {:>14.3} {:>14.3} {:>14.4} {:>12.4} {:>6.2}{}",
-                            spring_name,
-                            name,
-                            1e3 * s.max_link_error_rad,
-                            1e3 * s.rms_link_error_rad,
-                            1e3 * s.final_link_error_rad,
-                            s.max_torque_nm,
-                            100.0 * s.saturated_fraction,
-                            if s.faulted { "  FAULT" } else { "" }
-                        ),
-                        Err(e) => {
-                            eprintln!("{spring_name} {name}: invalid configuration: {e}");
-                            return std::process::ExitCode::FAILURE;
-                        }
+    let result: Result<(), Box<dyn std::error::Error>> = match cli.command {
+        Command::Demo { speed, out, only } => (|| {
+            let names: Vec<String> =
+                if only.is_empty() { demo::DEMO_SCENARIOS.iter().map(|s| s.to_string()).collect() } else { only };
+            let mut rows = Vec::new();
+            for name in &names {
+                for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+                    let pb = bar(1000, format!("{name} {ff:?}"));
+                    let run = demo::run_variant(name, ff, speed, |f| pb.set_position((f * 1000.0) as u64))?;
+                    pb.finish_and_clear();
+                    if let Some(dir) = &out {
+                        host_sim::output::write_run(&run, &dir.join(format!("{name}-{ff:?}").to_lowercase()))?;
                     }
+                    rows.push(DemoRow { scenario: name.clone(), feedforward: ff, run });
                 }
             }
-            std::process::ExitCode::SUCCESS
+            println!("fw-core f32 controller on the full elastic-joint plant, speed x{speed}");
+            print!("{}", demo::table(&rows));
+            Ok(())
+        })(),
+        Command::Run { scenario, out } => (|| {
+            let s = Scenario::from_file(&scenario)?;
+            let arm = s.load_arm(scenario.parent().unwrap_or(Path::new(".")))?;
+            let pb = bar(1000, scenario.display().to_string());
+            let run = s.run(&arm, &scenario, |f| pb.set_position((f * 1000.0) as u64))?;
+            pb.finish_and_clear();
+            host_sim::output::write_run(&run, &out)?;
+            println!("{}", serde_json::to_string_pretty(&host_sim::output::summary_json(&run))?);
+            Ok(())
+        })(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("host-sim: {e}");
+            ExitCode::FAILURE
         }
     }
 }

@@ -1,0 +1,372 @@
+//! Scenarios: arm, controller, trajectory, duration, rates, sensors and integrator in one TOML
+//! file, and running one end to end.
+
+use crate::arm::Arm;
+use crate::closed_loop::{self, Integrator, RunError, Sensors, Summary, Timing, TraceRow};
+use crate::load::{self, LoadError};
+use crate::plant::{Plant, PlantError};
+use crate::trajectory::PointToPoint;
+use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Real, VelocityFeedbackSpec};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A scenario file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Shipped arm name or a directory with `arm.urdf` and `drives.toml` (relative to the file).
+    pub arm: String,
+    /// Run length, s (default: the trajectory plus 0.5 s).
+    pub duration_s: Option<f64>,
+    /// The controller.
+    pub controller: ControllerSection,
+    /// The reference.
+    pub trajectory: TrajectorySection,
+    /// Plant integration.
+    #[serde(default)]
+    pub integrator: IntegratorSection,
+    /// Sensors.
+    #[serde(default)]
+    pub sensors: SensorsSection,
+}
+
+/// Feedforward choice.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum FeedforwardName {
+    /// Rigid-joint baseline (`θ_md = N θ_ld`, no feedforward torque).
+    Rigid,
+    /// FF7.
+    Ff7,
+    /// FF8 with `R` the springs' linear part.
+    Ff8,
+}
+
+/// Controller scalar.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScalarName {
+    /// `f32`, as on an M4F.
+    #[default]
+    F32,
+    /// `f64`.
+    F64,
+}
+
+/// `[controller]`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSection {
+    /// rigid | ff7 | ff8
+    pub feedforward: FeedforwardName,
+    /// f32 | f64
+    #[serde(default)]
+    pub scalar: ScalarName,
+    /// Controller rate, Hz.
+    pub sample_rate_hz: f64,
+    /// `K_p` per joint, N·m/rad (motor side).
+    pub position_gain_nm_per_rad: Vec<f64>,
+    /// `C_v` per joint.
+    pub velocity_feedback: Vec<VelocityFeedbackSpec>,
+    /// Largest |θ_l| accepted, rad (default 2π for every joint).
+    pub link_angle_limit_rad: Option<f64>,
+    /// Largest |θ̇_l| accepted, rad/s (default 20).
+    pub link_velocity_limit_rad_per_s: Option<f64>,
+}
+
+/// `[trajectory]`: rest-to-rest moves through waypoints.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectorySection {
+    /// Start, then one configuration per move, rad.
+    pub waypoints_rad: Vec<Vec<f64>>,
+    /// Duration of each move at speed scale 1, s.
+    pub move_s: f64,
+    /// Hold after each move at speed scale 1, s.
+    #[serde(default)]
+    pub hold_s: f64,
+    /// Time scaling (2 = twice as fast).
+    #[serde(default = "one")]
+    pub speed_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// `[integrator]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(tag = "method", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum IntegratorSection {
+    /// Fixed-step RK4.
+    Rk4 {
+        /// Steps per controller sample.
+        substeps: usize,
+    },
+    /// Adaptive Dormand–Prince 5(4).
+    Dopri54 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+}
+
+impl Default for IntegratorSection {
+    fn default() -> Self {
+        IntegratorSection::Rk4 { substeps: 10 }
+    }
+}
+
+/// `[sensors]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorsSection {
+    /// Quantize angles to the drives' encoder resolution.
+    pub quantize: bool,
+    /// Angle noise σ, rad.
+    pub angle_noise_rad: f64,
+    /// Motor velocity noise σ, rad/s.
+    pub velocity_noise_rad_per_s: f64,
+    /// Measurement delay, samples.
+    pub delay_samples: usize,
+    /// Noise seed.
+    pub seed: u64,
+}
+
+impl Default for SensorsSection {
+    fn default() -> Self {
+        let s = Sensors::default();
+        Self {
+            quantize: s.quantize,
+            angle_noise_rad: s.angle_noise_rad,
+            velocity_noise_rad_per_s: s.velocity_noise_rad_per_s,
+            delay_samples: s.delay_samples,
+            seed: s.seed,
+        }
+    }
+}
+
+/// Why a scenario could not run.
+#[derive(Debug)]
+pub enum ScenarioError {
+    /// The scenario file (unreadable, bad TOML, inconsistent with the arm).
+    File {
+        /// The file.
+        file: PathBuf,
+        /// What was wrong.
+        message: String,
+    },
+    /// The arm files.
+    Arm(LoadError),
+    /// The plant.
+    Plant(PlantError),
+    /// fw-core rejected the controller configuration.
+    Controller(ConfigError),
+    /// The run failed.
+    Run(RunError),
+}
+
+impl std::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ScenarioError::File { file, message } => write!(f, "{}: {message}", file.display()),
+            ScenarioError::Arm(e) => write!(f, "{e}"),
+            ScenarioError::Plant(e) => write!(f, "{e}"),
+            ScenarioError::Controller(e) => write!(f, "controller configuration: {e}"),
+            ScenarioError::Run(e) => write!(f, "run: {e}"),
+        }
+    }
+}
+impl std::error::Error for ScenarioError {}
+
+/// The outcome of a run, joint count erased.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOutput {
+    /// The arm.
+    pub arm: String,
+    /// Joint names.
+    pub joint_names: Vec<String>,
+    /// Trace rows flattened: per tick `[t, θ_ld.., θ_l.., θ_m.., θ_md.., u.., u_ff.., saturated, fault]`.
+    pub trace: Vec<Vec<f64>>,
+    /// Column names of `trace`.
+    pub columns: Vec<String>,
+    /// Figures.
+    pub summary: Summary,
+}
+
+impl Scenario {
+    /// Read a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::File { file: path.to_path_buf(), message: e.to_string() })?;
+        toml::from_str(&text).map_err(|e| ScenarioError::File { file: path.to_path_buf(), message: e.to_string() })
+    }
+
+    /// Load the scenario's arm (a shipped name, or a directory relative to `base_dir`).
+    pub fn load_arm(&self, base_dir: &Path) -> Result<Arm, ScenarioError> {
+        let spec = if load::SHIPPED_ARMS.contains(&self.arm.as_str()) {
+            self.arm.clone()
+        } else {
+            base_dir.join(&self.arm).display().to_string()
+        };
+        load::load_named(&spec).map_err(ScenarioError::Arm)
+    }
+
+    /// Controller configuration, trajectory, timing and sensors for an `M`-joint arm.
+    pub fn build<const M: usize>(
+        &self,
+        arm: &Arm,
+        file: &Path,
+    ) -> Result<(Config<M>, PointToPoint<M>, Timing, Sensors), ScenarioError> {
+        let bad = |message: String| ScenarioError::File { file: file.to_path_buf(), message };
+        let per_joint = |name: &str, len: usize| -> Result<(), ScenarioError> {
+            if len == M {
+                Ok(())
+            } else {
+                Err(bad(format!("{name} has {len} entries; arm '{}' has {M} joints", arm.name)))
+            }
+        };
+        let c = &self.controller;
+        per_joint("controller.position_gain_nm_per_rad", c.position_gain_nm_per_rad.len())?;
+        per_joint("controller.velocity_feedback", c.velocity_feedback.len())?;
+        if self.trajectory.waypoints_rad.is_empty() {
+            return Err(bad("trajectory.waypoints_rad is empty".into()));
+        }
+        for (k, w) in self.trajectory.waypoints_rad.iter().enumerate() {
+            per_joint(&format!("trajectory.waypoints_rad[{k}]"), w.len())?;
+        }
+        if !(c.sample_rate_hz.is_finite() && c.sample_rate_hz > 0.0) {
+            return Err(bad(format!("controller.sample_rate_hz = {}: must be > 0", c.sample_rate_hz)));
+        }
+        let t = &self.trajectory;
+        if !(t.move_s > 0.0 && t.hold_s >= 0.0 && t.speed_scale > 0.0) {
+            return Err(bad("trajectory: need move_s > 0, hold_s >= 0, speed_scale > 0".into()));
+        }
+        let model =
+            arm.arm_model_spec::<M>().ok_or_else(|| bad(format!("arm '{}' does not have {M} joints", arm.name)))?;
+        let link_angle = c.link_angle_limit_rad.unwrap_or(std::f64::consts::TAU);
+        let link_velocity = c.link_velocity_limit_rad_per_s.unwrap_or(20.0);
+        let n = model.gear_ratio;
+        let config = Config {
+            model,
+            feedforward: match c.feedforward {
+                FeedforwardName::Rigid => FeedforwardSpec::RigidNone,
+                FeedforwardName::Ff7 => FeedforwardSpec::Ff7,
+                FeedforwardName::Ff8 => FeedforwardSpec::Ff8 { r: None },
+            },
+            position_gain_nm_per_rad: core::array::from_fn(|i| c.position_gain_nm_per_rad[i]),
+            velocity_feedback: core::array::from_fn(|i| c.velocity_feedback[i]),
+            sample_period_s: 1.0 / c.sample_rate_hz,
+            limits: Limits {
+                torque_limit_nm: core::array::from_fn(|i| arm.joints[i].drive.torque_limit_nm),
+                link_angle_limit_rad: [link_angle; M],
+                link_velocity_limit_rad_per_s: [link_velocity; M],
+                motor_angle_limit_rad: core::array::from_fn(|i| n[i] * (link_angle + 1.0)),
+                motor_velocity_limit_rad_per_s: core::array::from_fn(|i| 2.0 * n[i] * link_velocity),
+            },
+            plant_link_damping_nm_s_per_rad: Some(core::array::from_fn(|i| {
+                arm.joints[i].drive.link_viscous_nm_s_per_rad
+            })),
+        };
+        let trajectory = PointToPoint {
+            waypoints_rad: t.waypoints_rad.iter().map(|w| core::array::from_fn(|i| w[i])).collect(),
+            move_s: t.move_s,
+            hold_s: t.hold_s,
+            speed_scale: t.speed_scale,
+        };
+        let timing = Timing {
+            duration_s: self.duration_s.unwrap_or(trajectory.duration_s() + 0.5),
+            sample_period_s: 1.0 / c.sample_rate_hz,
+            integrator: match self.integrator {
+                IntegratorSection::Rk4 { substeps } => Integrator::Rk4 { substeps },
+                IntegratorSection::Dopri54 { rtol, atol } => Integrator::Dopri54 { rtol, atol },
+            },
+        };
+        let s = self.sensors;
+        let sensors = Sensors {
+            quantize: s.quantize,
+            angle_noise_rad: s.angle_noise_rad,
+            velocity_noise_rad_per_s: s.velocity_noise_rad_per_s,
+            delay_samples: s.delay_samples,
+            seed: s.seed,
+        };
+        Ok((config, trajectory, timing, sensors))
+    }
+
+    /// Run the scenario on `arm`. `progress` receives the fraction done.
+    pub fn run(&self, arm: &Arm, file: &Path, progress: impl FnMut(f64)) -> Result<RunOutput, ScenarioError> {
+        match arm.joint_count() {
+            1 => self.run_m::<1>(arm, file, progress),
+            2 => self.run_m::<2>(arm, file, progress),
+            3 => self.run_m::<3>(arm, file, progress),
+            4 => self.run_m::<4>(arm, file, progress),
+            5 => self.run_m::<5>(arm, file, progress),
+            6 => self.run_m::<6>(arm, file, progress),
+            7 => self.run_m::<7>(arm, file, progress),
+            n => {
+                Err(ScenarioError::File { file: file.to_path_buf(), message: format!("{n} joints: 1 to 7 supported") })
+            }
+        }
+    }
+
+    fn run_m<const M: usize>(
+        &self,
+        arm: &Arm,
+        file: &Path,
+        progress: impl FnMut(f64),
+    ) -> Result<RunOutput, ScenarioError> {
+        let (config, trajectory, timing, sensors) = self.build::<M>(arm, file)?;
+        let plant = Plant::<M>::new(arm).map_err(ScenarioError::Plant)?;
+        let (trace, summary) = match self.controller.scalar {
+            ScalarName::F32 => run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
+            ScalarName::F64 => run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
+        };
+        let names: Vec<String> = arm.joints.iter().map(|j| j.name.clone()).collect();
+        let mut columns = vec!["time_s".to_string()];
+        for group in [
+            "link_angle_desired_rad",
+            "link_angle_rad",
+            "motor_angle_rad",
+            "motor_angle_desired_rad",
+            "torque_nm",
+            "feedforward_torque_nm",
+        ] {
+            columns.extend(names.iter().map(|n| format!("{group}.{n}")));
+        }
+        columns.push("saturated_mask".into());
+        columns.push("fault_code".into());
+        let rows = trace.iter().map(flatten).collect();
+        Ok(RunOutput { arm: arm.name.clone(), joint_names: names, trace: rows, columns, summary })
+    }
+}
+
+fn flatten<const M: usize>(r: &TraceRow<M>) -> Vec<f64> {
+    let mut v = Vec::with_capacity(3 + 6 * M);
+    v.push(r.time_s);
+    for group in [
+        &r.link_angle_desired_rad,
+        &r.link_angle_rad,
+        &r.motor_angle_rad,
+        &r.motor_angle_desired_rad,
+        &r.torque_nm,
+        &r.feedforward_torque_nm,
+    ] {
+        v.extend_from_slice(group);
+    }
+    v.push(f64::from(r.saturated));
+    v.push(f64::from(r.fault_code));
+    v
+}
+
+fn run_with<S: Real, const M: usize>(
+    plant: &Plant<M>,
+    config: &Config<M>,
+    trajectory: &PointToPoint<M>,
+    timing: &Timing,
+    sensors: &Sensors,
+    progress: impl FnMut(f64),
+) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
+    let mut controller: Controller<S, M> = config.validate().map_err(ScenarioError::Controller)?;
+    closed_loop::run(plant, &mut controller, trajectory, timing, sensors, progress).map_err(ScenarioError::Run)
+}
