@@ -81,6 +81,7 @@
 // Parallel per-joint arrays read clearest with an index.
 #![allow(clippy::needless_range_loop)]
 
+pub mod blob;
 pub mod config;
 pub mod controller;
 pub mod error;
@@ -92,6 +93,7 @@ pub mod model;
 pub mod scalar;
 pub mod spring;
 
+pub use blob::BlobError;
 pub use config::{Assumption81, Config, ValidationReport};
 pub use controller::{Controller, JointMask, Limits, Measurement, Output, Reference};
 pub use error::{ConfigError, Fault, FaultCode, Field, PdBlock};

@@ -12,14 +12,16 @@
 //! - [`closed_loop`], [`scenario`]: the sampled-data loop (zero-order hold, encoder quantization,
 //!   noise, delay) calling the real `Controller::step`, driven by scenario files.
 //! - [`output`], [`demo`]: trace CSV, summary JSON, SVG plots; the shipped demo.
+//! - [`export`]: the fw-core model of an arm as Rust source or binary blob; `M`, `C`, `g`, `k`
+//!   at a state as JSON.
 //!
-//! Not here yet (issues 3 and 6): `host-sim dynamics`/`export`, the Lagrange-stability
-//! certificate, sweeps.
+//! Not here yet (issue 6): the Lagrange-stability certificate and the sweeps.
 
 pub mod arm;
 pub mod closed_loop;
 pub mod demo;
 pub mod dynamics;
+pub mod export;
 pub mod integrate;
 pub mod load;
 pub mod output;

@@ -130,3 +130,23 @@ fn rk4_at_the_shipped_substeps_matches_the_adaptive_reference() {
         }
     }
 }
+
+#[test]
+fn firmware_arm_models_are_the_exported_current_ones() {
+    // boards/board-common/src/arms/*.rs must equal `host-sim export` of the shipped arms.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../boards/board-common/src/arms");
+    for name in ["spong1", "planar2", "puma6"] {
+        let arm = load_named(name).unwrap();
+        let expected = host_sim::export::rust_source(&arm).unwrap();
+        let file = dir.join(format!("{name}.rs"));
+        let found = std::fs::read_to_string(&file).unwrap();
+        assert!(
+            found == expected,
+            "{} is out of date: run `cargo run -p host-sim -- export {name} --out {}`",
+            file.display(),
+            file.display()
+        );
+    }
+    // And they are the models the plant uses.
+    assert_eq!(board_common::arms::puma6::ARM_MODEL, load_named("puma6").unwrap().arm_model_spec::<6>().unwrap());
+}

@@ -64,6 +64,11 @@ fn exercise<const M: usize>(
     let velocity = black_box(
         [VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: 0.05, zero_rad_per_s: 30.0, pole_rad_per_s: 600.0 }; M],
     );
+    // The blob decoder runs at start-up on the target too.
+    let mut blob = [0u8; fw_core::blob::blob_len(7)];
+    if model.to_blob(&mut blob).is_ok() {
+        black_box(ArmModelSpec::<M>::from_blob(black_box(&blob)));
+    }
     for feedforward in [FeedforwardSpec::Ff7, FeedforwardSpec::Ff8 { r: None }, FeedforwardSpec::RigidNone] {
         let config = Config {
             model,

@@ -26,7 +26,7 @@
   <joint name="shoulder" type="revolute">
     <parent link="waist_link"/>
     <child link="shoulder_link"/>
-    <origin xyz="0.0 0.0 0.0" rpy="1.570796 0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14" upper="3.14" effort="100" velocity="3.0"/>
   </joint>
@@ -54,7 +54,7 @@
   <joint name="wrist_roll" type="revolute">
     <parent link="elbow_link"/>
     <child link="wrist_roll_link"/>
-    <origin xyz="0.0203 0.0 0.15005" rpy="-1.570796 0.0 0.0"/>
+    <origin xyz="0.0203 0.0 0.15005" rpy="-1.5707963267948966 0.0 0.0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14" upper="3.14" effort="100" velocity="3.0"/>
   </joint>
@@ -68,7 +68,7 @@
   <joint name="wrist_pitch" type="revolute">
     <parent link="wrist_roll_link"/>
     <child link="wrist_pitch_link"/>
-    <origin xyz="0.0 0.0 0.4318" rpy="1.570796 0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.4318" rpy="1.5707963267948966 0.0 0.0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14" upper="3.14" effort="100" velocity="3.0"/>
   </joint>
@@ -82,7 +82,7 @@
   <joint name="flange_roll" type="revolute">
     <parent link="wrist_pitch_link"/>
     <child link="flange_roll_link"/>
-    <origin xyz="0.0 0.0 0.0" rpy="-1.570796 0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.14" upper="3.14" effort="100" velocity="3.0"/>
   </joint>

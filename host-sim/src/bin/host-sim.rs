@@ -28,6 +28,25 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
     },
+    /// Print M(q), C(q, q̇), C q̇, g, k and D at a state as JSON, for checking a model.
+    Dynamics {
+        /// Shipped arm name or directory with arm.urdf and drives.toml.
+        arm: String,
+        /// θ_l, θ_m, θ̇_l, θ̇_m (4m comma-separated numbers; default: all zero).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        state: Vec<f64>,
+    },
+    /// Write the arm's fw-core model (gear ratios, springs, gravity table) for the firmware.
+    Export {
+        /// Shipped arm name or directory with arm.urdf and drives.toml.
+        arm: String,
+        /// rust (source defining ARM_MODEL) or blob (versioned binary, see fw_core::blob).
+        #[arg(long, default_value = "rust")]
+        format: String,
+        /// Output file (default: standard output for rust; required for blob).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run a scenario file and write trace.csv, summary.json and SVG plots.
     Run {
         /// Scenario TOML file.
@@ -68,6 +87,27 @@ fn main() -> ExitCode {
             }
             println!("fw-core f32 controller on the full elastic-joint plant, speed x{speed}");
             print!("{}", demo::table(&rows));
+            Ok(())
+        })(),
+        Command::Dynamics { arm, state } => (|| {
+            let arm = host_sim::load::load_named(&arm)?;
+            let state = if state.is_empty() { vec![0.0; 4 * arm.joint_count()] } else { state };
+            let v = host_sim::export::dynamics_json(&arm, &state)?;
+            println!("{}", serde_json::to_string_pretty(&v)?);
+            Ok(())
+        })(),
+        Command::Export { arm, format, out } => (|| {
+            let arm = host_sim::load::load_named(&arm)?;
+            let bytes = match format.as_str() {
+                "rust" => host_sim::export::rust_source(&arm)?.into_bytes(),
+                "blob" => host_sim::export::blob(&arm)?,
+                other => return Err(format!("--format {other}: expected rust or blob").into()),
+            };
+            match out {
+                Some(path) => host_sim::output::write_atomic(&path, &bytes)?,
+                None if format == "rust" => print!("{}", String::from_utf8_lossy(&bytes)),
+                None => return Err("--format blob needs --out FILE".into()),
+            }
             Ok(())
         })(),
         Command::Run { scenario, out } => (|| {
