@@ -3,7 +3,7 @@
 
 use crate::integrate::{Dopri54, StepTooSmall, rk4_step};
 use crate::plant::{Held, Plant, PlantState};
-use crate::trajectory::PointToPoint;
+use crate::trajectory::Trajectory;
 use fw_core::{Controller, Measurement, Real, Reference};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -40,11 +40,21 @@ pub struct Sensors {
     pub delay_samples: usize,
     /// Seed of the noise.
     pub seed: u64,
+    /// Whether link-side encoders exist. Without them the link fields of the measurement are NaN
+    /// (FF7 and the rigid baseline do not read them; FF8 needs them and would fault).
+    pub link_sensors: bool,
 }
 
 impl Default for Sensors {
     fn default() -> Self {
-        Self { quantize: false, angle_noise_rad: 0.0, velocity_noise_rad_per_s: 0.0, delay_samples: 0, seed: 1 }
+        Self {
+            quantize: false,
+            angle_noise_rad: 0.0,
+            velocity_noise_rad_per_s: 0.0,
+            delay_samples: 0,
+            seed: 1,
+            link_sensors: true,
+        }
     }
 }
 
@@ -136,7 +146,7 @@ fn quantize(x: f64, counts_per_rev: Option<u32>) -> f64 {
 pub fn run<S: Real, const M: usize>(
     plant: &Plant<M>,
     controller: &mut Controller<S, M>,
-    trajectory: &PointToPoint<M>,
+    trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
     mut progress: impl FnMut(f64),
@@ -175,6 +185,10 @@ pub fn run<S: Real, const M: usize>(
             measured.link_angle_rad[i] = S::from_f64(quantize(ql + noise(&angle_noise, 1.0), cl));
             measured.motor_angle_rad[i] = S::from_f64(quantize(qm + noise(&angle_noise, 1.0), cm));
             measured.link_velocity_rad_per_s[i] = S::from_f64(vl + noise(&velocity_noise, 1.0 / n[i]));
+            if !sensors.link_sensors {
+                measured.link_angle_rad[i] = S::from_f64(f64::NAN);
+                measured.link_velocity_rad_per_s[i] = S::from_f64(f64::NAN);
+            }
             measured.motor_velocity_rad_per_s[i] = S::from_f64(vm + noise(&velocity_noise, 1.0));
         }
         history.push_back(measured);

@@ -40,7 +40,7 @@ pub fn run_variant(
     };
     let mut s = Scenario::from_file(&path)?;
     s.controller.feedforward = feedforward;
-    s.trajectory.speed_scale *= speed_scale;
+    s.trajectory.scale_speed(speed_scale);
     let base = path.parent().unwrap_or(Path::new("."));
     let arm = s.load_arm(base)?;
     s.run(&arm, &path, progress)

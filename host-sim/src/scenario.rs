@@ -5,7 +5,7 @@ use crate::arm::Arm;
 use crate::closed_loop::{self, Integrator, RunError, Sensors, Summary, Timing, TraceRow};
 use crate::load::{self, LoadError};
 use crate::plant::{Plant, PlantError};
-use crate::trajectory::PointToPoint;
+use crate::trajectory::{PointToPoint, Sinusoid, Trajectory};
 use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Real, VelocityFeedbackSpec};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -74,20 +74,50 @@ pub struct ControllerSection {
     pub link_velocity_limit_rad_per_s: Option<f64>,
 }
 
-/// `[trajectory]`: rest-to-rest moves through waypoints.
+/// `[trajectory]`: rest-to-rest moves through waypoints, or sinusoids.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct TrajectorySection {
-    /// Start, then one configuration per move, rad.
-    pub waypoints_rad: Vec<Vec<f64>>,
-    /// Duration of each move at speed scale 1, s.
-    pub move_s: f64,
-    /// Hold after each move at speed scale 1, s.
-    #[serde(default)]
-    pub hold_s: f64,
-    /// Time scaling (2 = twice as fast).
-    #[serde(default = "one")]
-    pub speed_scale: f64,
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum TrajectorySection {
+    /// Septic rest-to-rest moves.
+    PointToPoint {
+        /// Start, then one configuration per move, rad.
+        waypoints_rad: Vec<Vec<f64>>,
+        /// Duration of each move at speed scale 1, s.
+        move_s: f64,
+        /// Hold after each move at speed scale 1, s.
+        #[serde(default)]
+        hold_s: f64,
+        /// Time scaling (2 = twice as fast).
+        #[serde(default = "one")]
+        speed_scale: f64,
+    },
+    /// `center + amplitude sin(2π f s t + phase)` per joint.
+    Sinusoid {
+        /// rad
+        center_rad: Vec<f64>,
+        /// rad
+        amplitude_rad: Vec<f64>,
+        /// Hz
+        frequency_hz: Vec<f64>,
+        /// rad (default −π/2: start at rest)
+        phase_rad: Option<Vec<f64>>,
+        /// Time scaling.
+        #[serde(default = "one")]
+        speed_scale: f64,
+        /// Length, s.
+        duration_s: f64,
+    },
+}
+
+impl TrajectorySection {
+    /// Multiply the speed scale.
+    pub fn scale_speed(&mut self, factor: f64) {
+        match self {
+            TrajectorySection::PointToPoint { speed_scale, .. } | TrajectorySection::Sinusoid { speed_scale, .. } => {
+                *speed_scale *= factor
+            }
+        }
+    }
 }
 
 fn one() -> f64 {
@@ -132,6 +162,8 @@ pub struct SensorsSection {
     pub delay_samples: usize,
     /// Noise seed.
     pub seed: u64,
+    /// Link-side encoders present (FF8 needs them).
+    pub link_sensors: bool,
 }
 
 impl Default for SensorsSection {
@@ -143,6 +175,7 @@ impl Default for SensorsSection {
             velocity_noise_rad_per_s: s.velocity_noise_rad_per_s,
             delay_samples: s.delay_samples,
             seed: s.seed,
+            link_sensors: s.link_sensors,
         }
     }
 }
@@ -218,7 +251,7 @@ impl Scenario {
         &self,
         arm: &Arm,
         file: &Path,
-    ) -> Result<(Config<M>, PointToPoint<M>, Timing, Sensors), ScenarioError> {
+    ) -> Result<(Config<M>, Trajectory<M>, Timing, Sensors), ScenarioError> {
         let bad = |message: String| ScenarioError::File { file: file.to_path_buf(), message };
         let per_joint = |name: &str, len: usize| -> Result<(), ScenarioError> {
             if len == M {
@@ -230,19 +263,60 @@ impl Scenario {
         let c = &self.controller;
         per_joint("controller.position_gain_nm_per_rad", c.position_gain_nm_per_rad.len())?;
         per_joint("controller.velocity_feedback", c.velocity_feedback.len())?;
-        if self.trajectory.waypoints_rad.is_empty() {
-            return Err(bad("trajectory.waypoints_rad is empty".into()));
-        }
-        for (k, w) in self.trajectory.waypoints_rad.iter().enumerate() {
-            per_joint(&format!("trajectory.waypoints_rad[{k}]"), w.len())?;
-        }
         if !(c.sample_rate_hz.is_finite() && c.sample_rate_hz > 0.0) {
             return Err(bad(format!("controller.sample_rate_hz = {}: must be > 0", c.sample_rate_hz)));
         }
-        let t = &self.trajectory;
-        if !(t.move_s > 0.0 && t.hold_s >= 0.0 && t.speed_scale > 0.0) {
-            return Err(bad("trajectory: need move_s > 0, hold_s >= 0, speed_scale > 0".into()));
+        if c.feedforward == FeedforwardName::Ff8 && !self.sensors.link_sensors {
+            return Err(bad(
+                "controller.feedforward = \"ff8\" reads link-side sensors, but sensors.link_sensors = false".into(),
+            ));
         }
+        let fixed = |v: &[f64]| -> [f64; M] { core::array::from_fn(|i| v[i]) };
+        let trajectory = match &self.trajectory {
+            TrajectorySection::PointToPoint { waypoints_rad, move_s, hold_s, speed_scale } => {
+                if waypoints_rad.is_empty() {
+                    return Err(bad("trajectory.waypoints_rad is empty".into()));
+                }
+                for (k, w) in waypoints_rad.iter().enumerate() {
+                    per_joint(&format!("trajectory.waypoints_rad[{k}]"), w.len())?;
+                }
+                if !(*move_s > 0.0 && *hold_s >= 0.0 && *speed_scale > 0.0) {
+                    return Err(bad("trajectory: need move_s > 0, hold_s >= 0, speed_scale > 0".into()));
+                }
+                Trajectory::PointToPoint(PointToPoint {
+                    waypoints_rad: waypoints_rad.iter().map(|w| fixed(w)).collect(),
+                    move_s: *move_s,
+                    hold_s: *hold_s,
+                    speed_scale: *speed_scale,
+                })
+            }
+            TrajectorySection::Sinusoid {
+                center_rad,
+                amplitude_rad,
+                frequency_hz,
+                phase_rad,
+                speed_scale,
+                duration_s,
+            } => {
+                per_joint("trajectory.center_rad", center_rad.len())?;
+                per_joint("trajectory.amplitude_rad", amplitude_rad.len())?;
+                per_joint("trajectory.frequency_hz", frequency_hz.len())?;
+                if let Some(p) = phase_rad {
+                    per_joint("trajectory.phase_rad", p.len())?;
+                }
+                if !(*speed_scale > 0.0 && *duration_s > 0.0) {
+                    return Err(bad("trajectory: need speed_scale > 0, duration_s > 0".into()));
+                }
+                Trajectory::Sinusoid(Sinusoid {
+                    center_rad: fixed(center_rad),
+                    amplitude_rad: fixed(amplitude_rad),
+                    frequency_hz: fixed(frequency_hz),
+                    phase_rad: phase_rad.as_deref().map_or([-std::f64::consts::FRAC_PI_2; M], fixed),
+                    speed_scale: *speed_scale,
+                    duration_s: *duration_s,
+                })
+            }
+        };
         let model =
             arm.arm_model_spec::<M>().ok_or_else(|| bad(format!("arm '{}' does not have {M} joints", arm.name)))?;
         let link_angle = c.link_angle_limit_rad.unwrap_or(std::f64::consts::TAU);
@@ -269,12 +343,6 @@ impl Scenario {
                 arm.joints[i].drive.link_viscous_nm_s_per_rad
             })),
         };
-        let trajectory = PointToPoint {
-            waypoints_rad: t.waypoints_rad.iter().map(|w| core::array::from_fn(|i| w[i])).collect(),
-            move_s: t.move_s,
-            hold_s: t.hold_s,
-            speed_scale: t.speed_scale,
-        };
         let timing = Timing {
             duration_s: self.duration_s.unwrap_or(trajectory.duration_s() + 0.5),
             sample_period_s: 1.0 / c.sample_rate_hz,
@@ -290,6 +358,7 @@ impl Scenario {
             velocity_noise_rad_per_s: s.velocity_noise_rad_per_s,
             delay_samples: s.delay_samples,
             seed: s.seed,
+            link_sensors: s.link_sensors,
         };
         Ok((config, trajectory, timing, sensors))
     }
@@ -362,7 +431,7 @@ fn flatten<const M: usize>(r: &TraceRow<M>) -> Vec<f64> {
 fn run_with<S: Real, const M: usize>(
     plant: &Plant<M>,
     config: &Config<M>,
-    trajectory: &PointToPoint<M>,
+    trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
     progress: impl FnMut(f64),

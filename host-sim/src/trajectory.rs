@@ -103,3 +103,92 @@ mod tests {
         assert!((p.sample(0.6).angle_rad[0] - 1.0).abs() < 1e-12);
     }
 }
+
+/// Per-joint sinusoids `θ_i(t) = center_i + amplitude_i sin(2π f_i s t + phase_i)` (`s` the speed
+/// scale). The default phase `−π/2` starts each joint at rest at `center − amplitude`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sinusoid<const M: usize> {
+    /// rad
+    pub center_rad: [f64; M],
+    /// rad
+    pub amplitude_rad: [f64; M],
+    /// Hz at speed scale 1.
+    pub frequency_hz: [f64; M],
+    /// rad
+    pub phase_rad: [f64; M],
+    /// Time scaling.
+    pub speed_scale: f64,
+    /// Length, s (at the given speed).
+    pub duration_s: f64,
+}
+
+impl<const M: usize> Sinusoid<M> {
+    /// The reference at `t_s`.
+    pub fn sample(&self, t_s: f64) -> Sample<M> {
+        let t = t_s.max(0.0);
+        let w = |i: usize| std::f64::consts::TAU * self.frequency_hz[i] * self.speed_scale;
+        Sample {
+            angle_rad: core::array::from_fn(|i| {
+                self.center_rad[i] + self.amplitude_rad[i] * (w(i) * t + self.phase_rad[i]).sin()
+            }),
+            velocity_rad_per_s: core::array::from_fn(|i| {
+                self.amplitude_rad[i] * w(i) * (w(i) * t + self.phase_rad[i]).cos()
+            }),
+            acceleration_rad_per_s2: core::array::from_fn(|i| {
+                -self.amplitude_rad[i] * w(i) * w(i) * (w(i) * t + self.phase_rad[i]).sin()
+            }),
+        }
+    }
+}
+
+/// A reference trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Trajectory<const M: usize> {
+    /// Rest-to-rest moves.
+    PointToPoint(PointToPoint<M>),
+    /// Sinusoids.
+    Sinusoid(Sinusoid<M>),
+}
+
+impl<const M: usize> Trajectory<M> {
+    /// The reference at `t_s`.
+    pub fn sample(&self, t_s: f64) -> Sample<M> {
+        match self {
+            Trajectory::PointToPoint(p) => p.sample(t_s),
+            Trajectory::Sinusoid(s) => s.sample(t_s),
+        }
+    }
+    /// Natural length, s.
+    pub fn duration_s(&self) -> f64 {
+        match self {
+            Trajectory::PointToPoint(p) => p.duration_s(),
+            Trajectory::Sinusoid(s) => s.duration_s,
+        }
+    }
+}
+
+#[cfg(test)]
+mod sinusoid_tests {
+    use super::*;
+
+    #[test]
+    fn sinusoid_derivatives_and_default_rest_start() {
+        let s = Sinusoid {
+            center_rad: [0.2],
+            amplitude_rad: [0.5],
+            frequency_hz: [0.7],
+            phase_rad: [-std::f64::consts::FRAC_PI_2],
+            speed_scale: 1.5,
+            duration_s: 3.0,
+        };
+        let a = s.sample(0.0);
+        assert!((a.angle_rad[0] - (0.2 - 0.5)).abs() < 1e-12 && a.velocity_rad_per_s[0].abs() < 1e-12);
+        let h = 1e-6;
+        let (p, m, c) = (s.sample(1.1 + h), s.sample(1.1 - h), s.sample(1.1));
+        assert!(((p.angle_rad[0] - m.angle_rad[0]) / (2.0 * h) - c.velocity_rad_per_s[0]).abs() < 1e-7);
+        assert!(
+            ((p.velocity_rad_per_s[0] - m.velocity_rad_per_s[0]) / (2.0 * h) - c.acceleration_rad_per_s2[0]).abs()
+                < 1e-6
+        );
+    }
+}

@@ -83,6 +83,7 @@ fn quantized_noisy_delayed_sensors_keep_the_loop_stable() {
         velocity_noise_rad_per_s: 0.05,
         delay_samples: 1,
         seed: 7,
+        ..Sensors::default()
     });
     assert!(real.first_fault.is_none());
     // Same order of tracking error; not identical (the sensors do act).
@@ -149,4 +150,30 @@ fn firmware_arm_models_are_the_exported_current_ones() {
     }
     // And they are the models the plant uses.
     assert_eq!(board_common::arms::puma6::ARM_MODEL, load_named("puma6").unwrap().arm_model_spec::<6>().unwrap());
+}
+
+#[test]
+fn every_shipped_scenario_builds_and_runs_briefly() {
+    for entry in std::fs::read_dir(demo::SCENARIOS_DIR).unwrap() {
+        let path = entry.unwrap().path();
+        let mut s = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        s.duration_s = Some(0.05);
+        let arm = s.load_arm(path.parent().unwrap()).unwrap();
+        let run = s.run(&arm, &path, |_| {}).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(run.summary.first_fault.is_none(), "{}", path.display());
+    }
+}
+
+#[test]
+fn link_sensors_are_optional_for_ff7_and_required_for_ff8() {
+    let path = demo::scenario_path("planar2");
+    let mut s = Scenario::from_file(&path).unwrap();
+    s.duration_s = Some(0.2);
+    s.sensors.link_sensors = false;
+    let arm = s.load_arm(path.parent().unwrap()).unwrap();
+    let run = s.run(&arm, &path, |_| {}).unwrap();
+    assert!(run.summary.first_fault.is_none());
+    s.controller.feedforward = FeedforwardName::Ff8;
+    let e = s.run(&arm, &path, |_| {}).unwrap_err().to_string();
+    assert!(e.contains("link_sensors"), "{e}");
 }
