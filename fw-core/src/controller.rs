@@ -139,6 +139,26 @@ fn check_range<S: Real, const M: usize>(
     non_finite: FaultCode,
     out_of_range: FaultCode,
 ) -> Result<(), Fault> {
+    // Fast path, branch-free: `|v| <= l` is false for NaN and ±∞ too (the limits are finite).
+    let mut all_in_range = true;
+    for (v, l) in values.iter().zip(limits.iter()) {
+        all_in_range &= v.abs() <= *l;
+    }
+    if all_in_range {
+        return Ok(());
+    }
+    classify(values, limits, non_finite, out_of_range)
+}
+
+/// The cold path of [`check_range`]: which joint failed, and how.
+#[inline(never)]
+#[cold]
+fn classify<S: Real, const M: usize>(
+    values: &[S; M],
+    limits: &[S; M],
+    non_finite: FaultCode,
+    out_of_range: FaultCode,
+) -> Result<(), Fault> {
     for (i, (v, l)) in values.iter().zip(limits.iter()).enumerate() {
         if !v.is_finite() {
             return Err(Fault { code: non_finite, joint: i as u8 });

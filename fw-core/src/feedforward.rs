@@ -94,6 +94,13 @@ pub struct Ff8<S, const M: usize> {
     delta_r: [BlockMatrix<S, M>; 4],
     /// Spring slope at zero, the `K` of `R_spring`.
     spring_linear_nm_per_rad: [S; M],
+    /// `R` is exactly the springs' linear part: (5.38)–(5.39) reduce to per-joint scalars
+    /// (`R_12⁻¹ = −(K N)⁻¹`, `R_22 R_12⁻¹ = −N⁻¹`, `R_21 − R_22 R_12⁻¹ R_11 = 0`).
+    spring_r: bool,
+    /// `1 / (K N)` per joint.
+    inv_stiffness_gear_nm: [S; M],
+    /// `1 / N` per joint.
+    inv_gear_ratio: [S; M],
 }
 
 /// Validated feedforward.
@@ -136,7 +143,15 @@ pub(crate) fn build_ff8<S: Real, const M: usize>(
     let r22_r12_inv = linalg::mat_mul(&r.r22, &r12_inv);
     let schur = linalg::mat_sub(&r.r21, &linalg::mat_mul(&r22_r12_inv, &r.r11));
     let d = |a: &Mat<f64, M>, b: &Mat<f64, M>| BlockMatrix::from_f64::<S>(&linalg::mat_sub(a, b));
+    let spring_r = [(&r.r11, &spring.r11), (&r.r12, &spring.r12), (&r.r21, &spring.r21), (&r.r22, &spring.r22)]
+        .iter()
+        .all(|(a, b)| a == b);
+    let k0 = |i: usize| model.springs()[i].stiffness_at_zero_nm_per_rad();
+    let n = model.gear_ratio();
     Ok(Ff8 {
+        spring_r,
+        inv_stiffness_gear_nm: core::array::from_fn(|i| S::from_f64(1.0 / (k0(i) * n[i]))),
+        inv_gear_ratio: core::array::from_fn(|i| S::from_f64(1.0 / n[i])),
         r12_inv: BlockMatrix::from_f64(&r12_inv),
         r12_inv_r11: BlockMatrix::from_f64(&r12_inv_r11),
         r22_r12_inv: BlockMatrix::from_f64(&r22_r12_inv),
@@ -244,6 +259,20 @@ pub fn ff8<S: Real, const M: usize>(
         rbar1[i] = g[i] + n[i] * remainder;
         rbar1_rate[i] = g_rate[i] + n[i] * remainder_rate;
         rbar2[i] = -remainder;
+    }
+    if params.spring_r {
+        // R = R_spring: θ_md = N θ_ld + r̄_1/(K N), θ̇_md = N θ̇_ld + (d/dt r̄_1)/(K N),
+        // u_ff = r̄_2 + r̄_1/N.
+        return FeedforwardOutput {
+            motor_angle_desired_rad: core::array::from_fn(|i| {
+                n[i] * link_angle_desired_rad[i] + rbar1[i] * params.inv_stiffness_gear_nm[i]
+            }),
+            motor_velocity_desired_rad_per_s: core::array::from_fn(|i| {
+                n[i] * link_velocity_desired_rad_per_s[i] + rbar1_rate[i] * params.inv_stiffness_gear_nm[i]
+            }),
+            torque_nm: core::array::from_fn(|i| rbar2[i] + rbar1[i] * params.inv_gear_ratio[i]),
+            inexact_mask: 0,
+        };
     }
     let [d11, d12, d21, d22] = &params.delta_r;
     if !matches!((d11, d12, d21, d22), (BlockMatrix::Zero, BlockMatrix::Zero, BlockMatrix::Zero, BlockMatrix::Zero)) {

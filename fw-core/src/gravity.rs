@@ -77,6 +77,8 @@ pub struct JointGravity<S> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GravityModel<S, const M: usize> {
     gravity_m_per_s2: [S; 3],
+    /// `F_0ᵀ γ_0`: gravity in the first joint's aligned frame at zero angle, a constant.
+    gravity_first_joint_frame: [S; 3],
     joints: [JointGravity<S>; M],
 }
 
@@ -172,7 +174,10 @@ impl<const M: usize> GravitySpec<M> {
             out.rotor_mass_kg = spec.rotor_mass_kg;
             parent_alignment = alignment;
         }
-        Ok(GravityModel { gravity_m_per_s2: self.gravity_m_per_s2, joints })
+        let g = self.gravity_m_per_s2;
+        let f0 = joints.first().map_or([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], |j| j.fixed_rotation);
+        let gravity_first_joint_frame = core::array::from_fn(|j| f0[0][j] * g[0] + f0[1][j] * g[1] + f0[2][j] * g[2]);
+        Ok(GravityModel { gravity_m_per_s2: g, gravity_first_joint_frame, joints })
     }
 }
 
@@ -182,6 +187,7 @@ impl<const M: usize> GravityModel<f64, M> {
         let c3 = |v: [f64; 3]| v.map(S::from_f64);
         GravityModel {
             gravity_m_per_s2: c3(self.gravity_m_per_s2),
+            gravity_first_joint_frame: c3(self.gravity_first_joint_frame),
             joints: self.joints.map(|j| JointGravity {
                 fixed_rotation: j.fixed_rotation.map(c3),
                 origin_m: c3(j.origin_m),
@@ -219,14 +225,17 @@ impl<S: Real, const M: usize> GravityModel<S, M> {
         // Forward: gravity vector and (sin, cos) of each joint, in each link frame.
         let mut gamma: [[T; 3]; M] = [[T::ZERO; 3]; M];
         let mut trig: [(T, T); M] = [(T::ZERO, T::ZERO); M];
-        let mut parent = self.gravity_m_per_s2.map(T::lift);
-        for ((joint, qi), (g_out, t_out)) in self.joints.iter().zip(q.iter()).zip(gamma.iter_mut().zip(trig.iter_mut()))
+        let mut parent = [T::ZERO; 3];
+        for (i, ((joint, qi), (g_out, t_out))) in
+            self.joints.iter().zip(q.iter()).zip(gamma.iter_mut().zip(trig.iter_mut())).enumerate()
         {
             let f = &joint.fixed_rotation;
-            // v = Fᵀ γ_parent
-            let v: [T; 3] = core::array::from_fn(|j| {
-                parent[0].scale(f[0][j]) + parent[1].scale(f[1][j]) + parent[2].scale(f[2][j])
-            });
+            // v = Fᵀ γ_parent (a constant for the first joint)
+            let v: [T; 3] = if i == 0 {
+                self.gravity_first_joint_frame.map(T::lift)
+            } else {
+                core::array::from_fn(|j| parent[0].scale(f[0][j]) + parent[1].scale(f[1][j]) + parent[2].scale(f[2][j]))
+            };
             let (s, c) = qi.sin_cos();
             *g_out = [c * v[0] + s * v[1], c * v[1] - s * v[0], v[2]];
             *t_out = (s, c);

@@ -4,7 +4,7 @@
 use crate::integrate::{Dopri54, StepTooSmall, rk4_step};
 use crate::plant::{Held, Plant, PlantState};
 use crate::trajectory::Trajectory;
-use fw_core::{Controller, Measurement, Real, Reference};
+use fw_core::{Controller, Measurement, Output, Real, Reference};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
@@ -149,7 +149,21 @@ pub fn run<S: Real, const M: usize>(
     trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
+    progress: impl FnMut(f64),
+) -> Result<(Vec<TraceRow<M>>, Summary), RunError> {
+    run_observed(plant, controller, trajectory, timing, sensors, progress, |_, _, _| {})
+}
+
+/// [`run`], also handing `observe` what the controller saw and answered at every tick (for
+/// replaying the same streams through the firmware).
+pub fn run_observed<S: Real, const M: usize>(
+    plant: &Plant<M>,
+    controller: &mut Controller<S, M>,
+    trajectory: &Trajectory<M>,
+    timing: &Timing,
+    sensors: &Sensors,
     mut progress: impl FnMut(f64),
+    mut observe: impl FnMut(&Measurement<S, M>, &Reference<S, M>, &Output<S, M>),
 ) -> Result<(Vec<TraceRow<M>>, Summary), RunError> {
     let period = timing.sample_period_s;
     let ticks = (timing.duration_s / period).round() as usize;
@@ -200,6 +214,7 @@ pub fn run<S: Real, const M: usize>(
             link_velocity_rad_per_s: r.velocity_rad_per_s.map(S::from_f64),
         };
         let out = controller.step(&m, &reference);
+        observe(&m, &reference, &out);
         let u: [f64; M] = out.torque_nm.map(|v| v.to_f64());
         for i in 0..M {
             let e = (x[i] - r.angle_rad[i]).abs();

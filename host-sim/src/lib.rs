@@ -25,6 +25,7 @@ pub mod export;
 pub mod integrate;
 pub mod load;
 pub mod output;
+pub mod pil;
 pub mod plant;
 pub mod scenario;
 pub mod spatial;

@@ -5,6 +5,13 @@
 //!   builds of the firmware-side crates for Cortex-M4F and Cortex-M0+, and the link-time check
 //!   that `validate` and `step` keep no panic path (`boards/no-panic-check`).
 //! - `bench`: the criterion benchmarks of `fw-core`'s step.
+//! - `firmware-report`: build the Cortex-M4F firmware and write `target/firmware-report.md`
+//!   (instructions per step, flash/RAM, stack high-water marks).
+//!
+//! `test` also builds the QEMU firmware (`boards/qemu-m4f`) and runs the processor-in-the-loop
+//! agreement test: host-sim's closed-loop streams replayed on the emulated MCU must reproduce the
+//! host's `f32` outputs byte for byte. It installs what that needs: `qemu-system-arm` (Debian),
+//! the `llvm-tools` rustup component, `flip-link`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -43,11 +50,198 @@ fn ensure_targets() -> Result<(), String> {
     run(&format!("rustup target add {}", missing.join(" ")), cmd)
 }
 
+fn have(cmd: &str) -> bool {
+    Command::new("sh").args(["-c", &format!("command -v {cmd} >/dev/null 2>&1")]).status().is_ok_and(|s| s.success())
+}
+
+fn ensure_firmware_tools() -> Result<(), String> {
+    if !have("qemu-system-arm") {
+        let mut c = Command::new("sh");
+        c.args(["-c", "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm"]);
+        run("install qemu-system-arm (Debian)", c)?;
+    }
+    let mut c = Command::new("rustup");
+    c.args(["component", "add", "llvm-tools"]);
+    run("rustup component add llvm-tools", c)?;
+    if !have("flip-link") {
+        let mut c = cargo();
+        c.args(["install", "flip-link", "--locked"]);
+        run("cargo install flip-link", c)?;
+    }
+    Ok(())
+}
+
+fn firmware_dir() -> PathBuf {
+    root().join("boards/qemu-m4f")
+}
+
+fn build_firmware() -> Result<(), String> {
+    let mut c = cargo();
+    c.current_dir(firmware_dir()).args(["build", "--release", "--target-dir"]).arg(root().join("target"));
+    run("QEMU Cortex-M4F firmware (boards/qemu-m4f)", c)
+}
+
+fn elf(bin: &str) -> PathBuf {
+    root().join("target/thumbv7em-none-eabihf/release").join(bin)
+}
+
+fn qemu(kernel: &Path, cwd: &Path) -> Result<String, String> {
+    let out = Command::new("timeout")
+        .args(["300", "qemu-system-arm", "-cpu", "cortex-m4", "-machine", "mps2-an386", "-nographic"])
+        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(kernel)
+        .current_dir(cwd)
+        .output()
+        .map_err(|e| format!("qemu-system-arm: {e}"))?;
+    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => Ok(text),
+        Some(124) => Err(format!("{}: QEMU timed out (treated as failure)\n{text}", kernel.display())),
+        code => Err(format!("{}: exit {code:?}\n{text}", kernel.display())),
+    }
+}
+
+/// Processor-in-the-loop agreement: replay host-sim's streams on the emulated MCU.
+fn pil() -> Result<(), String> {
+    let dir = root().join("target/pil");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut c = cargo();
+    c.args(["run", "--release", "-q", "-p", "host-sim", "--", "pil-streams", "--out"]).arg(&dir);
+    run("PIL streams from host-sim closed loops (1/2/6 joints, FF7/FF8)", c)?;
+    eprintln!("\n==> PIL replay on the emulated Cortex-M4F");
+    let mut cases: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| e.to_string())?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    cases.sort();
+    if cases.len() < 6 {
+        return Err(format!("expected 6 PIL cases in {}, found {}", dir.display(), cases.len()));
+    }
+    for case in cases {
+        let log = qemu(&elf("pil"), &case)?;
+        let got = std::fs::read(case.join("pil_out.bin")).map_err(|e| format!("{}: {e}", case.display()))?;
+        let want = std::fs::read(case.join("expected.bin")).map_err(|e| format!("{}: {e}", case.display()))?;
+        let name = case.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        if got != want {
+            let first = got.iter().zip(&want).position(|(a, b)| a != b);
+            return Err(format!(
+                "PIL {name}: firmware outputs differ from the host f32 step (lengths {} vs {}, first differing byte {first:?})",
+                got.len(),
+                want.len()
+            ));
+        }
+        eprintln!("    {name}: {} output bytes identical ({})", got.len(), log.trim());
+    }
+    Ok(())
+}
+
+fn insn_count_tool() -> Option<PathBuf> {
+    let candidates = [
+        std::env::var("QEMU_INSN_COUNT").ok().map(PathBuf::from),
+        Some(root().join("../shared/tools/qemu-insn-count/count.sh")),
+        Some(PathBuf::from("/work/shared/tools/qemu-insn-count/count.sh")),
+    ];
+    candidates.into_iter().flatten().find(|p| p.exists())
+}
+
+fn llvm_tool(name: &str) -> Result<PathBuf, String> {
+    let out = Command::new("rustc").args(["--print", "sysroot"]).output().map_err(|e| e.to_string())?;
+    let sysroot = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    let lib = sysroot.join("lib/rustlib");
+    for entry in std::fs::read_dir(&lib).map_err(|e| e.to_string())?.flatten() {
+        let p = entry.path().join("bin").join(name);
+        if p.exists() {
+            return Ok(p);
+        }
+    }
+    Err(format!("{name} not found under {}: rustup component add llvm-tools", lib.display()))
+}
+
+/// Instruction counts, footprint and stack figures as a Markdown report.
+fn firmware_report() -> Result<String, String> {
+    let mut md = String::from("# fw-core firmware figures (Cortex-M4F, QEMU mps2-an386, release, LTO)\n\n");
+    match insn_count_tool() {
+        Some(tool) => {
+            let out = Command::new(&tool).arg(elf("insn")).output().map_err(|e| format!("{}: {e}", tool.display()))?;
+            if !out.status.success() {
+                return Err(format!("{}: failed: {}", tool.display(), String::from_utf8_lossy(&out.stderr)));
+            }
+            let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+            let labels: Vec<String> =
+                text.lines().filter_map(|l| l.strip_prefix("label ").map(str::to_string)).collect();
+            let counts: Vec<u64> = text
+                .lines()
+                .filter(|l| l.starts_with("region "))
+                .filter_map(|l| l.split(':').nth(1)?.trim().strip_suffix(" insns")?.parse().ok())
+                .collect();
+            let overhead = counts.first().copied().unwrap_or(0);
+            md += &format!(
+                "Instructions per `Controller::step` (f32, static K_v; marker overhead of {overhead} subtracted; \
+                 counts are deterministic, three different ticks each):\n\n| arm | M | feedforward | instructions |\n|---|---|---|---|\n"
+            );
+            let mut rows: Vec<(String, Vec<u64>)> = Vec::new();
+            for (label, count) in labels.iter().zip(&counts).skip(1) {
+                let key = label.rsplit_once(" tick=").map_or(label.as_str(), |(k, _)| k).to_string();
+                match rows.last_mut() {
+                    Some((k, v)) if *k == key => v.push(count.saturating_sub(overhead)),
+                    _ => rows.push((key, vec![count.saturating_sub(overhead)])),
+                }
+            }
+            for (key, v) in rows {
+                let parts: Vec<&str> = key.split(' ').collect();
+                let list: Vec<String> = v.iter().map(u64::to_string).collect();
+                md += &format!(
+                    "| {} | {} | {} | {} |\n",
+                    parts.first().unwrap_or(&""),
+                    parts.get(1).map_or("", |m| m.trim_start_matches("M=")),
+                    parts.get(2).unwrap_or(&""),
+                    list.join(" / ")
+                );
+            }
+            md += "\n";
+        }
+        None => md += "Instruction counts skipped: qemu-insn-count tool not found (set QEMU_INSN_COUNT).\n\n",
+    }
+    let size = llvm_tool("llvm-size")?;
+    md += "Footprint of the drive-shaped binaries (`drive1`: spong1, `drive6`: puma6; model compiled in, validated at \
+           start-up, FF8 + PD; linked into 128 KiB flash / 32 KiB RAM):\n\n| binary | flash (text+rodata+data) B | RAM (data+bss) B | stack: validate B | stack: step B | caller frame B | Controller B |\n|---|---|---|---|---|---|---|\n";
+    for bin in ["drive1", "drive6"] {
+        let out = Command::new(&size).args(["-A"]).arg(elf(bin)).output().map_err(|e| e.to_string())?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        let section = |name: &str| -> u64 {
+            text.lines()
+                .find(|l| l.split_whitespace().next() == Some(name))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+                .unwrap_or(0)
+        };
+        let flash = section(".vector_table") + section(".text") + section(".rodata") + section(".data");
+        let ram = section(".data") + section(".bss") + section(".uninit");
+        let log = qemu(&elf(bin), &root())?;
+        let field = |k: &str| -> String {
+            log.split_whitespace().find_map(|w| w.strip_prefix(&format!("{k}="))).unwrap_or("?").to_string()
+        };
+        md += &format!(
+            "| {bin} | {flash} | {ram} | {} | {} | {} | {} |\n",
+            field("validate"),
+            field("step"),
+            field("main_frame"),
+            field("controller")
+        );
+    }
+    Ok(md)
+}
+
 fn test() -> Result<(), String> {
     ensure_targets()?;
     let mut c = cargo();
     c.args(["fmt", "--all", "--", "--check"]);
     run("format check", c)?;
+    for krate in ["boards/no-panic-check", "boards/qemu-m4f"] {
+        let mut c = cargo();
+        c.args(["fmt", "--manifest-path"]).arg(root().join(krate).join("Cargo.toml")).args(["--", "--check"]);
+        run(&format!("format check, {krate}"), c)?;
+    }
     let mut c = cargo();
     c.args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]);
     run("clippy", c)?;
@@ -71,7 +265,23 @@ fn test() -> Result<(), String> {
     let mut c = cargo();
     c.args(["build", "--release", "-p", "fw-core", "--features", "defmt", "--target", "thumbv7em-none-eabihf"]);
     run("fw-core with defmt, thumbv7em-none-eabihf", c)?;
+    ensure_firmware_tools()?;
+    build_firmware()?;
+    let mut c = cargo();
+    c.current_dir(firmware_dir()).args(["clippy", "--release", "--target-dir"]).arg(root().join("target"));
+    c.args(["--", "-D", "warnings"]);
+    run("clippy, boards/qemu-m4f", c)?;
+    pil()?;
+    let report = firmware_report()?;
+    write_report(&report)?;
     eprintln!("\nall checks passed");
+    Ok(())
+}
+
+fn write_report(md: &str) -> Result<(), String> {
+    let path = root().join("target/firmware-report.md");
+    std::fs::write(&path, md).map_err(|e| format!("{}: {e}", path.display()))?;
+    eprintln!("\n{md}\n(written to {})", path.display());
     Ok(())
 }
 
@@ -86,7 +296,11 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("test") => test(),
         Some("bench") => bench(&args[1..]),
-        _ => Err("usage: cargo xtask <test|bench [criterion args]>".into()),
+        Some("firmware-report") => ensure_firmware_tools()
+            .and_then(|()| build_firmware())
+            .and_then(|()| firmware_report())
+            .and_then(|md| write_report(&md)),
+        _ => Err("usage: cargo xtask <test|bench [criterion args]|firmware-report>".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

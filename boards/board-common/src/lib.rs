@@ -8,6 +8,7 @@
 #![no_std]
 
 pub mod arms;
+pub mod pil;
 
 use fw_core::{Controller, Measurement, Output, Reference};
 

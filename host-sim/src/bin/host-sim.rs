@@ -47,6 +47,15 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write processor-in-the-loop streams (inputs and expected f32 outputs) for the firmware.
+    PilStreams {
+        /// Output directory (one subdirectory per case).
+        #[arg(long)]
+        out: PathBuf,
+        /// Simulated time per case, s.
+        #[arg(long, default_value_t = 0.5)]
+        duration: f64,
+    },
     /// Run a scenario file and write trace.csv, summary.json and SVG plots.
     Run {
         /// Scenario TOML file.
@@ -107,6 +116,12 @@ fn main() -> ExitCode {
                 Some(path) => host_sim::output::write_atomic(&path, &bytes)?,
                 None if format == "rust" => print!("{}", String::from_utf8_lossy(&bytes)),
                 None => return Err("--format blob needs --out FILE".into()),
+            }
+            Ok(())
+        })(),
+        Command::PilStreams { out, duration } => (|| {
+            for (case, ticks) in host_sim::pil::write_streams(&out, duration)? {
+                println!("{case} {ticks}");
             }
             Ok(())
         })(),

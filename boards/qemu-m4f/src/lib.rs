@@ -1,0 +1,110 @@
+//! Support shared by the QEMU firmware binaries: instruction-count markers, stack painting, and
+//! the controller configurations measured.
+//!
+//! The unsafe code here is the firmware's, not fw-core's: reading and writing the stack region
+//! for the high-water mark, and exporting unmangled marker symbols.
+#![no_std]
+
+use core::sync::atomic::{AtomicU32, Ordering};
+use fw_core::{ArmModelSpec, Config, FeedforwardSpec, Limits, VelocityFeedbackSpec};
+
+static MARK_A: AtomicU32 = AtomicU32::new(0);
+static MARK_B: AtomicU32 = AtomicU32::new(0);
+
+/// Start of a counted region (see `shared/tools/qemu-insn-count`).
+#[unsafe(no_mangle)]
+#[inline(never)]
+pub extern "C" fn region_start() {
+    MARK_A.fetch_add(1, Ordering::Relaxed);
+}
+
+/// End of a counted region.
+#[unsafe(no_mangle)]
+#[inline(never)]
+pub extern "C" fn region_end() {
+    MARK_B.fetch_add(3, Ordering::Relaxed);
+}
+
+/// Bottom of RAM: flip-link places the stack there, growing down towards it.
+const RAM_ORIGIN: usize = 0x2000_0000;
+const PAINT: u32 = 0xA5A5_5A5A;
+
+/// Fill the unused stack (from the bottom of RAM to a little below the current stack pointer)
+/// with a pattern.
+#[inline(never)]
+pub fn paint_stack() {
+    let sp = cortex_m::register::msp::read() as usize;
+    let mut p = RAM_ORIGIN;
+    while p + 256 < sp {
+        // SAFETY: [RAM_ORIGIN, sp − 256) is the unused part of the stack (flip-link layout), word aligned.
+        unsafe { core::ptr::write_volatile(p as *mut u32, PAINT) };
+        p += 4;
+    }
+}
+
+/// Bytes between the initial stack pointer and the current one (the caller's frames).
+#[inline(always)]
+pub fn stack_in_use_bytes() -> usize {
+    unsafe extern "C" {
+        static _stack_start: u32;
+    }
+    core::ptr::addr_of!(_stack_start) as usize - cortex_m::register::msp::read() as usize
+}
+
+/// Bytes of stack ever used since [`paint_stack`]: distance from the initial stack pointer to
+/// the lowest word that lost the pattern.
+pub fn stack_high_water_bytes() -> usize {
+    unsafe extern "C" {
+        static _stack_start: u32;
+    }
+    let top = core::ptr::addr_of!(_stack_start) as usize;
+    let mut p = RAM_ORIGIN;
+    // SAFETY: reads of the painted stack region.
+    while p < top && unsafe { core::ptr::read_volatile(p as *const u32) } == PAINT {
+        p += 4;
+    }
+    top - p
+}
+
+/// The configuration measured for an arm: its exported model, `ff`, PD gains of the demo
+/// scenarios' order, static `K_v` (a lead/lag would add ~10 instructions per joint), 10 kHz.
+pub fn config<const M: usize>(model: ArmModelSpec<M>, ff: FeedforwardSpec<M>) -> Config<M> {
+    let n = model.gear_ratio;
+    Config {
+        model,
+        feedforward: ff,
+        position_gain_nm_per_rad: [1.0; M],
+        velocity_feedback: [VelocityFeedbackSpec::Static { gain_nm_s_per_rad: 0.01 }; M],
+        sample_period_s: 1e-4,
+        limits: Limits {
+            torque_limit_nm: [3.0; M],
+            link_angle_limit_rad: [6.3; M],
+            link_velocity_limit_rad_per_s: [20.0; M],
+            motor_angle_limit_rad: core::array::from_fn(|i| n[i] * 7.3),
+            motor_velocity_limit_rad_per_s: core::array::from_fn(|i| n[i] * 40.0),
+        },
+        plant_link_damping_nm_s_per_rad: None,
+    }
+}
+
+/// Deterministic, varied in-range inputs for tick `k` (a slow motion with a small tracking error).
+pub fn inputs<const M: usize>(n: &[f64; M], k: u32) -> (fw_core::Measurement<f32, M>, fw_core::Reference<f32, M>) {
+    let t = k as f32 * 1e-3;
+    let ql: [f32; M] = core::array::from_fn(|i| 0.3 * fw_core::scalar::sin_cos_f32(t + i as f32).0);
+    let vl: [f32; M] = core::array::from_fn(|i| 0.3 * fw_core::scalar::sin_cos_f32(t + i as f32).1);
+    let m = fw_core::Measurement {
+        link_angle_rad: ql,
+        link_velocity_rad_per_s: vl,
+        motor_angle_rad: core::array::from_fn(|i| n[i] as f32 * ql[i] + 0.01),
+        motor_velocity_rad_per_s: core::array::from_fn(|i| n[i] as f32 * vl[i]),
+    };
+    let r = fw_core::Reference { link_angle_rad: core::array::from_fn(|i| ql[i] + 0.002), link_velocity_rad_per_s: vl };
+    (m, r)
+}
+
+/// Panics end the emulation with status 101 (fw-core itself has no panic path: see
+/// `boards/no-panic-check`).
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    semihosting::process::exit(101)
+}
