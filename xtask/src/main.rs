@@ -106,7 +106,8 @@ fn pil() -> Result<(), String> {
     let dir = root().join("target/pil");
     let _ = std::fs::remove_dir_all(&dir);
     let mut c = cargo();
-    c.args(["run", "--release", "-q", "-p", "host-sim", "--", "pil-streams", "--out"]).arg(&dir);
+    // The `test` profile (opt-level 3) reuses the dependencies the host tests just built.
+    c.args(["run", "--profile", "test", "-q", "-p", "host-sim", "--", "pil-streams", "--out"]).arg(&dir);
     run("PIL streams from host-sim closed loops (1/2/6 joints, FF7/FF8)", c)?;
     eprintln!("\n==> PIL replay on the emulated Cortex-M4F");
     let mut cases: Vec<PathBuf> = std::fs::read_dir(&dir)
