@@ -92,8 +92,6 @@ pub struct Ff8<S, const M: usize> {
     /// `R − R_spring` blocks: `r̄` is evaluated as the spring's nonlinear remainder minus these,
     /// so the large linear spring terms never cancel in floating point.
     delta_r: [BlockMatrix<S, M>; 4],
-    /// Spring slope at zero, the `K` of `R_spring`.
-    spring_linear_nm_per_rad: [S; M],
     /// `R` is exactly the springs' linear part: (5.38)–(5.39) reduce to per-joint scalars
     /// (`R_12⁻¹ = −(K N)⁻¹`, `R_22 R_12⁻¹ = −N⁻¹`, `R_21 − R_22 R_12⁻¹ R_11 = 0`).
     spring_r: bool,
@@ -157,9 +155,6 @@ pub(crate) fn build_ff8<S: Real, const M: usize>(
         r22_r12_inv: BlockMatrix::from_f64(&r22_r12_inv),
         schur: BlockMatrix::from_f64(&schur),
         delta_r: [d(&r.r11, &spring.r11), d(&r.r12, &spring.r12), d(&r.r21, &spring.r21), d(&r.r22, &spring.r22)],
-        spring_linear_nm_per_rad: core::array::from_fn(|i| {
-            S::from_f64(model.springs()[i].stiffness_at_zero_nm_per_rad())
-        }),
     })
 }
 
@@ -251,11 +246,10 @@ pub fn ff8<S: Real, const M: usize>(
     let mut rbar2 = [S::ZERO; M];
     for i in 0..M {
         let spring = &model.springs()[i];
-        let k_lin = params.spring_linear_nm_per_rad[i];
         let d = n[i] * link_angle_rad[i] - motor_angle_rad[i];
         let d_rate = n[i] * link_velocity_rad_per_s[i] - motor_velocity_rad_per_s[i];
-        let remainder = spring.torque_nm(d) - k_lin * d;
-        let remainder_rate = (spring.stiffness_nm_per_rad(d) - k_lin) * d_rate;
+        let (remainder, remainder_slope) = spring.nonlinear_remainder(d);
+        let remainder_rate = remainder_slope * d_rate;
         rbar1[i] = g[i] + n[i] * remainder;
         rbar1_rate[i] = g_rate[i] + n[i] * remainder_rate;
         rbar2[i] = -remainder;

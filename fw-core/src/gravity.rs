@@ -79,6 +79,11 @@ pub struct GravityModel<S, const M: usize> {
     gravity_m_per_s2: [S; 3],
     /// `F_0ᵀ γ_0`: gravity in the first joint's aligned frame at zero angle, a constant.
     gravity_first_joint_frame: [S; 3],
+    /// Per joint: link first moment `m_i c_i` (aligned joint frame), a constant.
+    link_first_moment: [[S; 3]; M],
+    /// Per joint: `(mass beyond joint i, rotor i+1 included) · origin_{i+1}`, a constant (zero
+    /// for the last joint).
+    carried_first_moment: [[S; 3]; M],
     joints: [JointGravity<S>; M],
 }
 
@@ -177,7 +182,22 @@ impl<const M: usize> GravitySpec<M> {
         let g = self.gravity_m_per_s2;
         let f0 = joints.first().map_or([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], |j| j.fixed_rotation);
         let gravity_first_joint_frame = core::array::from_fn(|j| f0[0][j] * g[0] + f0[1][j] * g[1] + f0[2][j] * g[2]);
-        Ok(GravityModel { gravity_m_per_s2: g, gravity_first_joint_frame, joints })
+        let link_first_moment = joints.map(|j| j.link_com_m.map(|c| c * j.link_mass_kg));
+        let mut carried_first_moment = [[0.0; 3]; M];
+        let mut beyond = 0.0;
+        for i in (0..M).rev() {
+            if let Some(child) = joints.get(i + 1) {
+                carried_first_moment[i] = child.origin_m.map(|o| beyond * o);
+            }
+            beyond += joints[i].link_mass_kg + joints[i].rotor_mass_kg;
+        }
+        Ok(GravityModel {
+            gravity_m_per_s2: g,
+            gravity_first_joint_frame,
+            link_first_moment,
+            carried_first_moment,
+            joints,
+        })
     }
 }
 
@@ -188,6 +208,8 @@ impl<const M: usize> GravityModel<f64, M> {
         GravityModel {
             gravity_m_per_s2: c3(self.gravity_m_per_s2),
             gravity_first_joint_frame: c3(self.gravity_first_joint_frame),
+            link_first_moment: self.link_first_moment.map(c3),
+            carried_first_moment: self.carried_first_moment.map(c3),
             joints: self.joints.map(|j| JointGravity {
                 fixed_rotation: j.fixed_rotation.map(c3),
                 origin_m: c3(j.origin_m),
@@ -237,32 +259,39 @@ impl<S: Real, const M: usize> GravityModel<S, M> {
                 core::array::from_fn(|j| parent[0].scale(f[0][j]) + parent[1].scale(f[1][j]) + parent[2].scale(f[2][j]))
             };
             let (s, c) = qi.sin_cos();
-            *g_out = [c * v[0] + s * v[1], c * v[1] - s * v[0], v[2]];
+            *g_out = if i == 0 {
+                // Constant v: scale instead of full products.
+                let g0 = self.gravity_first_joint_frame;
+                [c.scale(g0[0]) + s.scale(g0[1]), c.scale(g0[1]) - s.scale(g0[0]), T::lift(g0[2])]
+            } else {
+                [c * v[0] + s * v[1], c * v[1] - s * v[0], v[2]]
+            };
             *t_out = (s, c);
             parent = *g_out;
         }
         // Backward: subtree first moment h_i about joint i (frame i) and subtree mass.
         let mut torque = [T::ZERO; M];
         let mut h_child = [T::ZERO; 3];
-        let mut child_mass = S::ZERO; // mass beyond joint i+1, including rotor i+1
         let mut child: Option<(&JointGravity<S>, (T, T))> = None;
         for i in (0..M).rev() {
             let joint = &self.joints[i];
-            let mut h = joint.link_com_m.map(|c| T::lift(c * joint.link_mass_kg));
-            if let Some((cj, (s, c))) = child {
-                // F_{i+1} R_z(θ_{i+1}) h_{i+1} + (mass beyond) · origin_{i+1}
+            let g = gamma[i];
+            let first = self.link_first_moment[i];
+            let h = if let Some((cj, (s, c))) = child {
+                // m_i c_i + F_{i+1} R_z(θ_{i+1}) h_{i+1} + (mass beyond) · origin_{i+1}
                 let rz = [c * h_child[0] - s * h_child[1], s * h_child[0] + c * h_child[1], h_child[2]];
                 let f = &cj.fixed_rotation;
-                for (k, hk) in h.iter_mut().enumerate() {
-                    *hk += rz[0].scale(f[k][0])
-                        + rz[1].scale(f[k][1])
-                        + rz[2].scale(f[k][2])
-                        + T::lift(child_mass * cj.origin_m[k]);
-                }
-            }
-            let g = gamma[i];
-            torque[i] = g[0] * h[1] - g[1] * h[0];
-            child_mass += joint.link_mass_kg + joint.rotor_mass_kg;
+                let carried = self.carried_first_moment[i];
+                let h: [T; 3] = core::array::from_fn(|k| {
+                    rz[0].scale(f[k][0]) + rz[1].scale(f[k][1]) + rz[2].scale(f[k][2]) + T::lift(first[k] + carried[k])
+                });
+                torque[i] = g[0] * h[1] - g[1] * h[0];
+                h
+            } else {
+                // Last joint: its subtree's first moment is the constant m c.
+                torque[i] = g[0].scale(first[1]) - g[1].scale(first[0]);
+                first.map(T::lift)
+            };
             h_child = h;
             child = Some((joint, trig[i]));
         }

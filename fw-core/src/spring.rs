@@ -296,6 +296,25 @@ impl<S: Real> SpringLaw<S> {
         }
     }
 
+    /// The nonlinear remainder `k̃(δ) = k_1(δ) − K δ` (`K` the slope at zero) and its slope
+    /// `k_1'(δ) − K`: what FF8's `r̄` keeps of the spring when `R` holds its linear part.
+    /// Exactly zero for the linear law, without arithmetic.
+    #[inline]
+    pub fn nonlinear_remainder(&self, deflection_rad: S) -> (S, S) {
+        match self {
+            SpringLaw::Linear { .. } => (S::ZERO, S::ZERO),
+            SpringLaw::CubicHardening { cubic_nm_per_rad3, .. } => {
+                let d2 = deflection_rad * deflection_rad;
+                let three = S::ONE + S::ONE + S::ONE;
+                (*cubic_nm_per_rad3 * d2 * deflection_rad, three * *cubic_nm_per_rad3 * d2)
+            }
+            SpringLaw::PiecewiseLinear(p) => {
+                let k = p.stiffness_nm_per_rad[0];
+                (self.torque_nm(deflection_rad) - k * deflection_rad, self.stiffness_nm_per_rad(deflection_rad) - k)
+            }
+        }
+    }
+
     /// Slope at zero deflection: the linear part used by the default `R` of FF8 (3.9).
     #[inline]
     pub fn stiffness_at_zero_nm_per_rad(&self) -> S {
