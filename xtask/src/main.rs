@@ -264,6 +264,9 @@ fn test() -> Result<(), String> {
         run(&format!("no panic path in validate/step (link check), {target}"), c)?;
     }
     let mut c = cargo();
+    c.args(["build", "--release", "-p", "fw-core-c", "--target", "thumbv7em-none-eabihf"]);
+    run("C ABI static library (boards/fw-core-c), thumbv7em-none-eabihf", c)?;
+    let mut c = cargo();
     c.args(["build", "--release", "-p", "fw-core", "--features", "defmt", "--target", "thumbv7em-none-eabihf"]);
     run("fw-core with defmt, thumbv7em-none-eabihf", c)?;
     ensure_firmware_tools()?;
