@@ -1,7 +1,7 @@
 //! The C header is current, and a C program linking the static library runs a closed loop with
 //! numbers from the Rust side.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 fn crate_dir() -> PathBuf {
