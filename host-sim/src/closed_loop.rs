@@ -25,8 +25,9 @@ pub enum Integrator {
     },
 }
 
-/// Sensor model between plant and controller.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Sensor model between plant and controller (the `[sensors]` table of a scenario).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct Sensors {
     /// Round angles to the drives' encoder resolution (counts per revolution of the drive file).
     pub quantize: bool,

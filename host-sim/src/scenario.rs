@@ -27,7 +27,7 @@ pub struct Scenario {
     pub integrator: IntegratorSection,
     /// Sensors.
     #[serde(default)]
-    pub sensors: SensorsSection,
+    pub sensors: Sensors,
 }
 
 /// Feedforward choice.
@@ -145,38 +145,6 @@ pub enum IntegratorSection {
 impl Default for IntegratorSection {
     fn default() -> Self {
         IntegratorSection::Rk4 { substeps: 10 }
-    }
-}
-
-/// `[sensors]`.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct SensorsSection {
-    /// Quantize angles to the drives' encoder resolution.
-    pub quantize: bool,
-    /// Angle noise σ, rad.
-    pub angle_noise_rad: f64,
-    /// Motor velocity noise σ, rad/s.
-    pub velocity_noise_rad_per_s: f64,
-    /// Measurement delay, samples.
-    pub delay_samples: usize,
-    /// Noise seed.
-    pub seed: u64,
-    /// Link-side encoders present (FF8 needs them).
-    pub link_sensors: bool,
-}
-
-impl Default for SensorsSection {
-    fn default() -> Self {
-        let s = Sensors::default();
-        Self {
-            quantize: s.quantize,
-            angle_noise_rad: s.angle_noise_rad,
-            velocity_noise_rad_per_s: s.velocity_noise_rad_per_s,
-            delay_samples: s.delay_samples,
-            seed: s.seed,
-            link_sensors: s.link_sensors,
-        }
     }
 }
 
@@ -351,15 +319,7 @@ impl Scenario {
                 IntegratorSection::Dopri54 { rtol, atol } => Integrator::Dopri54 { rtol, atol },
             },
         };
-        let s = self.sensors;
-        let sensors = Sensors {
-            quantize: s.quantize,
-            angle_noise_rad: s.angle_noise_rad,
-            velocity_noise_rad_per_s: s.velocity_noise_rad_per_s,
-            delay_samples: s.delay_samples,
-            seed: s.seed,
-            link_sensors: s.link_sensors,
-        };
+        let sensors = self.sensors;
         Ok((config, trajectory, timing, sensors))
     }
 

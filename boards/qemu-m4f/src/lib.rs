@@ -6,7 +6,7 @@
 #![no_std]
 
 use core::sync::atomic::{AtomicU32, Ordering};
-use fw_core::{ArmModelSpec, Config, FeedforwardSpec, Limits, VelocityFeedbackSpec};
+use fw_core::{ArmModelSpec, Config, Controller, FeedforwardSpec, Limits, VelocityFeedbackSpec};
 
 static MARK_A: AtomicU32 = AtomicU32::new(0);
 static MARK_B: AtomicU32 = AtomicU32::new(0);
@@ -107,4 +107,31 @@ pub fn inputs<const M: usize>(n: &[f64; M], k: u32) -> (fw_core::Measurement<f32
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
     semihosting::process::exit(101)
+}
+
+/// The drive-shaped application: `model` validated at start-up (FF8 + PD), stepped 1,000 times;
+/// prints the stack high-water marks of validation and of the steps, and the controller's size.
+pub fn drive_app<const M: usize>(model: ArmModelSpec<M>) -> ! {
+    use core::hint::black_box;
+    let base = stack_in_use_bytes();
+    paint_stack();
+    let c: Result<Controller<f32, M>, _> = config(black_box(model), FeedforwardSpec::Ff8 { r: None }).validate();
+    let validate_stack = stack_high_water_bytes();
+    let Ok(mut c) = c else { semihosting::process::exit(1) };
+    let frame = stack_in_use_bytes();
+    paint_stack();
+    let mut acc = 0.0f32;
+    for k in 0..1000 {
+        let (m, r) = inputs(&model.gear_ratio, k);
+        acc += c.step(&m, &r).torque_nm[0];
+    }
+    let step_stack = stack_high_water_bytes();
+    black_box(acc);
+    semihosting::println!(
+        "stack main_frame={frame} validate={} step={} controller={}",
+        validate_stack - base,
+        step_stack - frame,
+        core::mem::size_of::<Controller<f32, M>>()
+    );
+    semihosting::process::exit(0)
 }
