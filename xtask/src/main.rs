@@ -55,10 +55,15 @@ fn have(cmd: &str) -> bool {
 }
 
 fn ensure_firmware_tools() -> Result<(), String> {
-    if !have("qemu-system-arm") {
+    let newlib =
+        Path::new("/usr/lib/arm-none-eabi/newlib").exists() || Path::new("/usr/lib/arm-none-eabi/lib").exists();
+    if !have("qemu-system-arm") || !have("arm-none-eabi-gcc") || !newlib {
         let mut c = Command::new("sh");
-        c.args(["-c", "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm"]);
-        run("install qemu-system-arm (Debian)", c)?;
+        c.args([
+            "-c",
+            "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi",
+        ]);
+        run("install qemu-system-arm, gcc-arm-none-eabi, newlib (Debian)", c)?;
     }
     let mut c = Command::new("rustup");
     c.args(["component", "add", "llvm-tools"]);
@@ -98,6 +103,34 @@ fn qemu(kernel: &Path, cwd: &Path) -> Result<String, String> {
         Some(0) => Ok(text),
         Some(124) => Err(format!("{}: QEMU timed out (treated as failure)\n{text}", kernel.display())),
         code => Err(format!("{}: exit {code:?}\n{text}", kernel.display())),
+    }
+}
+
+/// The C ABI on the target: `arm-none-eabi-gcc` links `libfw_core_c.a` (thumbv7em-none-eabihf)
+/// into a C firmware for mps2-an386 that runs the C closed loop; its figures must hold.
+fn c_firmware() -> Result<(), String> {
+    let dir = root().join("boards/fw-core-c");
+    let out = root().join("target/c-firmware");
+    std::fs::create_dir_all(&out).map_err(|e| e.to_string())?;
+    let exe = out.join("closed_loop.elf");
+    let mut c = Command::new("arm-none-eabi-gcc");
+    c.args(["-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard"]);
+    c.args(["-mfpu=fpv4-sp-d16", "--specs=rdimon.specs", "-Wl,--no-warn-execstack", "-T"]);
+    c.arg(dir.join("c/mps2/mps2.ld")).arg("-I").arg(dir.join("include")).arg("-I").arg(dir.join("c"));
+    c.arg(dir.join("c/mps2/vectors.c")).arg(dir.join("c/closed_loop.c"));
+    c.arg(root().join("target/thumbv7em-none-eabihf/release/libfw_core_c.a")).args(["-lm", "-o"]).arg(&exe);
+    run("C firmware (arm-none-eabi-gcc + libfw_core_c.a) for mps2-an386", c)?;
+    let log = qemu(&exe, &out)?;
+    let value = |key: &str| -> Option<f64> {
+        log.lines().find_map(|l| l.strip_prefix(key)?.trim().strip_prefix('=')?.trim().parse().ok())
+    };
+    let (final_error, max_error) = (value("final_error_rad"), value("max_error_rad"));
+    match (final_error, max_error, value("bad_gear_ratio_code")) {
+        (Some(f), Some(m), Some(code)) if f.abs() < 1e-4 && m < 0.01 && code == -11.0 => {
+            eprintln!("    C closed loop on the M4F: max |e| = {m:e} rad, final |e| = {:e} rad", f.abs());
+            Ok(())
+        }
+        _ => Err(format!("C firmware closed loop out of bounds:\n{log}")),
     }
 }
 
@@ -276,6 +309,7 @@ fn test() -> Result<(), String> {
     c.args(["--", "-D", "warnings"]);
     run("clippy, boards/qemu-m4f", c)?;
     pil()?;
+    c_firmware()?;
     let report = firmware_report()?;
     write_report(&report)?;
     eprintln!("\nall checks passed");

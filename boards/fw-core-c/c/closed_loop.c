@@ -41,14 +41,14 @@ int main(void) {
 
     fill(&cfg);
     cfg.gear_ratio[0] = -1.0;
-    int code = fwc_init(&ctl, &cfg, &err);
-    printf("bad_gear_ratio_code = %d\nbad_gear_ratio_field = %d\n", code, err.field);
+    int code = (int)fwc_init(&ctl, &cfg, &err);
+    printf("bad_gear_ratio_code = %d\nbad_gear_ratio_field = %d\n", code, (int)err.field);
     fill(&cfg);
     cfg.joints = 9;
-    printf("bad_joints_code = %d\n", fwc_init(&ctl, &cfg, &err));
+    printf("bad_joints_code = %d\n", (int)fwc_init(&ctl, &cfg, &err));
     fill(&cfg);
     if (fwc_init(&ctl, &cfg, &err) != FWC_OK) {
-        printf("init failed: %d\n", err.code);
+        printf("init failed: %d\n", (int)err.code);
         return 1;
     }
 
@@ -76,7 +76,7 @@ int main(void) {
         r.link_velocity_rad_per_s[0] = (float)vel;
         fwc_step(&ctl, &m, &r, &o);
         if (o.fault_code) {
-            printf("fault %d\n", o.fault_code);
+            printf("fault %d\n", (int)o.fault_code);
             return 1;
         }
         if (tick == 0) first_torque = o.torque_nm[0];
