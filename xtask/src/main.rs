@@ -279,12 +279,14 @@ fn test() -> Result<(), String> {
     let mut c = cargo();
     c.args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]);
     run("clippy", c)?;
+    // All targets (unit, integration, examples, and the criterion benches run once in test mode)
+    // in one build, then the doctests.
     let mut c = cargo();
-    c.args(["test", "--workspace"]);
-    run("host tests", c)?;
+    c.args(["test", "--workspace", "--all-targets"]);
+    run("host tests (benches in test mode)", c)?;
     let mut c = cargo();
-    c.args(["test", "-p", "fw-core", "--benches"]);
-    run("benchmarks in test mode", c)?;
+    c.args(["test", "--workspace", "--doc"]);
+    run("doctests", c)?;
     for target in TARGETS {
         let mut c = cargo();
         c.args(["build", "--release", "-p", "board-common", "--target", target]);
