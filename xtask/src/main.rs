@@ -271,7 +271,7 @@ fn test() -> Result<(), String> {
     let mut c = cargo();
     c.args(["fmt", "--all", "--", "--check"]);
     run("format check", c)?;
-    for krate in ["boards/no-panic-check", "boards/qemu-m4f"] {
+    for krate in ["boards/no-panic-check", "boards/qemu-m4f", "boards/b-g431b-esc1"] {
         let mut c = cargo();
         c.args(["fmt", "--manifest-path"]).arg(root().join(krate).join("Cargo.toml")).args(["--", "--check"]);
         run(&format!("format check, {krate}"), c)?;
@@ -310,6 +310,11 @@ fn test() -> Result<(), String> {
     c.current_dir(firmware_dir()).args(["clippy", "--release", "--target-dir"]).arg(root().join("target"));
     c.args(["--", "-D", "warnings"]);
     run("clippy, boards/qemu-m4f", c)?;
+    let board = root().join("boards/b-g431b-esc1");
+    let mut c = cargo();
+    c.current_dir(&board).args(["clippy", "--release", "--target-dir"]).arg(root().join("target"));
+    c.args(["--", "-D", "warnings"]);
+    run("B-G431B-ESC1 board firmware (build + clippy; needs hardware to run)", c)?;
     pil()?;
     c_firmware()?;
     let report = firmware_report()?;
