@@ -2,54 +2,56 @@
 
 use core::fmt;
 
-/// The configuration field a [`ConfigError`] refers to.
+/// The configuration field a [`ConfigError`] refers to. The numeric values are stable (they
+/// cross the C ABI): never renumber.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[repr(u8)]
 pub enum Field {
     /// Gear ratio `N` (motor turns per link turn).
-    GearRatio,
+    GearRatio = 0,
     /// A spring stiffness (`K`, `K1`, `K2`, `K3`).
-    SpringStiffness,
+    SpringStiffness = 1,
     /// Cubic coefficient `K_3` of a hardening spring.
-    SpringCubicCoefficient,
+    SpringCubicCoefficient = 2,
     /// A harmonic-drive torque breakpoint `T1`/`T2`.
-    SpringTorqueBreakpoint,
+    SpringTorqueBreakpoint = 3,
     /// Gravity vector of the base frame.
-    GravityVector,
+    GravityVector = 4,
     /// Joint origin (translation or roll/pitch/yaw) in the parent frame.
-    JointOrigin,
+    JointOrigin = 5,
     /// Joint axis.
-    JointAxis,
+    JointAxis = 6,
     /// Link mass.
-    LinkMass,
+    LinkMass = 7,
     /// Link centre of mass.
-    LinkCenterOfMass,
+    LinkCenterOfMass = 8,
     /// Rotor mass.
-    RotorMass,
+    RotorMass = 9,
     /// Position gain `K_p`.
-    PositionGain,
+    PositionGain = 10,
     /// Static velocity gain `K_v`, or the gain of the velocity filter.
-    VelocityGain,
+    VelocityGain = 11,
     /// Zero of the lead/lag velocity filter.
-    FilterZero,
+    FilterZero = 12,
     /// Pole of the lead/lag velocity filter.
-    FilterPole,
+    FilterPole = 13,
     /// Controller sample period.
-    SamplePeriod,
+    SamplePeriod = 14,
     /// Motor-side torque limit.
-    TorqueLimit,
+    TorqueLimit = 15,
     /// Link-angle limit (measurement and reference range).
-    LinkAngleLimit,
+    LinkAngleLimit = 16,
     /// Link-velocity limit.
-    LinkVelocityLimit,
+    LinkVelocityLimit = 17,
     /// Motor-angle limit.
-    MotorAngleLimit,
+    MotorAngleLimit = 18,
     /// Motor-velocity limit.
-    MotorVelocityLimit,
+    MotorVelocityLimit = 19,
     /// The FF8 matrix `R`.
-    RMatrix,
+    RMatrix = 20,
     /// Plant link damping given for the Assumption 8.1 report.
-    LinkDamping,
+    LinkDamping = 21,
 }
 
 /// Why a configuration was rejected. `joint` is zero-based.

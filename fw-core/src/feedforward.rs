@@ -97,8 +97,6 @@ pub struct Ff8<S, const M: usize> {
     spring_r: bool,
     /// `1 / (K N)` per joint.
     inv_stiffness_gear_nm: [S; M],
-    /// `1 / N` per joint.
-    inv_gear_ratio: [S; M],
 }
 
 /// Validated feedforward.
@@ -149,7 +147,6 @@ pub(crate) fn build_ff8<S: Real, const M: usize>(
     Ok(Ff8 {
         spring_r,
         inv_stiffness_gear_nm: core::array::from_fn(|i| S::from_f64(1.0 / (k0(i) * n[i]))),
-        inv_gear_ratio: core::array::from_fn(|i| S::from_f64(1.0 / n[i])),
         r12_inv: BlockMatrix::from_f64(&r12_inv),
         r12_inv_r11: BlockMatrix::from_f64(&r12_inv_r11),
         r22_r12_inv: BlockMatrix::from_f64(&r22_r12_inv),
@@ -205,7 +202,7 @@ pub fn ff7<S: Real, const M: usize>(
     };
     for i in 0..M {
         let spring = &model.springs()[i];
-        let required_spring_torque = -g[i] / n[i];
+        let required_spring_torque = -g[i] * model.inv_gear_ratio()[i];
         let inv = spring.inverse(required_spring_torque, deflection_guess_rad[i]);
         let d = inv.deflection_rad;
         deflection_guess_rad[i] = d;
@@ -264,7 +261,7 @@ pub fn ff8<S: Real, const M: usize>(
             motor_velocity_desired_rad_per_s: core::array::from_fn(|i| {
                 n[i] * link_velocity_desired_rad_per_s[i] + rbar1_rate[i] * params.inv_stiffness_gear_nm[i]
             }),
-            torque_nm: core::array::from_fn(|i| rbar2[i] + rbar1[i] * params.inv_gear_ratio[i]),
+            torque_nm: core::array::from_fn(|i| rbar2[i] + rbar1[i] * model.inv_gear_ratio()[i]),
             inexact_mask: 0,
         };
     }

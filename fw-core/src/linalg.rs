@@ -69,15 +69,6 @@ pub fn inverse<const M: usize>(a: &Mat<f64, M>) -> Option<Mat<f64, M>> {
     inv.iter().all(|row| row.iter().all(|x| x.is_finite())).then_some(inv)
 }
 
-fn to_na<const M: usize>(a: &Mat<f64, M>) -> SMatrix<f64, M, M> {
-    SMatrix::<f64, M, M>::from_fn(|i, j| a[i][j])
-}
-
-/// Whether the symmetric matrix `A` is positive definite (Cholesky succeeds).
-pub fn is_positive_definite<const M: usize>(a: &Mat<f64, M>) -> bool {
-    Cholesky::new(to_na(a)).is_some()
-}
-
 /// Smallest eigenvalue the Jacobi-scaled matrix (unit diagonal) must exceed to count as
 /// positive definite: a semidefinite matrix must not pass on round-off.
 pub const PD_MARGIN: f64 = 1e-9;
@@ -184,8 +175,6 @@ mod tests {
         let (k, n) = (2.0e4 / 1.0e4, 100.0);
         assert_eq!(is_block_positive_definite(&[[k * n * n]], &[[-k * n]], &[[k]]), Err(false));
         assert_eq!(is_block_positive_definite(&[[k * n * n]], &[[-k * n]], &[[k + 1e-3]]), Ok(()));
-        assert!(is_positive_definite(&[[2.0, -1.0], [-1.0, 2.0]]));
-        assert!(!is_positive_definite(&[[1.0, 2.0], [2.0, 1.0]]));
     }
 
     #[test]

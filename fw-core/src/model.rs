@@ -28,6 +28,8 @@ pub struct ArmModelSpec<const M: usize> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArmModel<S, const M: usize> {
     gear_ratio: [S; M],
+    /// `1/N`, so the step multiplies instead of dividing.
+    inv_gear_ratio: [S; M],
     springs: [SpringLaw<S>; M],
     gravity: GravityModel<S, M>,
 }
@@ -48,7 +50,12 @@ impl<const M: usize> ArmModelSpec<M> {
         for (i, (out, spec)) in springs.iter_mut().zip(self.springs.iter()).enumerate() {
             *out = spec.to_motor_side(self.gear_ratio[i], i)?;
         }
-        Ok(ArmModel { gear_ratio: self.gear_ratio, springs, gravity: self.gravity.validate()? })
+        Ok(ArmModel {
+            gear_ratio: self.gear_ratio,
+            inv_gear_ratio: self.gear_ratio.map(|n| 1.0 / n),
+            springs,
+            gravity: self.gravity.validate()?,
+        })
     }
 }
 
@@ -57,6 +64,7 @@ impl<const M: usize> ArmModel<f64, M> {
     pub fn cast<S: Real>(&self) -> ArmModel<S, M> {
         ArmModel {
             gear_ratio: self.gear_ratio.map(S::from_f64),
+            inv_gear_ratio: self.inv_gear_ratio.map(S::from_f64),
             springs: self.springs.map(|s| s.cast()),
             gravity: self.gravity.cast(),
         }
@@ -67,6 +75,10 @@ impl<S: Real, const M: usize> ArmModel<S, M> {
     /// Gear ratios `N_i`.
     pub fn gear_ratio(&self) -> &[S; M] {
         &self.gear_ratio
+    }
+    /// `1/N_i`.
+    pub fn inv_gear_ratio(&self) -> &[S; M] {
+        &self.inv_gear_ratio
     }
     /// Motor-side spring laws `k_1`.
     pub fn springs(&self) -> &[SpringLaw<S>; M] {

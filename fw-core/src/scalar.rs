@@ -42,11 +42,6 @@ pub trait Real:
     /// `(sin x, cos x)`. For `f32` this is [`sin_cos_f32`], see its accuracy statement.
     fn sin_cos(self) -> (Self, Self);
 
-    /// Larger of two values (`self` if they compare equal or unordered).
-    #[inline(always)]
-    fn max_of(self, other: Self) -> Self {
-        if other > self { other } else { self }
-    }
     /// Smaller of two values (`self` if they compare equal or unordered).
     #[inline(always)]
     fn min_of(self, other: Self) -> Self {

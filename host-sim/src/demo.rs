@@ -26,18 +26,14 @@ pub struct DemoRow {
     pub run: RunOutput,
 }
 
-/// Run `scenario` (a shipped name or a path) with `feedforward` at `speed_scale`.
+/// Run `scenario` (a shipped scenario's name, or a path) with `feedforward` at `speed_scale`.
 pub fn run_variant(
     scenario: &str,
     feedforward: FeedforwardName,
     speed_scale: f64,
     progress: impl FnMut(f64),
 ) -> Result<RunOutput, ScenarioError> {
-    let path = if DEMO_SCENARIOS.contains(&scenario) || scenario_path(scenario).exists() {
-        scenario_path(scenario)
-    } else {
-        PathBuf::from(scenario)
-    };
+    let path = if scenario_path(scenario).exists() { scenario_path(scenario) } else { PathBuf::from(scenario) };
     let mut s = Scenario::from_file(&path)?;
     s.controller.feedforward = feedforward;
     s.trajectory.scale_speed(speed_scale);

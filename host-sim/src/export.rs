@@ -168,12 +168,21 @@ mod tests {
     }
 
     #[test]
-    fn dynamics_json_reports_a_symmetric_mass_matrix() {
+    fn dynamics_json_reports_the_closed_form_entries() {
+        // planar2: M[shoulder][rotor 2] = J_2 (rotor 2 rides on link 1), M[rotor 1][rotor 1] = J_1;
+        // gravity g_2 = m_2 l_c2 g cos(q1 + q2) at rest; springs k = [N k_1; −k_1].
         let arm = load_named("planar2").unwrap();
-        let v = dynamics_json(&arm, &[0.1, 0.2, 10.0, 16.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+        let q = [0.1, 0.2, 10.0, 16.0];
+        let v = dynamics_json(&arm, &[q[0], q[1], q[2], q[3], 0.0, 0.0, 0.0, 0.0]).unwrap();
         let m = v["mass_matrix"].as_array().unwrap();
         assert_eq!(m.len(), 4);
-        assert_eq!(m[0][3], m[3][0]);
+        assert!((m[0][3].as_f64().unwrap() - 3e-5).abs() < 1e-15);
+        assert!((m[2][2].as_f64().unwrap() - 5e-5).abs() < 1e-15);
+        let g = v["gravity"].as_array().unwrap();
+        assert!((g[1].as_f64().unwrap() - 2.0 * 0.3 * 9.81 * f64::cos(0.3)).abs() < 1e-12);
+        let k = v["spring"].as_array().unwrap();
+        let k1 = 1.0e4 / (80.0 * 80.0) * (80.0 * q[1] - q[3]);
+        assert!((k[1].as_f64().unwrap() - 80.0 * k1).abs() < 1e-9 && (k[3].as_f64().unwrap() + k1).abs() < 1e-12);
         assert!(dynamics_json(&arm, &[0.0; 3]).is_err());
     }
 }

@@ -310,16 +310,9 @@ fn check_model(arm: &Arm, file: &Path) -> Result<(), LoadError> {
     fn check<const M: usize>(arm: &Arm) -> Result<(), ConfigError> {
         arm.arm_model_spec::<M>().map_or(Ok(()), |s| s.validate().map(|_| ()))
     }
-    let result = match arm.joint_count() {
-        1 => check::<1>(arm),
-        2 => check::<2>(arm),
-        3 => check::<3>(arm),
-        4 => check::<4>(arm),
-        5 => check::<5>(arm),
-        6 => check::<6>(arm),
-        7 => check::<7>(arm),
-        n => return Err(err(file, format!("{n} joints: fw-core supports 1 to 7"))),
-    };
+    let n = arm.joint_count();
+    let result =
+        crate::with_joint_count!(n, return Err(err(file, format!("{n} joints: fw-core supports 1 to 7"))), check(arm));
     result.map_err(|e| {
         let joint = match e {
             ConfigError::NonFinite { joint, .. }

@@ -325,18 +325,20 @@ impl Scenario {
 
     /// Run the scenario on `arm`. `progress` receives the fraction done.
     pub fn run(&self, arm: &Arm, file: &Path, progress: impl FnMut(f64)) -> Result<RunOutput, ScenarioError> {
-        match arm.joint_count() {
-            1 => self.run_m::<1>(arm, file, progress),
-            2 => self.run_m::<2>(arm, file, progress),
-            3 => self.run_m::<3>(arm, file, progress),
-            4 => self.run_m::<4>(arm, file, progress),
-            5 => self.run_m::<5>(arm, file, progress),
-            6 => self.run_m::<6>(arm, file, progress),
-            7 => self.run_m::<7>(arm, file, progress),
-            n => {
-                Err(ScenarioError::File { file: file.to_path_buf(), message: format!("{n} joints: 1 to 7 supported") })
-            }
+        fn go<const M: usize>(
+            s: &Scenario,
+            arm: &Arm,
+            file: &Path,
+            progress: impl FnMut(f64),
+        ) -> Result<RunOutput, ScenarioError> {
+            s.run_m::<M>(arm, file, progress)
         }
+        let n = arm.joint_count();
+        crate::with_joint_count!(
+            n,
+            Err(ScenarioError::File { file: file.to_path_buf(), message: format!("{n} joints: 1 to 7 supported") }),
+            go(self, arm, file, progress)
+        )
     }
 
     fn run_m<const M: usize>(

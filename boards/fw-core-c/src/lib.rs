@@ -163,8 +163,8 @@ pub struct fwc_output {
     pub fault_joint: u8,
 }
 
-/// Why `fwc_init` failed: a stable code (`FWC_E_*`), the field (`FWC_FIELD_*` order of fw-core's
-/// `Field`, +1; 0 if none) and the joint.
+/// Why `fwc_init` failed: a stable code (`FWC_E_*`), the field (fw-core's stable `Field` code
+/// + 1, e.g. 1 = gear ratio; 0 if none) and the joint.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
 pub struct fwc_error {
