@@ -66,8 +66,16 @@ pub struct TraceRow<const M: usize> {
     pub time_s: f64,
     /// θ_ld, rad
     pub link_angle_desired_rad: [f64; M],
+    /// θ̇_ld, rad/s
+    pub link_velocity_desired_rad_per_s: [f64; M],
+    /// θ̈_ld, rad/s²
+    pub link_acceleration_desired_rad_per_s2: [f64; M],
     /// θ_l (true), rad
     pub link_angle_rad: [f64; M],
+    /// θ̇_l (true), rad/s
+    pub link_velocity_rad_per_s: [f64; M],
+    /// θ̇_m (true), rad/s
+    pub motor_velocity_rad_per_s: [f64; M],
     /// θ_m (true), rad
     pub motor_angle_rad: [f64; M],
     /// θ_md, rad
@@ -233,7 +241,11 @@ pub fn run_observed<S: Real, const M: usize>(
         trace.push(TraceRow {
             time_s: t,
             link_angle_desired_rad: r.angle_rad,
+            link_velocity_desired_rad_per_s: r.velocity_rad_per_s,
+            link_acceleration_desired_rad_per_s2: r.acceleration_rad_per_s2,
             link_angle_rad: core::array::from_fn(|i| x[i]),
+            link_velocity_rad_per_s: core::array::from_fn(|i| x[2 * M + i]),
+            motor_velocity_rad_per_s: core::array::from_fn(|i| x[3 * M + i]),
             motor_angle_rad: core::array::from_fn(|i| x[M + i]),
             motor_angle_desired_rad: out.motor_angle_desired_rad.map(|v| v.to_f64()),
             torque_nm: u,

@@ -28,6 +28,27 @@ pub struct Scenario {
     /// Sensors.
     #[serde(default)]
     pub sensors: Sensors,
+    /// The Section 8 certificate of the run.
+    #[serde(default)]
+    pub certificate: CertificateSection,
+}
+
+/// `[certificate]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CertificateSection {
+    /// Compute the certificate and check it along the run (where Proposition 8.1 applies).
+    pub enabled: bool,
+    /// Grid points per joint axis for the configuration suprema (default by joint count).
+    pub points_per_joint: Option<usize>,
+    /// Search a diagonal scaling of the coordinates besides motor- and link-side.
+    pub search_scaling: bool,
+}
+
+impl Default for CertificateSection {
+    fn default() -> Self {
+        Self { enabled: true, points_per_joint: None, search_scaling: true }
+    }
 }
 
 /// Feedforward choice.
@@ -166,6 +187,8 @@ pub enum ScenarioError {
     Controller(ConfigError),
     /// The run failed.
     Run(RunError),
+    /// A certified run crossed its envelope (a bug in the certificate).
+    Certificate(crate::certificate::check::EnvelopeViolated),
 }
 
 impl std::fmt::Display for ScenarioError {
@@ -176,6 +199,7 @@ impl std::fmt::Display for ScenarioError {
             ScenarioError::Plant(e) => write!(f, "{e}"),
             ScenarioError::Controller(e) => write!(f, "controller configuration: {e}"),
             ScenarioError::Run(e) => write!(f, "run: {e}"),
+            ScenarioError::Certificate(e) => write!(f, "{e}"),
         }
     }
 }
@@ -194,6 +218,10 @@ pub struct RunOutput {
     pub columns: Vec<String>,
     /// Figures.
     pub summary: Summary,
+    /// The Section 8 certificates and their checks (when enabled and applicable).
+    pub certificate: Option<crate::certificate::RunCertificate>,
+    /// Why there is no certificate, when there is none.
+    pub certificate_note: Option<String>,
 }
 
 impl Scenario {
@@ -353,6 +381,22 @@ impl Scenario {
             ScalarName::F32 => run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
             ScalarName::F64 => run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
         };
+        let (certificate, certificate_note) = if self.certificate.enabled {
+            let mut options = crate::certificate::Options::for_joints(M);
+            if let Some(p) = self.certificate.points_per_joint {
+                options.points_per_joint = p.max(1);
+            }
+            if !self.certificate.search_scaling {
+                options.scaling_search_rounds = 0;
+            }
+            match crate::certificate::certify_run(&plant, &config, &trace, &options) {
+                Ok(c) => (Some(c), None),
+                Err(crate::certificate::CertifyError::Envelope(e)) => return Err(ScenarioError::Certificate(e)),
+                Err(e) => (None, Some(e.to_string())),
+            }
+        } else {
+            (None, Some("certificate disabled in the scenario".into()))
+        };
         let names: Vec<String> = arm.joints.iter().map(|j| j.name.clone()).collect();
         let mut columns = vec!["time_s".to_string()];
         for group in [
@@ -368,7 +412,15 @@ impl Scenario {
         columns.push("saturated_mask".into());
         columns.push("fault_code".into());
         let rows = trace.iter().map(flatten).collect();
-        Ok(RunOutput { arm: arm.name.clone(), joint_names: names, trace: rows, columns, summary })
+        Ok(RunOutput {
+            arm: arm.name.clone(),
+            joint_names: names,
+            trace: rows,
+            columns,
+            summary,
+            certificate,
+            certificate_note,
+        })
     }
 }
 
