@@ -21,6 +21,7 @@ pub mod error_system;
 pub mod lyapunov;
 pub mod paper;
 pub mod report;
+pub mod sdp;
 
 #[cfg(test)]
 mod tests;

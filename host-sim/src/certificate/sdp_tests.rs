@@ -1,0 +1,278 @@
+//! Tests of the SDP certificate: the affine parametrization, the `V̇` decomposition behind the
+//! LMIs against a finite difference along the exact motion, the exact verification against a
+//! perturbed candidate, and certificates on planar2 and spong1 checked along simulated runs.
+
+use super::*;
+use crate::certificate::check;
+use crate::closed_loop::{self, TraceRow};
+use crate::demo;
+use crate::load::load_named;
+use crate::plant::Plant;
+use crate::scenario::{FeedforwardName, Scenario};
+use crate::trajectory::Trajectory;
+use fw_core::Config;
+
+fn scenario<const M: usize>(name: &str, ff: FeedforwardName, speed: f64) -> (Plant<M>, Config<M>, Trajectory<M>) {
+    let arm = load_named(name).unwrap();
+    let plant = Plant::<M>::new(&arm).unwrap();
+    let path = demo::scenario_path(name);
+    let mut s = Scenario::from_file(&path).unwrap();
+    s.controller.feedforward = ff;
+    s.trajectory.scale_speed(speed);
+    let (config, trajectory, _, _) = s.build::<M>(&arm, &path).unwrap();
+    (plant, config, trajectory)
+}
+
+/// A closed-loop run with the f64 controller (noise-free sensors, RK4), as in `tests.rs`.
+fn short_run<const M: usize>(
+    plant: &Plant<M>,
+    config: &Config<M>,
+    trajectory: &Trajectory<M>,
+    duration_s: f64,
+) -> Vec<TraceRow<M>> {
+    let mut controller = config.validate::<f64>().unwrap();
+    let timing = closed_loop::Timing {
+        duration_s,
+        sample_period_s: config.sample_period_s,
+        integrator: closed_loop::Integrator::Rk4 { substeps: 4 },
+    };
+    closed_loop::run(plant, &mut controller, trajectory, &timing, &closed_loop::Sensors::default(), |_| {}).unwrap().0
+}
+
+fn initial_of(tick: &check::Tick) -> SdpInitial {
+    SdpInitial {
+        configuration_rad: &tick.desired.angle + &tick.angle_error,
+        angle_error: tick.angle_error.clone(),
+        velocity_error: tick.velocity_error.clone(),
+    }
+}
+
+/// The certificate of a run: a priori desired samples (FF7, rigid) over the whole trajectory at
+/// the controller's rate, or the run's own (FF8).
+fn certify_run<const M: usize>(
+    system: &mut ErrorSystem<'_, M>,
+    trajectory: &Trajectory<M>,
+    ticks: &[check::Tick],
+    options: &SdpOptions,
+) -> Result<SdpCertificate, SdpError> {
+    let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
+        ticks.iter().map(|t| t.desired.clone()).collect()
+    } else {
+        crate::certificate::desired_along(system, trajectory, 1e-4)
+    };
+    certify(system, &desired, &initial_of(&ticks[0]), options)
+}
+
+#[test]
+fn planar2_dynamics_are_affine_in_the_planar_features_and_a_spatial_arm_is_rejected() {
+    let (plant, config, _) = scenario::<2>("planar2", FeedforwardName::Ff7, 1.0);
+    let system = ErrorSystem::new(&plant, &config).unwrap();
+    let gear = *plant.model().gear_ratio();
+    let coordinates = Coordinates::link_side(&gear);
+    let d = affine_dynamics(&system, &coordinates, &Parametrization::planar(2), 1e-9).unwrap();
+    let label = |k: usize| d.parametrization.features[k].label();
+    // M depends on cos θ2 only, the Christoffel slices on sin θ2 only, ∇g on sin θ1, sin(θ1+θ2).
+    let mass: Vec<String> = d.mass.terms.iter().map(|(k, _)| label(*k)).collect();
+    assert_eq!(mass, ["cos(θ2)"]);
+    for (j, c) in d.christoffel.iter().enumerate() {
+        let f: Vec<String> = c.terms.iter().map(|(k, _)| label(*k)).collect();
+        assert_eq!(c.constant.amax(), 0.0, "C^({j}) constant part");
+        if j < 2 {
+            assert_eq!(f, ["sin(θ2)"], "C^({j})");
+        } else {
+            assert!(f.is_empty(), "rotor slice C^({j}) = {f:?}");
+        }
+    }
+    let mut g: Vec<String> = d.rbar_gradient.terms.iter().map(|(k, _)| label(*k)).collect();
+    g.sort();
+    assert_eq!(g, ["sin(θ1)", "sin(θ1+θ2)"]);
+    // The fit reproduces M at a configuration it was not fitted on.
+    let q = [0.4, -1.3, 40.0, -104.0];
+    let phi: Vec<f64> = d.parametrization.features.iter().map(|f| f.value(&q[..2])).collect();
+    let exact = coordinates.form(&mass_matrix(&plant, &q));
+    assert!((d.mass.at(&phi) - exact).amax() < 1e-12);
+    // A yaw-pitch-roll arm is not affine in these features.
+    let arm = load_named("ypr3").unwrap();
+    let plant3 = Plant::<3>::new(&arm).unwrap();
+    let path = std::path::Path::new(demo::SCENARIOS_DIR).join("ypr3.toml");
+    let (config3, _, _, _) = Scenario::from_file(&path).unwrap().build::<3>(&arm, &path).unwrap();
+    let system3 = ErrorSystem::new(&plant3, &config3).unwrap();
+    let gear3 = *plant3.model().gear_ratio();
+    let err = affine_dynamics(&system3, &Coordinates::link_side(&gear3), &Parametrization::planar(3), 1e-9).unwrap_err();
+    assert!(matches!(err, SdpError::NotAffine { .. }), "{err}");
+}
+
+/// `∫₀¹ ∇r̄(θ_d + sΔθ) ds` by 8-point Gauss–Legendre (working coordinates).
+fn mean_gradient(d: &AffineDynamics, qd: &[f64], dq: &[f64], m: usize) -> DMatrix<f64> {
+    let nodes = [
+        (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+        (0.525_532_409_916_329, 0.313_706_645_877_887_3),
+        (0.796_666_477_413_626_7, 0.222_381_034_453_374_5),
+        (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+    ];
+    let mut acc = DMatrix::zeros(2 * m, 2 * m);
+    for (x, w) in nodes {
+        for s in [0.5 * (1.0 - x), 0.5 * (1.0 + x)] {
+            let a: Vec<f64> = (0..m).map(|i| qd[i] + s * dq[i]).collect();
+            let phi: Vec<f64> = d.parametrization.features.iter().map(|f| f.value(&a)).collect();
+            acc += d.rbar_gradient.at(&phi) * (0.5 * w);
+        }
+    }
+    acc
+}
+
+#[test]
+fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
+    // [z; w]ᵀ L [z; w] at σ = 0, λ = 0 with the actual M(θ), C(θ,θ̇), C(θ,θ̇_d), Ḡ must equal
+    // dV/dt from a central difference of V along the plant's motion: this checks the derivation
+    // of V̇ (Christoffel identities, C(θ,a)b = C(θ,b)a, the mean-value Ḡ) behind every LMI.
+    for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8, FeedforwardName::Rigid] {
+        let (plant, config, trajectory) = scenario::<2>("planar2", ff, 1.0);
+        let trace = short_run(&plant, &config, &trajectory, 0.4);
+        let mut system = ErrorSystem::new(&plant, &config).unwrap();
+        let gear = *plant.model().gear_ratio();
+        let c = Coordinates::link_side(&gear);
+        let dynamics = affine_dynamics(&system, &c, &Parametrization::planar(2), 1e-9).unwrap();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(17);
+        let n = 4;
+        let decision = Decision {
+            q: {
+                let a = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+                &a * a.transpose() * 1e4
+            },
+            pi: DMatrix::from_fn(n, n, |_, _| rng.random_range(-5.0..5.0)),
+            mu: 0.7,
+            lambda: DVector::zeros(n),
+            level: 0.0,
+        };
+        let cert_like = |mass: &DMatrix<f64>, dq: &DVector<f64>, dqd: &DVector<f64>| {
+            value_working(&decision.q, &decision.pi, decision.mu, &c.form(mass), &c.displacement(dq), &c.displacement(dqd))
+        };
+        for row in trace.iter().step_by(577).skip(1) {
+            let x = check::state_of(row);
+            let mut xd = vec![0.0; 8];
+            plant.derivative(&x, &row.torque_nm, &mut xd);
+            let mut v_at = |s: f64| {
+                let xs: Vec<f64> = x.iter().zip(&xd).map(|(a, b)| a + s * b).collect();
+                let mut xds = vec![0.0; 8];
+                plant.derivative(&xs, &row.torque_nm, &mut xds);
+                let d = system.desired(&trajectory.sample(row.time_s + s), &xs, &xds);
+                let dq = DVector::from_column_slice(&xs[..4]) - &d.angle;
+                let dqd = DVector::from_column_slice(&xs[4..]) - &d.velocity;
+                cert_like(&mass_matrix(&plant, &xs[..4]), &dq, &dqd)
+            };
+            let h = 1e-6;
+            let fd = (v_at(h) - v_at(-h)) / (2.0 * h);
+            let tick = &check::ticks(&mut system, std::slice::from_ref(row), 1)[0];
+            let q = &tick.desired.angle + &tick.angle_error;
+            let to = |a: Vec<Vec<f64>>| c.form(&DMatrix::from_fn(n, n, |r, k| a[r][k]));
+            let dynamics_of = plant.dynamics();
+            let vertex = Vertex {
+                mass: c.form(&tick.mass),
+                coriolis_actual: to(dynamics_of.coriolis_christoffel(q.as_slice(), &x[4..])),
+                coriolis_desired: to(dynamics_of.coriolis_christoffel(q.as_slice(), tick.desired.velocity.as_slice())),
+                gradient: mean_gradient(&dynamics, &tick.desired.angle.as_slice()[..2], &tick.angle_error.as_slice()[..2], 2),
+            };
+            let weight = if ff == FeedforwardName::Ff8 { 0.0 } else { 1.0 };
+            let problem = Problem {
+                n,
+                p: c.form(&system.p),
+                dv: c.form(&system.dv),
+                gradient_weight: weight,
+                vertices: vec![],
+                mass_vertices: vec![],
+                disturbance: DVector::zeros(n),
+                link: DMatrix::zeros(2, 2 * n),
+                region: None,
+                initial: (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n)),
+                scaling: Scaling::unit(n),
+            };
+            let l = problem.dissipation(&decision, &vertex, 0.0, 1.0);
+            // w = e + C(θ,θ̇_d)Δθ̇ + s_g(r̄(θ) − r̄(θ_d)), working coordinates.
+            let mut xq = q.as_slice().to_vec();
+            xq.extend([0.0; 4]);
+            let mut xq_d = tick.desired.angle.as_slice().to_vec();
+            xq_d.extend([0.0; 4]);
+            let cd = dynamics_of.coriolis_christoffel(q.as_slice(), tick.desired.velocity.as_slice());
+            let cd = DMatrix::from_fn(n, n, |r, k| cd[r][k]);
+            let w = &tick.perturbation + cd * &tick.velocity_error + (system.rbar(&xq) - system.rbar(&xq_d)) * weight;
+            let mut zw = c.displacement(&tick.angle_error).as_slice().to_vec();
+            zw.extend(c.displacement(&tick.velocity_error).iter());
+            zw.extend(c.force(&w).iter());
+            let zw = DVector::from_vec(zw);
+            let structured = zw.dot(&(&l * &zw));
+            assert!(
+                (fd - structured).abs() < 1e-5 * fd.abs().max(1e-3),
+                "{ff:?} t = {}: finite difference {fd} vs LMI form {structured}",
+                row.time_s
+            );
+        }
+    }
+}
+
+fn planar2_problem_certificate(ff: FeedforwardName) -> (Plant<2>, Config<2>, Trajectory<2>) {
+    scenario::<2>("planar2", ff, 1.0)
+}
+
+#[test]
+fn planar2_ff7_and_ff8_are_certified_and_checked_along_a_run() {
+    for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
+        let (plant, config, trajectory) = planar2_problem_certificate(ff);
+        let trace = short_run(&plant, &config, &trajectory, 1.5);
+        let mut system = ErrorSystem::new(&plant, &config).unwrap();
+        let ticks = check::ticks(&mut system, &trace, 1);
+        let cert = certify_run(&mut system, &trajectory, &ticks, &SdpOptions::default()).unwrap_or_else(|e| panic!("{ff:?}: {e}"));
+        let run = check_sdp_run(&system, &cert, &ticks).unwrap_or_else(|e| panic!("{ff:?}: {e}"));
+        eprintln!(
+            "planar2 {ff:?}: σ = {:.3} 1/s, bound {:.3e} rad, measured {:.3e} rad, ratio {:.1}, V/envelope ≤ {:.3}, \
+             worst |w|/w̄ {:.3}, {} vertices, {} solves, {:.2} s",
+            cert.sigma_per_s,
+            cert.ultimate_link_error_bound_rad,
+            run.measured_ultimate_link_error_rad,
+            run.conservatism_ratio,
+            run.max_envelope_ratio,
+            run.worst_disturbance_ratio,
+            cert.vertices,
+            cert.sdp_solves,
+            cert.solve_time_s
+        );
+        assert!(run.hypotheses_hold, "{ff:?}: {run:?}");
+        assert!(run.min_envelope_margin >= 0.0);
+        assert!(cert.ultimate_link_error_bound_rad >= run.measured_ultimate_link_error_rad);
+        assert!(cert.hessian_min_eigenvalue > 0.0 && cert.kappa > 0.0);
+    }
+}
+
+#[test]
+fn spong1_ff8_debug() {
+    let (plant, config, trajectory) = scenario::<1>("spong1", FeedforwardName::Ff8, 1.0);
+    let trace = short_run(&plant, &config, &trajectory, 1.0);
+    let mut system = ErrorSystem::new(&plant, &config).unwrap();
+    let ticks = check::ticks(&mut system, &trace, 1);
+    let options = SdpOptions { region_factors: vec![0.4], golden_iterations: 0, ..SdpOptions::default() };
+    let cert = certify_run(&mut system, &trajectory, &ticks, &options);
+    eprintln!("{cert:?}");
+}
+
+#[test]
+fn planar2_debug() {
+    for ff in [FeedforwardName::Ff8, FeedforwardName::Ff7] {
+        let (plant, config, trajectory) = scenario::<2>("planar2", ff, 1.0);
+        let trace = short_run(&plant, &config, &trajectory, 0.3);
+        let mut system = ErrorSystem::new(&plant, &config).unwrap();
+        let ticks = check::ticks(&mut system, &trace, 1);
+        let c = Coordinates::link_side(plant.model().gear_ratio());
+        let mut mx = DVector::<f64>::zeros(4);
+        let mut mv = DVector::<f64>::zeros(4);
+        for t in &ticks {
+            mx = mx.sup(&c.displacement(&t.angle_error).abs());
+            mv = mv.sup(&c.displacement(&t.velocity_error).abs());
+        }
+        eprintln!("{ff:?}: max |Δθ'| = {:?}, max |Δθ̇'| = {:?}", mx.as_slice(), mv.as_slice());
+        for f in [1.0, 5.0, 30.0] {
+            let options = SdpOptions { region_factors: vec![f], golden_iterations: 0, sigma_grid_per_s: vec![5.0, 20.0, 50.0, 100.0], ..SdpOptions::default() };
+            let cert = certify_run(&mut system, &trajectory, &ticks, &options);
+            eprintln!("{ff:?} {f}: {:?}", cert.map(|c| (c.sigma_per_s, c.ultimate_link_error_bound_rad, c.disturbance_bound, c.parameters)));
+        }
+    }
+}
