@@ -642,6 +642,7 @@ enum Constraint<'a> {
 
 /// Solve the SDP at `σ`; returns the candidate (unverified).
 fn solve(problem: &Problem, sigma: f64, margin: f64) -> Result<Decision, String> {
+    let start = std::time::Instant::now();
     let nv = problem.variables();
     let mut constraints: Vec<Constraint<'_>> = Vec::new();
     let sc = &problem.scaling;
@@ -744,11 +745,20 @@ fn solve(problem: &Problem, sigma: f64, margin: f64) -> Result<Decision, String>
     let settings = DefaultSettingsBuilder::default()
         .verbose(std::env::var_os("SDP_VERBOSE").is_some())
         .max_iter(200)
-        .chordal_decomposition_enable(false)
+        .chordal_decomposition_enable(std::env::var_os("SDP_CHORDAL").is_some())
         .build()
         .map_err(|e| format!("settings: {e:?}"))?;
+    let assembled = std::time::Instant::now();
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("setup: {e:?}"))?;
     solver.solve();
+    if std::env::var_os("SDP_DEBUG").is_some() {
+        eprintln!(
+            "assembly {:.3} s, Clarabel {:.3} s ({} iterations)",
+            (assembled - start).as_secs_f64(),
+            assembled.elapsed().as_secs_f64(),
+            solver.solution.iterations
+        );
+    }
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(problem.decision(&solver.solution.x)),
         s => Err(format!("Clarabel: {s:?} at σ = {sigma:.4} 1/s")),
@@ -886,15 +896,28 @@ fn vertex_params(dynamics: &AffineDynamics, velocity_box: &[f64], group: Group, 
     out
 }
 
-/// Find, verify and return the SDP certificate for `system` along the desired-state samples
-/// `desired` (a priori for FF7 and the rigid baseline; FF8's are the run's) from `initial`.
-pub fn certify<const M: usize>(
+/// What every SDP of one certification shares (working coordinates).
+struct Setup {
+    n: usize,
+    coordinates: Coordinates,
+    dynamics: AffineDynamics,
+    labels: Vec<String>,
+    w_bar: DVector<f64>,
+    velocity_box: Vec<f64>,
+    coupled: Vec<usize>,
+    gradient_weight: f64,
+    p: DMatrix<f64>,
+    dv: DMatrix<f64>,
+    link: DMatrix<f64>,
+    initial_w: (DMatrix<f64>, DVector<f64>, DVector<f64>),
+}
+
+fn setup<const M: usize>(
     system: &ErrorSystem<'_, M>,
     desired: &[Desired],
     initial: &SdpInitial,
     options: &SdpOptions,
-) -> Result<SdpCertificate, SdpError> {
-    let start = std::time::Instant::now();
+) -> Result<Setup, SdpError> {
     let n = 2 * M;
     let plant = system.plant();
     let model = plant.model();
@@ -938,20 +961,41 @@ pub fn certify<const M: usize>(
         coordinates.displacement(&initial.angle_error),
         coordinates.displacement(&initial.velocity_error),
     );
-    let factors: Vec<f64> = if coupled.is_empty() { vec![f64::INFINITY] } else { options.region_factors.clone() };
-    let mut best: Option<SdpCertificate> = None;
-    let mut last_failure = String::from("nothing tried");
-    let mut solves = 0usize;
-    for &factor in &factors {
-        let region: Vec<f64> = (0..n)
+    Ok(Setup {
+        n,
+        coordinates,
+        dynamics,
+        labels,
+        w_bar,
+        velocity_box,
+        coupled,
+        gradient_weight,
+        p,
+        dv,
+        link,
+        initial_w,
+    })
+}
+
+impl Setup {
+    /// Region half-widths `γ_j` for a factor.
+    fn region(&self, factor: f64, options: &SdpOptions) -> Vec<f64> {
+        (0..self.n)
             .map(|j| {
-                if coupled.contains(&j) {
-                    factor * velocity_box[j].max(options.min_region_rad_per_s)
+                if self.coupled.contains(&j) {
+                    factor * self.velocity_box[j].max(options.min_region_rad_per_s)
                 } else {
                     f64::INFINITY
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    /// The vertex problem for region half-widths `region`.
+    fn problem(&self, region: &[f64], options: &SdpOptions) -> Result<(Problem, Vec<Param>), SdpError> {
+        let Setup { n, dynamics, labels, coupled, gradient_weight, .. } = self;
+        let (n, gradient_weight) = (*n, *gradient_weight);
+        let velocity_box = &self.velocity_box;
         let actual_box: Vec<f64> = (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] + region[j] } else { 0.0 }).collect();
         let desired_box: Vec<f64> = (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] } else { 0.0 }).collect();
         let mut params: Vec<Param> = dynamics
@@ -1017,19 +1061,41 @@ pub fn certify<const M: usize>(
         };
         let problem = Problem {
             n,
-            p: p.clone(),
-            dv: dv.clone(),
+            p: self.p.clone(),
+            dv: self.dv.clone(),
             gradient_weight,
             vertices,
             mass_vertices,
-            disturbance: w_bar.clone(),
-            link: link.clone(),
+            disturbance: self.w_bar.clone(),
+            link: self.link.clone(),
             region: region_matrix,
-            initial: initial_w.clone(),
-            scaling: Scaling::new(&p, &dynamics.mass.constant, &w_bar),
+            initial: self.initial_w.clone(),
+            scaling: Scaling::new(&self.p, &dynamics.mass.constant, &self.w_bar),
         };
+        Ok((problem, params))
+    }
+}
+
+/// Find, verify and return the SDP certificate for `system` along the desired-state samples
+/// `desired` (a priori for FF7 and the rigid baseline; FF8's are the run's) from `initial`.
+pub fn certify<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    desired: &[Desired],
+    initial: &SdpInitial,
+    options: &SdpOptions,
+) -> Result<SdpCertificate, SdpError> {
+    let start = std::time::Instant::now();
+    let setup = setup(system, desired, initial, options)?;
+    let n = setup.n;
+    let factors: Vec<f64> = if setup.coupled.is_empty() { vec![f64::INFINITY] } else { options.region_factors.clone() };
+    let mut best: Option<SdpCertificate> = None;
+    let mut last_failure = String::from("nothing tried");
+    let mut solves = 0usize;
+    for &factor in &factors {
+        let region = setup.region(factor, options);
+        let (problem, params) = setup.problem(&region, options)?;
         if std::env::var_os("SDP_DEBUG").is_some() {
-            eprintln!("scaling {:?}\nP' = {p:.4}\nD' = {dv:.4}\nM0' = {:.5}", problem.scaling, dynamics.mass.constant);
+            eprintln!("scaling {:?}", problem.scaling);
         }
         // Bound for one σ: verified or an explanation.
         let mut attempt = |sigma: f64| -> Option<(f64, Decision, Verified)> {
@@ -1099,13 +1165,13 @@ pub fn certify<const M: usize>(
         }
         let rows = |a: &DMatrix<f64>| (0..n).map(|r| (0..n).map(|c| a[(r, c)]).collect()).collect();
         best = Some(SdpCertificate {
-            coordinates: coordinates.clone(),
+            coordinates: setup.coordinates.clone(),
             q: rows(&d.q),
             pi: rows(&d.pi),
             kinetic_weight: d.mu,
             lambda: d.lambda.iter().copied().collect(),
-            disturbance_bound: w_bar.iter().copied().collect(),
-            desired_velocity_bound: velocity_box.clone(),
+            disturbance_bound: setup.w_bar.iter().copied().collect(),
+            desired_velocity_bound: setup.velocity_box.clone(),
             region_rad_per_s: region.clone(),
             sigma_per_s: sigma,
             initial_v: v.initial_v,
@@ -1125,7 +1191,7 @@ pub fn certify<const M: usize>(
                  {solves} solves so far), candidate re-verified by exact eigenvalues at every vertex",
                 problem.vertices.len(),
                 params.len(),
-                labels.join(", "),
+                setup.labels.join(", "),
             ),
             assumptions: assumptions(system.kind, options),
             solve_time_s: 0.0,
@@ -1136,6 +1202,37 @@ pub fn certify<const M: usize>(
     cert.solve_time_s = start.elapsed().as_secs_f64();
     cert.sdp_solves = solves;
     Ok(cert)
+}
+
+/// Re-verify `certificate` from scratch: rebuild the vertex LMIs for its region from `system`,
+/// `desired` and `initial`, and check its `Q`, `Π`, `μ`, `λ` at its `σ` by exact eigenvalues,
+/// recomputing `κ`, the region level and `V_∞`; errors unless every check passes and the
+/// recomputed ultimate bound matches the certificate's.
+pub fn reverify<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    desired: &[Desired],
+    initial: &SdpInitial,
+    certificate: &SdpCertificate,
+    options: &SdpOptions,
+) -> Result<(), SdpError> {
+    let setup = setup(system, desired, initial, options)?;
+    let (problem, _) = setup.problem(&certificate.region_rad_per_s, options)?;
+    let d = Decision {
+        q: certificate.q_matrix(),
+        pi: certificate.pi_matrix(),
+        mu: certificate.kinetic_weight,
+        lambda: DVector::from_column_slice(&certificate.lambda),
+        level: 0.0,
+    };
+    let v = verify(&problem, &d, certificate.sigma_per_s).map_err(SdpError::Verification)?;
+    let bound = (2.0 * v.ultimate_v / v.kappa).sqrt();
+    if bound > certificate.ultimate_link_error_bound_rad * (1.0 + 1e-9) {
+        return Err(SdpError::Verification(format!(
+            "recomputed ultimate bound {bound:.6e} rad exceeds the stated {:.6e} rad",
+            certificate.ultimate_link_error_bound_rad
+        )));
+    }
+    Ok(())
 }
 
 fn assumptions(kind: FeedforwardKind, options: &SdpOptions) -> Vec<String> {

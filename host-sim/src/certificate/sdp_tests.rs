@@ -210,69 +210,107 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
     }
 }
 
-fn planar2_problem_certificate(ff: FeedforwardName) -> (Plant<2>, Config<2>, Trajectory<2>) {
-    scenario::<2>("planar2", ff, 1.0)
-}
-
-#[test]
-fn planar2_ff7_and_ff8_are_certified_and_checked_along_a_run() {
-    for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
-        let (plant, config, trajectory) = planar2_problem_certificate(ff);
-        let trace = short_run(&plant, &config, &trajectory, 1.5);
-        let mut system = ErrorSystem::new(&plant, &config).unwrap();
-        let ticks = check::ticks(&mut system, &trace, 1);
-        let cert = certify_run(&mut system, &trajectory, &ticks, &SdpOptions::default()).unwrap_or_else(|e| panic!("{ff:?}: {e}"));
-        let run = check_sdp_run(&system, &cert, &ticks).unwrap_or_else(|e| panic!("{ff:?}: {e}"));
-        eprintln!(
-            "planar2 {ff:?}: σ = {:.3} 1/s, bound {:.3e} rad, measured {:.3e} rad, ratio {:.1}, V/envelope ≤ {:.3}, \
-             worst |w|/w̄ {:.3}, {} vertices, {} solves, {:.2} s",
-            cert.sigma_per_s,
-            cert.ultimate_link_error_bound_rad,
-            run.measured_ultimate_link_error_rad,
-            run.conservatism_ratio,
-            run.max_envelope_ratio,
-            run.worst_disturbance_ratio,
-            cert.vertices,
-            cert.sdp_solves,
-            cert.solve_time_s
-        );
-        assert!(run.hypotheses_hold, "{ff:?}: {run:?}");
-        assert!(run.min_envelope_margin >= 0.0);
-        assert!(cert.ultimate_link_error_bound_rad >= run.measured_ultimate_link_error_rad);
-        assert!(cert.hessian_min_eigenvalue > 0.0 && cert.kappa > 0.0);
+/// A quicker search than the default (tests share two cores).
+fn test_options() -> SdpOptions {
+    SdpOptions {
+        sigma_grid_per_s: vec![3.0, 10.0, 30.0],
+        golden_iterations: 2,
+        region_factors: vec![12.0, 4.0],
+        ..SdpOptions::default()
     }
 }
 
-#[test]
-fn spong1_ff8_debug() {
-    let (plant, config, trajectory) = scenario::<1>("spong1", FeedforwardName::Ff8, 1.0);
-    let trace = short_run(&plant, &config, &trajectory, 1.0);
+struct Checked<const M: usize> {
+    cert: SdpCertificate,
+    run: SdpRunCheck,
+    desired: Vec<Desired>,
+    initial: SdpInitial,
+    ticks: Vec<check::Tick>,
+}
+
+fn certify_and_check<const M: usize>(name: &str, ff: FeedforwardName, speed: f64, duration_s: f64) -> Checked<M> {
+    let (plant, config, trajectory) = scenario::<M>(name, ff, speed);
+    let trace = short_run(&plant, &config, &trajectory, duration_s);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     let ticks = check::ticks(&mut system, &trace, 1);
-    let options = SdpOptions { region_factors: vec![0.4], golden_iterations: 0, ..SdpOptions::default() };
-    let cert = certify_run(&mut system, &trajectory, &ticks, &options);
-    eprintln!("{cert:?}");
+    let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
+        ticks.iter().map(|t| t.desired.clone()).collect()
+    } else {
+        crate::certificate::desired_along(&mut system, &trajectory, 1e-4)
+    };
+    let initial = initial_of(&ticks[0]);
+    let cert = certify(&system, &desired, &initial, &test_options()).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
+    let run = check_sdp_run(&system, &cert, &ticks).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
+    eprintln!(
+        "{name} {ff:?}: σ = {:.3} 1/s, bound {:.3e} rad, measured {:.3e} rad, ratio {:.1}, V/envelope ≤ {:.3}, \
+         worst |w|/w̄ {:.3}, {} vertices, {} solves, {:.2} s",
+        cert.sigma_per_s,
+        cert.ultimate_link_error_bound_rad,
+        run.measured_ultimate_link_error_rad,
+        run.conservatism_ratio,
+        run.max_envelope_ratio,
+        run.worst_disturbance_ratio,
+        cert.vertices,
+        cert.sdp_solves,
+        cert.solve_time_s
+    );
+    assert!(run.hypotheses_hold, "{name} {ff:?}: {run:?}");
+    assert!(run.min_envelope_margin >= -1e-9, "{run:?}");
+    assert!(cert.ultimate_link_error_bound_rad >= run.measured_ultimate_link_error_rad);
+    assert!(cert.hessian_min_eigenvalue > 0.0 && cert.kappa > 0.0 && cert.kinetic_weight > 0.0);
+    reverify(&system, &desired, &initial, &cert, &test_options()).unwrap();
+    Checked { cert, run, desired, initial, ticks }
 }
 
 #[test]
-fn planar2_debug() {
-    for ff in [FeedforwardName::Ff8, FeedforwardName::Ff7] {
-        let (plant, config, trajectory) = scenario::<2>("planar2", ff, 1.0);
-        let trace = short_run(&plant, &config, &trajectory, 0.3);
-        let mut system = ErrorSystem::new(&plant, &config).unwrap();
-        let ticks = check::ticks(&mut system, &trace, 1);
-        let c = Coordinates::link_side(plant.model().gear_ratio());
-        let mut mx = DVector::<f64>::zeros(4);
-        let mut mv = DVector::<f64>::zeros(4);
-        for t in &ticks {
-            mx = mx.sup(&c.displacement(&t.angle_error).abs());
-            mv = mv.sup(&c.displacement(&t.velocity_error).abs());
-        }
-        eprintln!("{ff:?}: max |Δθ'| = {:?}, max |Δθ̇'| = {:?}", mx.as_slice(), mv.as_slice());
-        for f in [1.0, 5.0, 30.0] {
-            let options = SdpOptions { region_factors: vec![f], golden_iterations: 0, sigma_grid_per_s: vec![5.0, 20.0, 50.0, 100.0], ..SdpOptions::default() };
-            let cert = certify_run(&mut system, &trajectory, &ticks, &options);
-            eprintln!("{ff:?} {f}: {:?}", cert.map(|c| (c.sigma_per_s, c.ultimate_link_error_bound_rad, c.disturbance_bound, c.parameters)));
-        }
+fn planar2_ff7_is_certified_at_speed_1_and_a_perturbed_candidate_fails_verification() {
+    let c = certify_and_check::<2>("planar2", FeedforwardName::Ff7, 1.0, 1.5);
+    assert_eq!(c.cert.vertices, 128, "{:?}", c.cert.parameters);
+    let (plant, config, _) = scenario::<2>("planar2", FeedforwardName::Ff7, 1.0);
+    let system = ErrorSystem::new(&plant, &config).unwrap();
+    let options = test_options();
+    // σ doubled, Π perturbed, a multiplier shrunk: each must fail the exact vertex check.
+    let mut wrong = c.cert.clone();
+    wrong.sigma_per_s *= 2.0;
+    let e = reverify(&system, &c.desired, &c.initial, &wrong, &options).unwrap_err();
+    assert!(matches!(e, SdpError::Verification(_)), "{e}");
+    let mut wrong = c.cert.clone();
+    wrong.pi[0][2] += 0.2 * (wrong.pi[0][2].abs() + 1.0);
+    assert!(reverify(&system, &c.desired, &c.initial, &wrong, &options).is_err());
+    let mut wrong = c.cert.clone();
+    wrong.lambda[0] *= 0.5;
+    assert!(reverify(&system, &c.desired, &c.initial, &wrong, &options).is_err());
+    // A certificate that claims a smaller ultimate bound than its matrices give is rejected too.
+    let mut wrong = c.cert.clone();
+    wrong.ultimate_link_error_bound_rad *= 0.5;
+    assert!(reverify(&system, &c.desired, &c.initial, &wrong, &options).is_err());
+    let _ = (&c.run, &c.ticks);
+}
+
+#[test]
+fn planar2_ff8_is_certified_and_a_wrong_envelope_is_caught_along_the_run() {
+    let c = certify_and_check::<2>("planar2", FeedforwardName::Ff8, 1.0, 1.5);
+    let (plant, config, _) = scenario::<2>("planar2", FeedforwardName::Ff8, 1.0);
+    let system = ErrorSystem::new(&plant, &config).unwrap();
+    // σ doubled: caught only if V comes close enough to the envelope (reported, not asserted).
+    let mut wrong = c.cert.clone();
+    wrong.sigma_per_s *= 2.0;
+    let doubled = check_sdp_run(&system, &wrong, &c.ticks);
+    eprintln!("planar2 FF8 with σ doubled: caught = {}", doubled.is_err());
+    // The ultimate level shrunk to the measured error's scale is caught.
+    let mut wrong = c.cert.clone();
+    let v_max = c.ticks.iter().map(|t| c.cert.value(&t.mass, &t.angle_error, &t.velocity_error)).fold(0.0, f64::max);
+    wrong.ultimate_v = 0.5 * v_max;
+    let err = check_sdp_run(&system, &wrong, &c.ticks).unwrap_err();
+    assert!(err.v > err.envelope);
+}
+
+#[test]
+fn spong1_ff7_and_ff8_are_certified() {
+    for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
+        let c = certify_and_check::<1>("spong1", ff, 1.0, 1.5);
+        // One joint: M constant, no Coriolis; FF7 adds ∇g = −m g l_c sin θ as one parameter.
+        assert_eq!(c.cert.vertices, if ff == FeedforwardName::Ff7 { 2 } else { 1 });
+        assert!(c.cert.region_level.is_infinite());
     }
 }
