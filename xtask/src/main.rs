@@ -11,7 +11,8 @@
 //! `test` also builds the QEMU firmware (`boards/qemu-m4f`) and runs the processor-in-the-loop
 //! agreement test: host-sim's closed-loop streams replayed on the emulated MCU must reproduce the
 //! host's `f32` outputs byte for byte. It installs what that needs: `qemu-system-arm` (Debian),
-//! the `llvm-tools` rustup component, `flip-link`.
+//! the `llvm-tools` rustup component, `flip-link`; and, for host-sim's SDP certificate, the system
+//! OpenBLAS (`libopenblas-dev`, Debian).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -52,6 +53,24 @@ fn ensure_targets() -> Result<(), String> {
 
 fn have(cmd: &str) -> bool {
     Command::new("sh").args(["-c", &format!("command -v {cmd} >/dev/null 2>&1")]).status().is_ok_and(|s| s.success())
+}
+
+/// host-sim's SDP certificate links the system OpenBLAS (BLAS and LAPACK for Clarabel's PSD
+/// cones, see `host-sim/system-blas`): Debian's `libopenblas-dev`.
+fn ensure_host_libraries() -> Result<(), String> {
+    let found = [
+        "/usr/lib/x86_64-linux-gnu/libopenblas.so",
+        "/usr/lib/aarch64-linux-gnu/libopenblas.so",
+        "/usr/lib/libopenblas.so",
+    ]
+    .iter()
+    .any(|p| Path::new(p).exists());
+    if !found {
+        let mut c = Command::new("sh");
+        c.args(["-c", "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libopenblas-dev"]);
+        run("install libopenblas-dev (Debian)", c)?;
+    }
+    Ok(())
 }
 
 fn ensure_firmware_tools() -> Result<(), String> {
@@ -268,6 +287,7 @@ fn firmware_report() -> Result<String, String> {
 
 fn test() -> Result<(), String> {
     ensure_targets()?;
+    ensure_host_libraries()?;
     let mut c = cargo();
     c.args(["fmt", "--all", "--", "--check"]);
     run("format check", c)?;

@@ -329,7 +329,8 @@ impl SdpCertificate {
     /// `V` at an error state given in plant (motor-side) coordinates: `mass = M(θ)`, `dq = Δθ`,
     /// `dqd = Δθ̇`.
     pub fn value(&self, mass: &DMatrix<f64>, dq: &DVector<f64>, dqd: &DVector<f64>) -> f64 {
-        let (x, v, m) = (self.coordinates.displacement(dq), self.coordinates.displacement(dqd), self.coordinates.form(mass));
+        let (x, v, m) =
+            (self.coordinates.displacement(dq), self.coordinates.displacement(dqd), self.coordinates.form(mass));
         value_working(&self.q_matrix(), &self.pi_matrix(), self.kinetic_weight, &m, &x, &v)
     }
 
@@ -513,7 +514,13 @@ impl Scaling {
     /// Unit scaling (tests).
     #[cfg(test)]
     fn unit(n: usize) -> Self {
-        Self { x: DVector::from_element(n, 1.0), v: DVector::from_element(n, 1.0), w: DVector::from_element(n, 1.0), energy: 1.0, rate: 1.0 }
+        Self {
+            x: DVector::from_element(n, 1.0),
+            v: DVector::from_element(n, 1.0),
+            w: DVector::from_element(n, 1.0),
+            energy: 1.0,
+            rate: 1.0,
+        }
     }
 
     fn new(p: &DMatrix<f64>, mass: &DMatrix<f64>, w_bar: &DVector<f64>) -> Self {
@@ -633,16 +640,18 @@ fn svec(a: &DMatrix<f64>) -> Vec<f64> {
     out
 }
 
+/// An affine matrix function of the decision.
+type MatrixOf<'a> = Box<dyn Fn(&Decision) -> DMatrix<f64> + 'a>;
+
 /// A constraint `F(y) ⪰ 0` (PSD) or `f(y) ≥ 0` (scalars) with `F` affine in `y`.
 enum Constraint<'a> {
     /// `F(y) ⪰ 0`, posed as `s·D F(y) D ⪰ 0` with `D = diag(d)` (equivalent).
-    Psd(Box<dyn Fn(&Decision) -> DMatrix<f64> + 'a>, DVector<f64>, f64),
+    Psd(MatrixOf<'a>, DVector<f64>, f64),
     Scalar(Box<dyn Fn(&Decision) -> f64 + 'a>),
 }
 
 /// Solve the SDP at `σ`; returns the candidate (unverified).
 fn solve(problem: &Problem, sigma: f64, margin: f64) -> Result<Decision, String> {
-    let start = std::time::Instant::now();
     let nv = problem.variables();
     let mut constraints: Vec<Constraint<'_>> = Vec::new();
     let sc = &problem.scaling;
@@ -743,22 +752,14 @@ fn solve(problem: &Problem, sigma: f64, margin: f64) -> Result<Decision, String>
     }
     let p = CscMatrix::<f64>::zeros((nv, nv));
     let settings = DefaultSettingsBuilder::default()
-        .verbose(std::env::var_os("SDP_VERBOSE").is_some())
+        .verbose(false)
         .max_iter(200)
-        .chordal_decomposition_enable(std::env::var_os("SDP_CHORDAL").is_some())
+        // Small dense cones: nothing for a chordal decomposition to gain.
+        .chordal_decomposition_enable(false)
         .build()
         .map_err(|e| format!("settings: {e:?}"))?;
-    let assembled = std::time::Instant::now();
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("setup: {e:?}"))?;
     solver.solve();
-    if std::env::var_os("SDP_DEBUG").is_some() {
-        eprintln!(
-            "assembly {:.3} s, Clarabel {:.3} s ({} iterations)",
-            (assembled - start).as_secs_f64(),
-            assembled.elapsed().as_secs_f64(),
-            solver.solution.iterations
-        );
-    }
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(problem.decision(&solver.solution.x)),
         s => Err(format!("Clarabel: {s:?} at σ = {sigma:.4} 1/s")),
@@ -996,7 +997,8 @@ impl Setup {
         let Setup { n, dynamics, labels, coupled, gradient_weight, .. } = self;
         let (n, gradient_weight) = (*n, *gradient_weight);
         let velocity_box = &self.velocity_box;
-        let actual_box: Vec<f64> = (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] + region[j] } else { 0.0 }).collect();
+        let actual_box: Vec<f64> =
+            (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] + region[j] } else { 0.0 }).collect();
         let desired_box: Vec<f64> = (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] } else { 0.0 }).collect();
         let mut params: Vec<Param> = dynamics
             .mass
@@ -1004,23 +1006,14 @@ impl Setup {
             .iter()
             .map(|(f, a)| Param { label: format!("M: {} ∈ ±1", labels[*f]), group: Group::Mass, matrix: a.clone() })
             .collect();
-        params.extend(vertex_params(&dynamics, &actual_box, Group::CoriolisActual, &labels));
-        params.extend(vertex_params(&dynamics, &desired_box, Group::CoriolisDesired, &labels));
+        params.extend(vertex_params(dynamics, &actual_box, Group::CoriolisActual, labels));
+        params.extend(vertex_params(dynamics, &desired_box, Group::CoriolisDesired, labels));
         if gradient_weight > 0.0 {
             params.extend(dynamics.rbar_gradient.terms.iter().map(|(f, a)| Param {
                 label: format!("∇r̄: {} ∈ ±1", labels[*f]),
                 group: Group::Gradient,
                 matrix: a.clone(),
             }));
-        }
-        if std::env::var_os("SDP_NO_C").is_some() {
-            params.retain(|p| p.group != Group::CoriolisActual && p.group != Group::CoriolisDesired);
-        }
-        if std::env::var_os("SDP_NO_M").is_some() {
-            params.retain(|p| p.group != Group::Mass);
-        }
-        if std::env::var_os("SDP_NO_G").is_some() {
-            params.retain(|p| p.group != Group::Gradient);
         }
         if params.len() > options.max_parameters {
             return Err(SdpError::TooManyVertices { parameters: params.len(), limit: options.max_parameters });
@@ -1057,7 +1050,9 @@ impl Setup {
         let region_matrix = if coupled.is_empty() {
             None
         } else {
-            Some(DMatrix::from_fn(coupled.len(), 2 * n, |r, c| if c == n + coupled[r] { 1.0 / region[coupled[r]] } else { 0.0 }))
+            Some(DMatrix::from_fn(coupled.len(), 2 * n, |r, c| {
+                if c == n + coupled[r] { 1.0 / region[coupled[r]] } else { 0.0 }
+            }))
         };
         let problem = Problem {
             n,
@@ -1094,18 +1089,12 @@ pub fn certify<const M: usize>(
     for &factor in &factors {
         let region = setup.region(factor, options);
         let (problem, params) = setup.problem(&region, options)?;
-        if std::env::var_os("SDP_DEBUG").is_some() {
-            eprintln!("scaling {:?}", problem.scaling);
-        }
         // Bound for one σ: verified or an explanation.
         let mut attempt = |sigma: f64| -> Option<(f64, Decision, Verified)> {
             solves += 1;
             let d = match solve(&problem, sigma, options.solve_margin) {
                 Ok(d) => d,
                 Err(e) => {
-                    if std::env::var_os("SDP_DEBUG").is_some() {
-                        eprintln!("{e}");
-                    }
                     last_failure = e;
                     return None;
                 }
@@ -1113,9 +1102,6 @@ pub fn certify<const M: usize>(
             match verify(&problem, &d, sigma) {
                 Ok(v) => Some(((2.0 * v.ultimate_v / v.kappa).sqrt(), d, v)),
                 Err(e) => {
-                    if std::env::var_os("SDP_DEBUG").is_some() {
-                        eprintln!("σ = {sigma:.4} 1/s: {e}");
-                    }
                     last_failure = format!("σ = {sigma:.4} 1/s: {e}");
                     None
                 }
@@ -1123,10 +1109,10 @@ pub fn certify<const M: usize>(
         };
         let mut best_here: Option<(f64, f64, Decision, Verified)> = None;
         for &sigma in &options.sigma_grid_per_s {
-            if let Some((b, d, v)) = attempt(sigma) {
-                if best_here.as_ref().is_none_or(|x| b < x.0) {
-                    best_here = Some((b, sigma, d, v));
-                }
+            if let Some((b, d, v)) = attempt(sigma)
+                && best_here.as_ref().is_none_or(|x| b < x.0)
+            {
+                best_here = Some((b, sigma, d, v));
             }
         }
         let Some((_, s_best, _, _)) = best_here.as_ref() else {
@@ -1344,9 +1330,10 @@ pub fn check_sdp_run<const M: usize>(
             .sum();
         out.region_violations += usize::from(region > 1.0);
         let vd = c.displacement(&tick.desired.velocity);
-        out.velocity_box_violations += usize::from(
-            (0..n).any(|j| certificate.region_rad_per_s[j].is_finite() && vd[j].abs() > certificate.desired_velocity_bound[j] * (1.0 + 1e-12)),
-        );
+        out.velocity_box_violations += usize::from((0..n).any(|j| {
+            certificate.region_rad_per_s[j].is_finite()
+                && vd[j].abs() > certificate.desired_velocity_bound[j] * (1.0 + 1e-12)
+        }));
         out.saturated_ticks += usize::from(tick.saturated);
         let v = certificate.value(&tick.mass, &tick.angle_error, &tick.velocity_error);
         let link_error = tick.angle_error.rows(0, M).norm();

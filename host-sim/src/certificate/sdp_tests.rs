@@ -47,22 +47,6 @@ fn initial_of(tick: &check::Tick) -> SdpInitial {
     }
 }
 
-/// The certificate of a run: a priori desired samples (FF7, rigid) over the whole trajectory at
-/// the controller's rate, or the run's own (FF8).
-fn certify_run<const M: usize>(
-    system: &mut ErrorSystem<'_, M>,
-    trajectory: &Trajectory<M>,
-    ticks: &[check::Tick],
-    options: &SdpOptions,
-) -> Result<SdpCertificate, SdpError> {
-    let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
-        ticks.iter().map(|t| t.desired.clone()).collect()
-    } else {
-        crate::certificate::desired_along(system, trajectory, 1e-4)
-    };
-    certify(system, &desired, &initial_of(&ticks[0]), options)
-}
-
 #[test]
 fn planar2_dynamics_are_affine_in_the_planar_features_and_a_spatial_arm_is_rejected() {
     let (plant, config, _) = scenario::<2>("planar2", FeedforwardName::Ff7, 1.0);
@@ -98,7 +82,8 @@ fn planar2_dynamics_are_affine_in_the_planar_features_and_a_spatial_arm_is_rejec
     let (config3, _, _, _) = Scenario::from_file(&path).unwrap().build::<3>(&arm, &path).unwrap();
     let system3 = ErrorSystem::new(&plant3, &config3).unwrap();
     let gear3 = *plant3.model().gear_ratio();
-    let err = affine_dynamics(&system3, &Coordinates::link_side(&gear3), &Parametrization::planar(3), 1e-9).unwrap_err();
+    let err =
+        affine_dynamics(&system3, &Coordinates::link_side(&gear3), &Parametrization::planar(3), 1e-9).unwrap_err();
     assert!(matches!(err, SdpError::NotAffine { .. }), "{err}");
 }
 
@@ -146,7 +131,14 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
             level: 0.0,
         };
         let cert_like = |mass: &DMatrix<f64>, dq: &DVector<f64>, dqd: &DVector<f64>| {
-            value_working(&decision.q, &decision.pi, decision.mu, &c.form(mass), &c.displacement(dq), &c.displacement(dqd))
+            value_working(
+                &decision.q,
+                &decision.pi,
+                decision.mu,
+                &c.form(mass),
+                &c.displacement(dq),
+                &c.displacement(dqd),
+            )
         };
         for row in trace.iter().step_by(577).skip(1) {
             let x = check::state_of(row);
@@ -171,7 +163,12 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
                 mass: c.form(&tick.mass),
                 coriolis_actual: to(dynamics_of.coriolis_christoffel(q.as_slice(), &x[4..])),
                 coriolis_desired: to(dynamics_of.coriolis_christoffel(q.as_slice(), tick.desired.velocity.as_slice())),
-                gradient: mean_gradient(&dynamics, &tick.desired.angle.as_slice()[..2], &tick.angle_error.as_slice()[..2], 2),
+                gradient: mean_gradient(
+                    &dynamics,
+                    &tick.desired.angle.as_slice()[..2],
+                    &tick.angle_error.as_slice()[..2],
+                    2,
+                ),
             };
             let weight = if ff == FeedforwardName::Ff8 { 0.0 } else { 1.0 };
             let problem = Problem {
@@ -312,5 +309,50 @@ fn spong1_ff7_and_ff8_are_certified() {
         // One joint: M constant, no Coriolis; FF7 adds ∇g = −m g l_c sin θ as one parameter.
         assert_eq!(c.cert.vertices, if ff == FeedforwardName::Ff7 { 2 } else { 1 });
         assert!(c.cert.region_level.is_infinite());
+    }
+}
+
+/// The report table (`cargo test -p host-sim --lib certificate::sdp::tests::study -- --ignored
+/// --nocapture`): whole scenario runs, default search.
+#[test]
+#[ignore = "minutes: the full σ/region search on whole scenario runs"]
+fn study() {
+    fn row<const M: usize>(name: &str, ff: FeedforwardName) {
+        let (plant, config, trajectory) = scenario::<M>(name, ff, 1.0);
+        let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
+        let mut system = ErrorSystem::new(&plant, &config).unwrap();
+        let ticks = check::ticks(&mut system, &trace, 1);
+        let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
+            ticks.iter().map(|t| t.desired.clone()).collect()
+        } else {
+            crate::certificate::desired_along(&mut system, &trajectory, 1e-4)
+        };
+        match certify(&system, &desired, &initial_of(&ticks[0]), &SdpOptions::default()) {
+            Ok(cert) => {
+                let run = check_sdp_run(&system, &cert, &ticks).unwrap();
+                println!(
+                    "| {name} | {} | yes | {:.2} | {:.3e} | {:.3e} | {:.1} | {} | {:.3} | {} | {:.1} |",
+                    system.kind.label(),
+                    cert.sigma_per_s,
+                    cert.ultimate_link_error_bound_rad,
+                    run.measured_ultimate_link_error_rad,
+                    run.conservatism_ratio,
+                    run.hypotheses_hold,
+                    run.max_envelope_ratio,
+                    cert.vertices,
+                    cert.solve_time_s
+                );
+            }
+            Err(e) => println!("| {name} | {} | no: {e} |", system.kind.label()),
+        }
+    }
+    println!(
+        "| arm | FF | certified | σ 1/s | bound rad | measured rad | ratio | hypotheses | max V/env | vertices | s |"
+    );
+    for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+        row::<1>("spong1", ff);
+    }
+    for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+        row::<2>("planar2", ff);
     }
 }
