@@ -1,13 +1,19 @@
 //! A matrix-weighted Lyapunov certificate found by semidefinite programming and verified exactly.
 //!
-//! **Candidate.** `V = ½ΔθᵀQΔθ + ΔθᵀΠᵀM(θ)Δθ̇ + ½Δθ̇ᵀM(θ)Δθ̇` — the paper's `V_1` (8.19) with
-//! `P + cD_v → Q` and `cI → Π`, `Q` symmetric and `Π` a full constant matrix — on the exact error
-//! system of [`super::error_system`], `MΔθ̈ + C(θ,θ̇)Δθ̇ + D_vΔθ̇ + PΔθ = e`.
+//! **Candidate.** `V = ½ΔθᵀQΔθ + ΔθᵀΠᵀM(θ)Δθ̇ + ½μΔθ̇ᵀM(θ)Δθ̇` — `μ` times the paper's `V_1`
+//! (8.19) with `P + cD_v → Q/μ` and `cI → Π/μ`, `Q` symmetric, `Π` a full constant matrix, `μ > 0`
+//! (the weight makes the family closed under scaling, so normalizing `V ≥ ½κ₀‖Δθ_l‖²` costs
+//! nothing) — on the exact error system of [`super::error_system`],
+//! `MΔθ̈ + C(θ,θ̇)Δθ̇ + D_vΔθ̇ + PΔθ = e`.
 //!
 //! **Derivative.** With `Ṁ = C + Cᵀ` (Christoffel `C`, so `½Ṁ − C` is skew and
-//! `ΔθᵀΠᵀ(Ṁ − C)Δθ̇ = ΔθᵀΠᵀCᵀΔθ̇`), along the error system, exactly:
+//! `ΔθᵀΠᵀ(Ṁ − C)Δθ̇ = ΔθᵀΠᵀCᵀΔθ̇`), `Π`, `Q`, `μ` constant, along the error system, exactly:
 //!
-//! `V̇ = Δθᵀ(Q − P − ΠᵀD_v)Δθ̇ + Δθ̇ᵀ(ΠᵀM − D_v)Δθ̇ − ΔθᵀΠᵀPΔθ + ΔθᵀΠᵀC(θ,θ̇)ᵀΔθ̇ + (ΠΔθ + Δθ̇)ᵀe`.
+//! `V̇ = Δθᵀ(Q − μP − ΠᵀD_v)Δθ̇ + Δθ̇ᵀ(ΠᵀM − μD_v)Δθ̇ − ΔθᵀΠᵀPΔθ + ΔθᵀΠᵀC(θ,θ̇)ᵀΔθ̇
+//! + (ΠΔθ + μΔθ̇)ᵀe`
+//!
+//! (the test `dissipation_matrix_reproduces_v_dot_along_the_exact_motion` checks this, with the
+//! structure of `e` below, against a finite difference of `V` along simulated motion).
 //!
 //! **Structure of `e`** (Section 8.3.1, sharpened). With `C(θ,a)b = C(θ,b)a` (Christoffel symbols
 //! are symmetric) and the integral mean value `r̄(θ) − r̄(θ_d) = ḠΔθ`, `Ḡ = ∫₀¹∇r̄(θ_d + sΔθ)ds`:
@@ -34,8 +40,8 @@
 //! as `sin θ_2`, `cos θ_2` are treated as independent).
 //!
 //! **LMIs** (in link-side coordinates `[θ_l; θ_m/N]` for conditioning; `V` is invariant), for fixed
-//! `σ > 0`, variables `Q`, `Π`, `Λ = diag(λ)`, level `ℓ`: at every vertex
-//! `[[S(p) + (σ/2)H(p), ½[Πᵀ; I]], [·, −Λ]] ⪯ 0` with `V̇ = zᵀS(p)z + (ΠΔθ + Δθ̇)ᵀw`,
+//! `σ > 0`, variables `Q`, `Π`, `μ`, `Λ = diag(λ)`, level `ℓ`: at every vertex
+//! `[[S(p) + (σ/2)H(p), ½[Πᵀ; μI]], [·, −Λ]] ⪯ 0` with `V̇ = zᵀS(p)z + (ΠΔθ + μΔθ̇)ᵀw`,
 //! `z = (Δθ, Δθ̇)`, `V = ½zᵀH(θ)z`; this is the dissipation inequality `V̇ ≤ −σV + Σλ_iw_i²`
 //! (S-procedure with a diagonal multiplier). Further `H(p) ⪰ κLᵀL` (`L` picks `Δθ_l`, so
 //! `‖Δθ_l‖² ≤ 2V/κ`), `H(p) ⪰ 2ℓFᵀF` (`V ≤ ℓ` lies inside the region), `V(0) ≤ ℓ` and
@@ -48,7 +54,15 @@
 //! eigenvalue (after a Jacobi congruence scaling) must be negative beyond rounding; `κ` and the
 //! region level are recomputed exactly (Cholesky, eigenvalues) and `max(V(0), V_∞) ≤ ℓ` is checked
 //! with those values. Only then is the result a certificate:
-//! `V(t) ≤ e^{−σt}(V(0) − V_∞) + V_∞`, ultimate `‖Δθ_l‖ ≤ sqrt(2V_∞/κ)`.
+//! `V(t) ≤ e^{−σt}(V(0) − V_∞) + V_∞`, ultimate `‖Δθ_l‖ ≤ sqrt(2V_∞/κ)`. [`reverify`] repeats
+//! the check from the certificate's numbers alone; [`check_sdp_run`] checks `V` against the
+//! envelope and every hypothesis along a simulated run (a crossing with the hypotheses holding is
+//! an error). The SDP is posed in scaled units (quasi-static deflection, `ω = sqrt(P_ii/M_ii)`):
+//! positive congruences and scalings of each cone constraint, so equivalent.
+//!
+//! **What it does not do.** Only planar arms (others are rejected by the fit, not attempted);
+//! the quasi-static deflection `K⁻¹e_nom(t)` is not subtracted (the whole `w` is a disturbance);
+//! static `K_v` only; the a-priori `w̄` is a time-sampled supremum.
 //!
 //! **Assumptions** (listed in every certificate): the continuous-time loop (the firmware is
 //! sampled; sampling, quantization and `f32` rounding are outside `w̄` unless the margin covers
@@ -1256,7 +1270,7 @@ pub struct SdpRunCheck {
     pub hypotheses_hold: bool,
     /// `min_t (envelope − V)/envelope`.
     pub min_envelope_margin: f64,
-    /// Largest `V/envelope`.
+    /// Largest `V/envelope` after one time constant `1/σ`.
     pub max_envelope_ratio: f64,
     /// Largest `‖Δθ_l‖` over the second half of the run, rad.
     pub measured_ultimate_link_error_rad: f64,
@@ -1351,7 +1365,8 @@ pub fn check_sdp_run<const M: usize>(
         // Relative to the certificate's own scale (round-off in V, ~1e-31 at a zero error).
         let margin = (envelope - v) / envelope.max(certificate.ultimate_v).max(f64::MIN_POSITIVE);
         out.min_envelope_margin = out.min_envelope_margin.min(margin);
-        if envelope > 1e-6 * certificate.ultimate_v {
+        // After one time constant (at t0 the ratio is 1 by construction).
+        if t - t0 >= 1.0 / certificate.sigma_per_s && envelope > 0.0 {
             out.max_envelope_ratio = out.max_envelope_ratio.max(v / envelope);
         }
         if out.hypotheses_hold && margin < -1e-9 {

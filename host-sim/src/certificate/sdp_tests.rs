@@ -303,12 +303,24 @@ fn planar2_ff8_is_certified_and_a_wrong_envelope_is_caught_along_the_run() {
 }
 
 #[test]
-fn spong1_ff7_and_ff8_are_certified() {
-    for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
+fn spong1_is_certified_within_a_factor_5_and_a_shrunk_ultimate_level_is_caught() {
+    for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
         let c = certify_and_check::<1>("spong1", ff, 1.0, 1.5);
-        // One joint: M constant, no Coriolis; FF7 adds ∇g = −m g l_c sin θ as one parameter.
-        assert_eq!(c.cert.vertices, if ff == FeedforwardName::Ff7 { 2 } else { 1 });
+        // One joint: M constant, no Coriolis; FF7 and rigid add ∇g = −m g l_c sin θ.
+        assert_eq!(c.cert.vertices, if ff == FeedforwardName::Ff8 { 1 } else { 2 });
         assert!(c.cert.region_level.is_infinite());
+        assert!(c.run.conservatism_ratio < 5.0, "{ff:?}: {:?}", c.run);
+        // V reaches a fraction r of its envelope; an ultimate level shrunk to r/2 is crossed.
+        let (plant, config, _) = scenario::<1>("spong1", ff, 1.0);
+        let system = ErrorSystem::new(&plant, &config).unwrap();
+        let mut wrong = c.cert.clone();
+        wrong.ultimate_v *= 0.5 * c.run.max_envelope_ratio;
+        let err = check_sdp_run(&system, &wrong, &c.ticks).unwrap_err();
+        assert!(err.v > err.envelope, "{err}");
+        // σ doubled only steepens the rise from V(0): not caught on these runs.
+        let mut doubled = c.cert.clone();
+        doubled.sigma_per_s *= 2.0;
+        eprintln!("spong1 {ff:?} with σ doubled: caught = {}", check_sdp_run(&system, &doubled, &c.ticks).is_err());
     }
 }
 
@@ -354,5 +366,32 @@ fn study() {
     }
     for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
         row::<2>("planar2", ff);
+    }
+}
+
+/// How far the planar2 FF7 certificate stretches with the trajectory's speed (quick search).
+#[test]
+#[ignore = "minutes: several certifications"]
+fn speed_scan() {
+    for speed in [1.5, 2.0, 3.0] {
+        let (plant, config, trajectory) = scenario::<2>("planar2", FeedforwardName::Ff7, speed);
+        let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
+        let mut system = ErrorSystem::new(&plant, &config).unwrap();
+        let ticks = check::ticks(&mut system, &trace, 1);
+        let desired = crate::certificate::desired_along(&mut system, &trajectory, 1e-4);
+        match certify(&system, &desired, &initial_of(&ticks[0]), &test_options()) {
+            Ok(cert) => {
+                let run = check_sdp_run(&system, &cert, &ticks).unwrap();
+                println!(
+                    "planar2 FF7 speed {speed}: σ = {:.2}, bound {:.3e} rad, measured {:.3e} rad, ratio {:.1}, hypotheses {}",
+                    cert.sigma_per_s,
+                    cert.ultimate_link_error_bound_rad,
+                    run.measured_ultimate_link_error_rad,
+                    run.conservatism_ratio,
+                    run.hypotheses_hold
+                );
+            }
+            Err(e) => println!("planar2 FF7 speed {speed}: not certified: {e}"),
+        }
     }
 }
