@@ -225,9 +225,8 @@ pub struct SdpOptions {
     pub sigma_grid_per_s: Vec<f64>,
     /// Golden-section iterations on `log σ` around the best grid point.
     pub golden_iterations: usize,
-    /// Region half-widths `γ_j` tried, as multiples of `max(sup|θ̇_dj|, min_region_rad_per_s)`,
-    /// largest first; the search stops at the first factor without a verified solution after
-    /// one with.
+    /// Region half-widths `γ_j` tried, as multiples of `max(sup|θ̇_dj|, min_region_rad_per_s)`
+    /// (the feasible `σ` range narrows as the region shrinks; every factor is searched).
     pub region_factors: Vec<f64>,
     /// Floor of the region scale, rad/s.
     pub min_region_rad_per_s: f64,
@@ -244,7 +243,7 @@ pub struct SdpOptions {
 impl Default for SdpOptions {
     fn default() -> Self {
         Self {
-            sigma_grid_per_s: (0..=6).map(|k| 10f64.powf(-0.5 + 2.5 * k as f64 / 6.0)).collect(),
+            sigma_grid_per_s: (0..=8).map(|k| 10f64.powf(2.0 * k as f64 / 8.0)).collect(),
             golden_iterations: 4,
             region_factors: vec![40.0, 12.0, 4.0, 1.5],
             min_region_rad_per_s: 0.05,
@@ -1129,12 +1128,7 @@ pub fn certify<const M: usize>(
                 best_here = Some((b, sigma, d, v));
             }
         }
-        let Some((_, s_best, _, _)) = best_here.as_ref() else {
-            if best.is_some() {
-                break;
-            }
-            continue;
-        };
+        let Some((_, s_best, _, _)) = best_here.as_ref() else { continue };
         // Golden section on log σ between the grid neighbours of the best point.
         let grid = &options.sigma_grid_per_s;
         let idx = grid.iter().position(|s| s == s_best).unwrap_or(0);

@@ -369,17 +369,17 @@ fn study() {
     }
 }
 
-/// How far the planar2 FF7 certificate stretches with the trajectory's speed (quick search).
+/// How far the planar2 FF7 certificate stretches with the trajectory's speed (default search).
 #[test]
 #[ignore = "minutes: several certifications"]
 fn speed_scan() {
-    for speed in [1.5, 2.0, 3.0] {
+    for speed in [1.5, 2.0, 2.5] {
         let (plant, config, trajectory) = scenario::<2>("planar2", FeedforwardName::Ff7, speed);
         let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         let ticks = check::ticks(&mut system, &trace, 1);
         let desired = crate::certificate::desired_along(&mut system, &trajectory, 1e-4);
-        match certify(&system, &desired, &initial_of(&ticks[0]), &test_options()) {
+        match certify(&system, &desired, &initial_of(&ticks[0]), &SdpOptions::default()) {
             Ok(cert) => {
                 let run = check_sdp_run(&system, &cert, &ticks).unwrap();
                 println!(
