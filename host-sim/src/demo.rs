@@ -69,3 +69,19 @@ pub fn table(rows: &[DemoRow]) -> String {
     }
     out
 }
+
+/// The certificate table of the demo rows: one line per coordinate system, plus what the
+/// certificate assumes.
+pub fn certificate_table(rows: &[DemoRow]) -> String {
+    let mut out = crate::certificate::report::header();
+    for r in rows {
+        match (&r.run.certificate, &r.run.certificate_note) {
+            (Some(c), _) => out += &crate::certificate::report::lines(&r.scenario, c),
+            (None, note) => {
+                out += &format!("{:<9} {:?}: {}\n", r.scenario, r.feedforward, note.as_deref().unwrap_or("-"))
+            }
+        }
+    }
+    out += crate::certificate::report::ASSUMPTIONS;
+    out
+}

@@ -35,9 +35,40 @@ pub fn summary_json(run: &RunOutput) -> serde_json::Value {
             })
         })
         .collect();
+    let certificate = run.certificate.as_ref().map(|c| {
+        let variants: Vec<serde_json::Value> = c
+            .variants
+            .iter()
+            .map(|v| {
+                let cert = &v.variant.certificate;
+                serde_json::json!({
+                    "coordinates": cert.coordinates,
+                    "certified": cert.certified,
+                    "worst_condition": cert.worst_condition().map(|w| serde_json::json!({
+                        "name": w.name, "lhs": w.lhs, "rhs": w.rhs,
+                    })),
+                    "sigma_2_per_s": cert.sigma_2,
+                    "rho_2": cert.rho_2,
+                    "ultimate_link_error_bound_rad": cert.ultimate_link_error_bound_rad,
+                    "measured_ultimate_link_error_rad": v.check.measured_ultimate_link_error_rad,
+                    "conservatism_ratio": v.check.conservatism_ratio,
+                    "hypotheses_hold": v.check.hypotheses_hold,
+                    "min_envelope_margin": v.check.min_envelope_margin,
+                    "a_posteriori_link_error_bound_rad": v.check.a_posteriori_link_error_bound_rad,
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "feedforward": c.feedforward.label(),
+            "trajectory_bounds": c.knowledge,
+            "variants": variants,
+        })
+    });
     serde_json::json!({
         "arm": run.arm,
         "joints": per_joint,
+        "certificate": certificate,
+        "certificate_note": run.certificate_note,
         "first_fault": s.first_fault.map(|(t, code, joint)| serde_json::json!({"time_s": t, "code": code, "joint": joint})),
     })
 }
@@ -72,6 +103,30 @@ pub fn write_run(run: &RunOutput, dir: &Path) -> std::io::Result<()> {
     plot(&dir.join("link_angles.svg"), "link angle vs reference", "rad", &t, &angles)?;
     plot(&dir.join("link_errors.svg"), "link tracking error", "mrad", &t, &errors)?;
     plot(&dir.join("torques.svg"), "motor torque command", "N·m", &t, &torques)?;
+    if let Some(c) = &run.certificate {
+        // Every constant, every condition, every variant (without the per-tick rows).
+        let json = serde_json::to_vec_pretty(c).map_err(io)?;
+        write_atomic(&dir.join("certificate.json"), &json)?;
+        if let Some(best) = c.best() {
+            let rows = &best.check.rows;
+            let t: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
+            let cert = &best.variant.certificate;
+            let mut series = vec![("log10 V_2(t)".to_string(), rows.iter().map(|r| r.v.max(1e-300).log10()).collect())];
+            if cert.certified {
+                let t0 = t.first().copied().unwrap_or(0.0);
+                series.push((
+                    "log10 envelope".to_string(),
+                    t.iter().map(|&s| cert.envelope(s - t0).max(1e-300).log10()).collect(),
+                ));
+            }
+            let title = format!(
+                "V_2 along the run ({}, {})",
+                cert.coordinates,
+                if cert.certified { "certified" } else { "not certified" }
+            );
+            plot(&dir.join("certificate.svg"), &title, "log10 V", &t, &series)?;
+        }
+    }
     // The summary last: its presence says the run's outputs are complete.
     let json = serde_json::to_vec_pretty(&summary_json(run)).map_err(io)?;
     write_atomic(&dir.join("summary.json"), &json)

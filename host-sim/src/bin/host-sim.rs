@@ -96,6 +96,8 @@ fn main() -> ExitCode {
             }
             println!("fw-core f32 controller on the full elastic-joint plant, speed x{speed}");
             print!("{}", demo::table(&rows));
+            println!("\nSection 8 certificate per run");
+            print!("{}", demo::certificate_table(&rows));
             Ok(())
         })(),
         Command::Dynamics { arm, state } => (|| {

@@ -44,3 +44,13 @@ pub fn header() -> String {
         "arm", "ff", "coordinates", "σ_2 1/s", "ρ_2", "bound rad", "measured rad", "ratio", "a-post. rad", "certified?"
     )
 }
+
+/// What every certificate in the table assumes (printed under it).
+pub const ASSUMPTIONS: &str = "\
+Paper certificate (Prop. 8.1 + 8.1/8.3.1 bounds, FF4 canonical, Christoffel C): a priori for FF7 and rigid,
+a posteriori for FF8 (its θ_md depends on the measured θ_l). Assumes the continuous-time loop (hypotheses
+checked at the 10 kHz ticks), exact parameters, static K_v, no saturation, configuration suprema sampled on
+a grid with a Lipschitz margin. `bound` and `measured`: ultimate ‖Δθ_l‖ (second half of the run); ratio =
+bound/measured. `a-post.`: the paper's \"less conservative\" route, V̇_2 evaluated along this run — an
+a-posteriori check of this run, not a guarantee.
+";
