@@ -169,7 +169,13 @@ impl core::error::Error for BlobError {}
 
 /// CRC-32/IEEE (reflected, polynomial 0xEDB88320), bitwise: small and only run at start-up.
 pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = 0xFFFF_FFFFu32;
+    crc32_update(0, bytes)
+}
+
+/// Continue a CRC-32 over more bytes: `crc32_update(crc32(a), b) == crc32(a ‖ b)`, so a framed
+/// message can be checked without copying its parts together.
+pub fn crc32_update(crc: u32, bytes: &[u8]) -> u32 {
+    let mut crc = !crc;
     for &b in bytes {
         crc ^= u32::from(b);
         for _ in 0..8 {
@@ -529,6 +535,7 @@ mod tests {
     #[test]
     fn crc_matches_the_standard_check_value() {
         assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
+        assert_eq!(crc32_update(crc32(b"1234"), b"56789"), 0xCBF4_3926);
     }
 
     #[test]

@@ -135,6 +135,38 @@ pub enum PdBlock {
     SchurComplement,
 }
 
+impl Field {
+    /// The field with this stable code (its `repr(u8)` value), for decoding errors reported over
+    /// a link or an ABI.
+    pub const fn from_code(code: u8) -> Option<Field> {
+        Some(match code {
+            0 => Field::GearRatio,
+            1 => Field::SpringStiffness,
+            2 => Field::SpringCubicCoefficient,
+            3 => Field::SpringTorqueBreakpoint,
+            4 => Field::GravityVector,
+            5 => Field::JointOrigin,
+            6 => Field::JointAxis,
+            7 => Field::LinkMass,
+            8 => Field::LinkCenterOfMass,
+            9 => Field::RotorMass,
+            10 => Field::PositionGain,
+            11 => Field::VelocityGain,
+            12 => Field::FilterZero,
+            13 => Field::FilterPole,
+            14 => Field::SamplePeriod,
+            15 => Field::TorqueLimit,
+            16 => Field::LinkAngleLimit,
+            17 => Field::LinkVelocityLimit,
+            18 => Field::MotorAngleLimit,
+            19 => Field::MotorVelocityLimit,
+            20 => Field::RMatrix,
+            21 => Field::LinkDamping,
+            _ => return None,
+        })
+    }
+}
+
 impl fmt::Display for Field {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = match self {
@@ -223,6 +255,20 @@ pub enum FaultCode {
     OutputNonFinite = 5,
 }
 
+impl FaultCode {
+    /// The fault with this stable code, for decoding outputs reported over a link.
+    pub const fn from_code(code: u8) -> Option<FaultCode> {
+        Some(match code {
+            1 => FaultCode::MeasurementNonFinite,
+            2 => FaultCode::MeasurementOutOfRange,
+            3 => FaultCode::ReferenceNonFinite,
+            4 => FaultCode::ReferenceOutOfRange,
+            5 => FaultCode::OutputNonFinite,
+            _ => return None,
+        })
+    }
+}
+
 /// A latched fault: what happened first, and on which joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -243,5 +289,20 @@ impl fmt::Display for Fault {
             FaultCode::OutputNonFinite => "computed torque not finite",
         };
         write!(f, "fault {} ({what}) on joint {}", self.code as u8, self.joint)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stable_codes_round_trip() {
+        let fields = (0..=u8::MAX).filter_map(|c| Field::from_code(c).map(|f| (c, f as u8)));
+        assert!(fields.clone().all(|(c, back)| c == back));
+        assert_eq!(fields.count(), 22);
+        let faults = (0..=u8::MAX).filter_map(|c| FaultCode::from_code(c).map(|f| (c, f as u8)));
+        assert!(faults.clone().all(|(c, back)| c == back));
+        assert_eq!(faults.count(), 5);
     }
 }

@@ -1,5 +1,6 @@
 //! Sampled-data closed loop: the plant integrated between controller ticks with the torque held
-//! (zero-order hold), the controller being fw-core's real `step`, sensors in between.
+//! (zero-order hold), the controller being fw-core's real `step` — in this process, or on the
+//! emulated MCU ([`crate::qemu`]) — sensors in between.
 
 use crate::integrate::{Dopri54, StepTooSmall, rk4_step};
 use crate::plant::{Held, Plant, PlantState};
@@ -7,6 +8,34 @@ use crate::trajectory::Trajectory;
 use fw_core::{Controller, Measurement, Output, Real, Reference};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
+use std::convert::Infallible;
+
+/// One control tick: what the loop needs from a controller, so the same loop drives fw-core's
+/// `Controller` in this process and the firmware in QEMU.
+pub trait Stepper<const M: usize> {
+    /// The controller's scalar.
+    type Scalar: Real;
+    /// Why a tick could not be computed (never, in process; a link failure for the firmware).
+    type Error;
+    /// The output for this tick's measurement and reference.
+    fn step(
+        &mut self,
+        measurement: &Measurement<Self::Scalar, M>,
+        reference: &Reference<Self::Scalar, M>,
+    ) -> Result<Output<Self::Scalar, M>, Self::Error>;
+}
+
+impl<S: Real, const M: usize> Stepper<M> for Controller<S, M> {
+    type Scalar = S;
+    type Error = Infallible;
+    fn step(
+        &mut self,
+        measurement: &Measurement<S, M>,
+        reference: &Reference<S, M>,
+    ) -> Result<Output<S, M>, Infallible> {
+        Ok(Controller::step(self, measurement, reference))
+    }
+}
 
 /// How the plant is integrated over one sample period.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,9 +128,9 @@ pub struct Summary {
     pub first_fault: Option<(f64, u8, u8)>,
 }
 
-/// A run could not be completed.
+/// A run could not be completed. `E` is the controller's error ([`Stepper::Error`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum RunError {
+pub enum RunError<E = Infallible> {
     /// The adaptive integrator failed.
     Integrator(StepTooSmall),
     /// The plant state became non-finite (unstable loop or too large a step).
@@ -109,17 +138,25 @@ pub enum RunError {
         /// s
         time_s: f64,
     },
+    /// The controller could not answer a tick.
+    Controller {
+        /// s
+        time_s: f64,
+        /// Why.
+        error: E,
+    },
 }
 
-impl std::fmt::Display for RunError {
+impl<E: std::fmt::Display> std::fmt::Display for RunError<E> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RunError::Integrator(e) => write!(f, "{e}"),
             RunError::Diverged { time_s } => write!(f, "plant state not finite at t = {time_s} s"),
+            RunError::Controller { time_s, error } => write!(f, "controller failed at t = {time_s} s: {error}"),
         }
     }
 }
-impl std::error::Error for RunError {}
+impl<E: std::fmt::Debug + std::fmt::Display> std::error::Error for RunError<E> {}
 
 /// Timing of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -144,28 +181,28 @@ fn quantize(x: f64, counts_per_rev: Option<u32>) -> f64 {
 
 /// Run `controller` against `plant` along `trajectory`. The plant starts at rest in the static
 /// equilibrium of the trajectory's start. `progress` is called with the fraction done.
-pub fn run<S: Real, const M: usize>(
+pub fn run<C: Stepper<M>, const M: usize>(
     plant: &Plant<M>,
-    controller: &mut Controller<S, M>,
+    controller: &mut C,
     trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
     progress: impl FnMut(f64),
-) -> Result<(Vec<TraceRow<M>>, Summary), RunError> {
+) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
     run_observed(plant, controller, trajectory, timing, sensors, progress, |_, _, _| {})
 }
 
 /// [`run`], also handing `observe` what the controller saw and answered at every tick (for
 /// replaying the same streams through the firmware).
-pub fn run_observed<S: Real, const M: usize>(
+pub fn run_observed<C: Stepper<M>, const M: usize>(
     plant: &Plant<M>,
-    controller: &mut Controller<S, M>,
+    controller: &mut C,
     trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
     mut progress: impl FnMut(f64),
-    mut observe: impl FnMut(&Measurement<S, M>, &Reference<S, M>, &Output<S, M>),
-) -> Result<(Vec<TraceRow<M>>, Summary), RunError> {
+    mut observe: impl FnMut(&Measurement<C::Scalar, M>, &Reference<C::Scalar, M>, &Output<C::Scalar, M>),
+) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
     let period = timing.sample_period_s;
     let ticks = (timing.duration_s / period).round() as usize;
     let mut x: PlantState = plant.equilibrium(&trajectory.sample(0.0).angle_rad);
@@ -174,7 +211,7 @@ pub fn run_observed<S: Real, const M: usize>(
     let velocity_noise = Normal::new(0.0, sensors.velocity_noise_rad_per_s.max(0.0)).ok();
     let drives = plant.drives();
     let n = plant.model().gear_ratio();
-    let mut history: std::collections::VecDeque<Measurement<S, M>> = std::collections::VecDeque::new();
+    let mut history: std::collections::VecDeque<Measurement<C::Scalar, M>> = std::collections::VecDeque::new();
     let mut trace = Vec::with_capacity(ticks);
     let mut summary = Summary {
         max_link_error_rad: vec![0.0; M],
@@ -189,7 +226,7 @@ pub fn run_observed<S: Real, const M: usize>(
         let t = k as f64 * period;
         let r = trajectory.sample(t);
         let mut noise = |d: &Option<Normal<f64>>, scale: f64| d.as_ref().map_or(0.0, |d| d.sample(&mut rng) * scale);
-        let mut measured = Measurement::<S, M>::default();
+        let mut measured = Measurement::<C::Scalar, M>::default();
         for i in 0..M {
             let (ql, qm, vl, vm) = (x[i], x[M + i], x[2 * M + i], x[3 * M + i]);
             let (cl, cm) = if sensors.quantize {
@@ -197,24 +234,24 @@ pub fn run_observed<S: Real, const M: usize>(
             } else {
                 (None, None)
             };
-            measured.link_angle_rad[i] = S::from_f64(quantize(ql + noise(&angle_noise, 1.0), cl));
-            measured.motor_angle_rad[i] = S::from_f64(quantize(qm + noise(&angle_noise, 1.0), cm));
-            measured.link_velocity_rad_per_s[i] = S::from_f64(vl + noise(&velocity_noise, 1.0 / n[i]));
+            measured.link_angle_rad[i] = C::Scalar::from_f64(quantize(ql + noise(&angle_noise, 1.0), cl));
+            measured.motor_angle_rad[i] = C::Scalar::from_f64(quantize(qm + noise(&angle_noise, 1.0), cm));
+            measured.link_velocity_rad_per_s[i] = C::Scalar::from_f64(vl + noise(&velocity_noise, 1.0 / n[i]));
             if !sensors.link_sensors {
-                measured.link_angle_rad[i] = S::from_f64(f64::NAN);
-                measured.link_velocity_rad_per_s[i] = S::from_f64(f64::NAN);
+                measured.link_angle_rad[i] = C::Scalar::from_f64(f64::NAN);
+                measured.link_velocity_rad_per_s[i] = C::Scalar::from_f64(f64::NAN);
             }
-            measured.motor_velocity_rad_per_s[i] = S::from_f64(vm + noise(&velocity_noise, 1.0));
+            measured.motor_velocity_rad_per_s[i] = C::Scalar::from_f64(vm + noise(&velocity_noise, 1.0));
         }
         history.push_back(measured);
         let delayed =
             if history.len() > sensors.delay_samples { history.pop_front() } else { history.front().copied() };
         let m = delayed.unwrap_or(measured);
         let reference = Reference {
-            link_angle_rad: r.angle_rad.map(S::from_f64),
-            link_velocity_rad_per_s: r.velocity_rad_per_s.map(S::from_f64),
+            link_angle_rad: r.angle_rad.map(C::Scalar::from_f64),
+            link_velocity_rad_per_s: r.velocity_rad_per_s.map(C::Scalar::from_f64),
         };
-        let out = controller.step(&m, &reference);
+        let out = controller.step(&m, &reference).map_err(|error| RunError::Controller { time_s: t, error })?;
         observe(&m, &reference, &out);
         let u: [f64; M] = out.torque_nm.map(|v| v.to_f64());
         for i in 0..M {

@@ -27,6 +27,7 @@ pub mod load;
 pub mod output;
 pub mod pil;
 pub mod plant;
+pub mod qemu;
 pub mod scenario;
 pub mod spatial;
 pub mod trajectory;

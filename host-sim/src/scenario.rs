@@ -5,6 +5,7 @@ use crate::arm::Arm;
 use crate::closed_loop::{self, Integrator, RunError, Sensors, Summary, Timing, TraceRow};
 use crate::load::{self, LoadError};
 use crate::plant::{Plant, PlantError};
+use crate::qemu::{Link, QemuController, QemuError, QemuOptions};
 use crate::trajectory::{PointToPoint, Sinusoid, Trajectory};
 use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Real, VelocityFeedbackSpec};
 use serde::Deserialize;
@@ -166,6 +167,15 @@ pub enum ScenarioError {
     Controller(ConfigError),
     /// The run failed.
     Run(RunError),
+    /// The firmware in QEMU failed (including a configuration the target rejected).
+    Qemu {
+        /// Simulated time of the failing tick (`None`: while starting or stopping).
+        time_s: Option<f64>,
+        /// What failed.
+        error: QemuError,
+        /// QEMU's and the firmware's standard error, for diagnosis.
+        stderr: String,
+    },
 }
 
 impl std::fmt::Display for ScenarioError {
@@ -176,10 +186,35 @@ impl std::fmt::Display for ScenarioError {
             ScenarioError::Plant(e) => write!(f, "{e}"),
             ScenarioError::Controller(e) => write!(f, "controller configuration: {e}"),
             ScenarioError::Run(e) => write!(f, "run: {e}"),
+            ScenarioError::Qemu { time_s, error, stderr } => {
+                match time_s {
+                    Some(t) => write!(f, "firmware at t = {t} s: {error}")?,
+                    None => write!(f, "firmware: {error}")?,
+                }
+                match stderr.trim() {
+                    "" => Ok(()),
+                    text => write!(f, "\nQEMU stderr:\n{text}"),
+                }
+            }
         }
     }
 }
 impl std::error::Error for ScenarioError {}
+
+/// Where the controller runs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum ControllerSite {
+    /// fw-core's `Controller` in this process (`f32` or `f64`, as the scenario says).
+    #[default]
+    InProcess,
+    /// The `closed_loop` firmware on QEMU's Cortex-M4F, in lock-step (`f32` only).
+    Qemu {
+        /// The firmware ELF.
+        firmware: PathBuf,
+        /// The byte stream.
+        link: Link,
+    },
+}
 
 /// The outcome of a run, joint count erased.
 #[derive(Clone, Debug, PartialEq)]
@@ -323,21 +358,34 @@ impl Scenario {
         Ok((config, trajectory, timing, sensors))
     }
 
-    /// Run the scenario on `arm`. `progress` receives the fraction done.
+    /// Run the scenario on `arm` with the controller in this process. `progress` receives the
+    /// fraction done.
     pub fn run(&self, arm: &Arm, file: &Path, progress: impl FnMut(f64)) -> Result<RunOutput, ScenarioError> {
+        self.run_on(arm, file, &ControllerSite::InProcess, progress)
+    }
+
+    /// Run the scenario on `arm` with the controller at `site`.
+    pub fn run_on(
+        &self,
+        arm: &Arm,
+        file: &Path,
+        site: &ControllerSite,
+        progress: impl FnMut(f64),
+    ) -> Result<RunOutput, ScenarioError> {
         fn go<const M: usize>(
             s: &Scenario,
             arm: &Arm,
             file: &Path,
+            site: &ControllerSite,
             progress: impl FnMut(f64),
         ) -> Result<RunOutput, ScenarioError> {
-            s.run_m::<M>(arm, file, progress)
+            s.run_m::<M>(arm, file, site, progress)
         }
         let n = arm.joint_count();
         crate::with_joint_count!(
             n,
             Err(ScenarioError::File { file: file.to_path_buf(), message: format!("{n} joints: 1 to 7 supported") }),
-            go(self, arm, file, progress)
+            go(self, arm, file, site, progress)
         )
     }
 
@@ -345,13 +393,29 @@ impl Scenario {
         &self,
         arm: &Arm,
         file: &Path,
+        site: &ControllerSite,
         progress: impl FnMut(f64),
     ) -> Result<RunOutput, ScenarioError> {
         let (config, trajectory, timing, sensors) = self.build::<M>(arm, file)?;
         let plant = Plant::<M>::new(arm).map_err(ScenarioError::Plant)?;
-        let (trace, summary) = match self.controller.scalar {
-            ScalarName::F32 => run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
-            ScalarName::F64 => run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
+        let (trace, summary) = match (site, self.controller.scalar) {
+            (ControllerSite::InProcess, ScalarName::F32) => {
+                run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+            }
+            (ControllerSite::InProcess, ScalarName::F64) => {
+                run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+            }
+            (ControllerSite::Qemu { .. }, ScalarName::F64) => {
+                return Err(ScenarioError::File {
+                    file: file.to_path_buf(),
+                    message: "the firmware runs the f32 controller: set controller.scalar = \"f32\"".into(),
+                });
+            }
+            (ControllerSite::Qemu { firmware, link }, ScalarName::F32) => {
+                let ticks = (timing.duration_s / timing.sample_period_s).round() as usize;
+                let options = QemuOptions::for_ticks(firmware.clone(), *link, ticks);
+                run_on_qemu::<M>(&options, &plant, &config, &trajectory, &timing, &sensors, progress)?
+            }
         };
         let names: Vec<String> = arm.joints.iter().map(|j| j.name.clone()).collect();
         let mut columns = vec!["time_s".to_string()];
@@ -390,6 +454,35 @@ fn flatten<const M: usize>(r: &TraceRow<M>) -> Vec<f64> {
     v
 }
 
+/// The closed loop with the firmware in QEMU as the controller; the firmware validates `config`.
+fn run_on_qemu<const M: usize>(
+    options: &QemuOptions,
+    plant: &Plant<M>,
+    config: &Config<M>,
+    trajectory: &Trajectory<M>,
+    timing: &Timing,
+    sensors: &Sensors,
+    progress: impl FnMut(f64),
+) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
+    let failed = |c: &QemuController<M>, time_s, error| ScenarioError::Qemu { time_s, error, stderr: c.stderr_text() };
+    let mut c = QemuController::<M>::launch(options).map_err(|error| ScenarioError::Qemu {
+        time_s: None,
+        error,
+        stderr: String::new(),
+    })?;
+    c.configure(config).map_err(|e| failed(&c, None, e))?;
+    let result = closed_loop::run(plant, &mut c, trajectory, timing, sensors, progress);
+    let done = match result {
+        Ok(done) => done,
+        Err(RunError::Controller { time_s, error }) => return Err(failed(&c, Some(time_s), error)),
+        Err(RunError::Integrator(e)) => return Err(ScenarioError::Run(RunError::Integrator(e))),
+        Err(RunError::Diverged { time_s }) => return Err(ScenarioError::Run(RunError::Diverged { time_s })),
+    };
+    let stderr = c.stderr_text();
+    c.stop().map_err(|error| ScenarioError::Qemu { time_s: None, error, stderr })?;
+    Ok(done)
+}
+
 fn run_with<S: Real, const M: usize>(
     plant: &Plant<M>,
     config: &Config<M>,
@@ -400,4 +493,57 @@ fn run_with<S: Real, const M: usize>(
 ) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
     let mut controller: Controller<S, M> = config.validate().map_err(ScenarioError::Controller)?;
     closed_loop::run(plant, &mut controller, trajectory, timing, sensors, progress).map_err(ScenarioError::Run)
+}
+
+/// How two runs of the same scenario compare (e.g. the firmware in QEMU against the in-process
+/// controller).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceComparison {
+    /// Rows compared (the shorter trace's length).
+    pub rows: usize,
+    /// Whether both traces have the same number of rows.
+    pub same_length: bool,
+    /// First row where any column differs in its bits.
+    pub first_difference_row: Option<usize>,
+    /// `max |u_a − u_b|` over every row and joint, N·m.
+    pub max_torque_difference_nm: f64,
+    /// `max |θ_l,a − θ_l,b|` over every row and joint, rad.
+    pub max_link_angle_difference_rad: f64,
+}
+
+impl TraceComparison {
+    /// Same length and every value bit-identical.
+    pub fn identical(&self) -> bool {
+        self.same_length && self.first_difference_row.is_none()
+    }
+}
+
+impl RunOutput {
+    /// Compare with another run's trace, column for column and bit for bit.
+    pub fn compare(&self, other: &RunOutput) -> TraceComparison {
+        let columns = |prefix: &str| -> Vec<usize> {
+            self.columns.iter().enumerate().filter(|(_, c)| c.starts_with(prefix)).map(|(i, _)| i).collect()
+        };
+        let (torque, link) = (columns("torque_nm."), columns("link_angle_rad."));
+        let max_diff =
+            |a: &[f64], b: &[f64], idx: &[usize]| idx.iter().map(|&i| (a[i] - b[i]).abs()).fold(0.0, f64::max);
+        let mut c = TraceComparison {
+            rows: self.trace.len().min(other.trace.len()),
+            same_length: self.trace.len() == other.trace.len() && self.columns == other.columns,
+            first_difference_row: None,
+            max_torque_difference_nm: 0.0,
+            max_link_angle_difference_rad: 0.0,
+        };
+        for (k, (a, b)) in self.trace.iter().zip(&other.trace).enumerate() {
+            let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+            if !same && c.first_difference_row.is_none() {
+                c.first_difference_row = Some(k);
+            }
+            if a.len() == b.len() {
+                c.max_torque_difference_nm = c.max_torque_difference_nm.max(max_diff(a, b, &torque));
+                c.max_link_angle_difference_rad = c.max_link_angle_difference_rad.max(max_diff(a, b, &link));
+            }
+        }
+        c
+    }
 }

@@ -4,10 +4,12 @@
 //! compiles none of the step. These non-generic, never-inlined entry points monomorphize the
 //! step for the shapes we ship (f32; 1, 2 and 6 joints), so a cross build of this crate compiles
 //! the real per-tick code for the MCU, and board crates (and, later, instruction counts) have one
-//! symbol per shape. [`arms`] holds the shipped arms' models, exported from host-sim.
+//! symbol per shape. [`arms`] holds the shipped arms' models, exported from host-sim; [`pil`]
+//! and [`link`] the record formats and the framed link the host and the firmware share.
 #![no_std]
 
 pub mod arms;
+pub mod link;
 pub mod pil;
 
 use fw_core::{Controller, Measurement, Output, Reference};

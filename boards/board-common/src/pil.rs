@@ -1,29 +1,32 @@
 //! Processor-in-the-loop stream format: what the host sends the emulated MCU (a controller
 //! configuration, then one measurement + reference per tick) and what the MCU sends back (one
 //! [`Output`] per tick). The host writes expected outputs in the same format, so agreement is a
-//! byte comparison. Little-endian; configuration numbers in `f64` (validated on the target, as a
-//! drive does at start-up), tick data in `f32`, exactly the values the host's `f32` step saw.
+//! byte comparison. Little-endian; the configuration is fw-core's [`fw_core::blob`] encoding
+//! (`f64`, validated on the target, as a drive does at start-up), tick data in `f32`, exactly
+//! the values the host's `f32` step saw. The tick and output records are also the payloads of
+//! the lock-step link ([`crate::link`]).
 //!
-//! Input: magic `PIL1`, `M` (u8), feedforward (u8: 0 rigid, 1 FF7, 2 FF8 with the springs' `R`),
-//! 2 reserved bytes, tick count (u32), sample period (f64), `K_p` (`M` × f64), `C_v` per joint
-//! (tag u8: 0 static, 1 lead/lag; then gain, zero, pole as f64), limits (5 × `M` × f64: torque,
-//! link angle, link velocity, motor angle, motor velocity), the arm model as a
-//! [`fw_core::blob`]; then per tick `θ_l, θ̇_l, θ_m, θ̇_m, θ_ld, θ̇_ld` (6 × `M` × f32).
+//! Input: magic `PIL2`, tick count (u32), the configuration blob
+//! ([`fw_core::blob::config_blob_len`] bytes); then per tick `θ_l, θ̇_l, θ_m, θ̇_m, θ_ld, θ̇_ld`
+//! (6 × `M` × f32).
 //!
 //! Output per tick: `u, u_ff, θ_md, θ̇_md` (4 × `M` × f32), saturated mask, inexact mask, fault
-//! code, fault joint (4 × u8).
+//! code (0: none), fault joint (4 × u8).
 
-use fw_core::blob::blob_len;
-use fw_core::{
-    ArmModelSpec, BlobError, Config, FeedforwardSpec, Limits, Measurement, Output, Reference, VelocityFeedbackSpec,
-};
+use fw_core::blob::{config_blob_len, config_joint_count};
+use fw_core::{BlobError, Config, Fault, FaultCode, JointMask, Measurement, Output, Reference};
 
-/// `PIL1`.
-pub const MAGIC: [u8; 4] = *b"PIL1";
+/// `PIL2` (version 1 carried its own configuration encoding).
+pub const MAGIC: [u8; 4] = *b"PIL2";
+
+/// Bytes before the configuration blob.
+const PREFIX_BYTES: usize = 8;
+/// Bytes of the stream header needed to learn the joint count.
+pub const JOINT_COUNT_PREFIX_BYTES: usize = PREFIX_BYTES + 7;
 
 /// Bytes of the configuration header for `M` joints.
 pub const fn header_len(m: usize) -> usize {
-    4 + 4 + 4 + 8 + m * 8 + m * (1 + 3 * 8) + 5 * m * 8 + blob_len(m)
+    PREFIX_BYTES + config_blob_len(m)
 }
 /// Bytes of one input tick.
 pub const fn tick_len(m: usize) -> usize {
@@ -41,10 +44,21 @@ pub enum PilError {
     Truncated,
     /// Not a PIL stream.
     BadMagic,
-    /// Bad feedforward or filter tag.
+    /// Unknown fault code in an output record.
     BadTag,
-    /// The arm model blob.
+    /// The configuration blob.
     Blob(BlobError),
+}
+
+impl core::fmt::Display for PilError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            PilError::Truncated => write!(f, "record truncated"),
+            PilError::BadMagic => write!(f, "not a PIL stream (bad magic)"),
+            PilError::BadTag => write!(f, "unknown fault code in an output record"),
+            PilError::Blob(e) => write!(f, "configuration: {e}"),
+        }
+    }
 }
 
 struct W<'a> {
@@ -57,11 +71,6 @@ impl W<'_> {
             d.copy_from_slice(b);
         }
         self.at += b.len();
-    }
-    fn f64s(&mut self, v: &[f64]) {
-        for x in v {
-            self.put(&x.to_le_bytes());
-        }
     }
     fn f32s(&mut self, v: &[f32]) {
         for x in v {
@@ -82,16 +91,6 @@ impl R<'_> {
         out.copy_from_slice(s);
         Ok(out)
     }
-    fn f64(&mut self) -> Result<f64, PilError> {
-        Ok(f64::from_le_bytes(self.take()?))
-    }
-    fn f64s<const M: usize>(&mut self) -> Result<[f64; M], PilError> {
-        let mut out = [0.0; M];
-        for o in &mut out {
-            *o = self.f64()?;
-        }
-        Ok(out)
-    }
     fn f32s<const M: usize>(&mut self) -> Result<[f32; M], PilError> {
         let mut out = [0.0; M];
         for o in &mut out {
@@ -101,57 +100,22 @@ impl R<'_> {
     }
 }
 
-/// The joint count announced by a stream header.
+/// The joint count announced by a stream header (at least [`JOINT_COUNT_PREFIX_BYTES`] bytes).
 pub fn joint_count(header: &[u8]) -> Result<usize, PilError> {
     match header {
-        [a, b, c, d, m, ..] if [*a, *b, *c, *d] == MAGIC => Ok(usize::from(*m)),
+        [a, b, c, d, _, _, _, _, config @ ..] if [*a, *b, *c, *d] == MAGIC => {
+            config_joint_count(config).map(usize::from).map_err(PilError::Blob)
+        }
         _ => Err(PilError::BadMagic),
     }
 }
 
 /// Write the configuration header (at least [`header_len`] bytes); returns its length.
-/// A user `R` for FF8 is not representable: the stream carries FF8 with the springs' `R`.
 pub fn encode_header<const M: usize>(config: &Config<M>, ticks: u32, out: &mut [u8]) -> Result<usize, PilError> {
-    if out.len() < header_len(M) {
-        return Err(PilError::Truncated);
-    }
-    let mut w = W { buf: out, at: 0 };
-    w.put(&MAGIC);
-    let ff = match config.feedforward {
-        FeedforwardSpec::RigidNone => 0u8,
-        FeedforwardSpec::Ff7 => 1,
-        FeedforwardSpec::Ff8 { r: None } => 2,
-        FeedforwardSpec::Ff8 { r: Some(_) } => return Err(PilError::BadTag),
-    };
-    w.put(&[M as u8, ff, 0, 0]);
-    w.put(&ticks.to_le_bytes());
-    w.f64s(&[config.sample_period_s]);
-    w.f64s(&config.position_gain_nm_per_rad);
-    for v in &config.velocity_feedback {
-        match *v {
-            VelocityFeedbackSpec::Static { gain_nm_s_per_rad } => {
-                w.put(&[0]);
-                w.f64s(&[gain_nm_s_per_rad, 0.0, 0.0]);
-            }
-            VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad, zero_rad_per_s, pole_rad_per_s } => {
-                w.put(&[1]);
-                w.f64s(&[gain_nm_s_per_rad, zero_rad_per_s, pole_rad_per_s]);
-            }
-        }
-    }
-    let l = &config.limits;
-    for a in [
-        &l.torque_limit_nm,
-        &l.link_angle_limit_rad,
-        &l.link_velocity_limit_rad_per_s,
-        &l.motor_angle_limit_rad,
-        &l.motor_velocity_limit_rad_per_s,
-    ] {
-        w.f64s(a);
-    }
-    let at = w.at;
-    let n = config.model.to_blob(w.buf.get_mut(at..).unwrap_or(&mut [])).map_err(PilError::Blob)?;
-    Ok(at + n)
+    let (prefix, rest) = out.split_at_mut_checked(PREFIX_BYTES).ok_or(PilError::Truncated)?;
+    prefix[..4].copy_from_slice(&MAGIC);
+    prefix[4..].copy_from_slice(&ticks.to_le_bytes());
+    Ok(PREFIX_BYTES + config.to_blob(rest).map_err(PilError::Blob)?)
 }
 
 /// Read the configuration header: `(config, ticks, header length)`.
@@ -160,47 +124,9 @@ pub fn decode_header<const M: usize>(bytes: &[u8]) -> Result<(Config<M>, u32, us
     if r.take::<4>()? != MAGIC {
         return Err(PilError::BadMagic);
     }
-    let [m, ff, _, _] = r.take::<4>()?;
-    if usize::from(m) != M {
-        return Err(PilError::Blob(BlobError::JointCountMismatch { found: m, expected: M as u8 }));
-    }
     let ticks = u32::from_le_bytes(r.take()?);
-    let sample_period_s = r.f64()?;
-    let position_gain_nm_per_rad = r.f64s::<M>()?;
-    let mut velocity_feedback = [VelocityFeedbackSpec::Static { gain_nm_s_per_rad: 0.0 }; M];
-    for v in &mut velocity_feedback {
-        let [tag] = r.take::<1>()?;
-        let [g, z, p] = r.f64s::<3>()?;
-        *v = match tag {
-            0 => VelocityFeedbackSpec::Static { gain_nm_s_per_rad: g },
-            1 => VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: g, zero_rad_per_s: z, pole_rad_per_s: p },
-            _ => return Err(PilError::BadTag),
-        };
-    }
-    let limits = Limits {
-        torque_limit_nm: r.f64s()?,
-        link_angle_limit_rad: r.f64s()?,
-        link_velocity_limit_rad_per_s: r.f64s()?,
-        motor_angle_limit_rad: r.f64s()?,
-        motor_velocity_limit_rad_per_s: r.f64s()?,
-    };
-    let model = ArmModelSpec::<M>::from_blob(bytes.get(r.at..).unwrap_or(&[])).map_err(PilError::Blob)?;
-    let feedforward = match ff {
-        0 => FeedforwardSpec::RigidNone,
-        1 => FeedforwardSpec::Ff7,
-        2 => FeedforwardSpec::Ff8 { r: None },
-        _ => return Err(PilError::BadTag),
-    };
-    let config = Config {
-        model,
-        feedforward,
-        position_gain_nm_per_rad,
-        velocity_feedback,
-        sample_period_s,
-        limits,
-        plant_link_damping_nm_s_per_rad: None,
-    };
-    Ok((config, ticks, r.at + blob_len(M)))
+    let config = Config::<M>::from_blob(bytes.get(PREFIX_BYTES..).unwrap_or(&[])).map_err(PilError::Blob)?;
+    Ok((config, ticks, header_len(M)))
 }
 
 /// Write one input tick (at least [`tick_len`] bytes).
@@ -236,10 +162,34 @@ pub fn encode_output<const M: usize>(o: &Output<f32, M>, out: &mut [u8]) {
     w.put(&[o.saturated.0, o.feedforward_inexact.0, code, joint]);
 }
 
+/// Read one output tick.
+pub fn decode_output<const M: usize>(bytes: &[u8]) -> Result<Output<f32, M>, PilError> {
+    let mut r = R { buf: bytes, at: 0 };
+    let torque_nm = r.f32s()?;
+    let feedforward_torque_nm = r.f32s()?;
+    let motor_angle_desired_rad = r.f32s()?;
+    let motor_velocity_desired_rad_per_s = r.f32s()?;
+    let [saturated, inexact, code, joint] = r.take::<4>()?;
+    let fault = match code {
+        0 => None,
+        c => Some(Fault { code: FaultCode::from_code(c).ok_or(PilError::BadTag)?, joint }),
+    };
+    Ok(Output {
+        torque_nm,
+        feedforward_torque_nm,
+        motor_angle_desired_rad,
+        motor_velocity_desired_rad_per_s,
+        saturated: JointMask(saturated),
+        feedforward_inexact: JointMask(inexact),
+        fault,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;
     use super::*;
+    use fw_core::{FeedforwardSpec, Limits, VelocityFeedbackSpec};
 
     #[test]
     fn header_round_trips() {
@@ -268,5 +218,28 @@ mod tests {
         assert_eq!(joint_count(&buf), Ok(2));
         let (back, ticks, len) = decode_header::<2>(&buf).unwrap();
         assert_eq!((back, ticks, len), (config, 77, n));
+        assert_eq!(joint_count(&buf[..JOINT_COUNT_PREFIX_BYTES]), Ok(2));
+        assert_eq!(joint_count(b"PIL1xxxxxxxxxxxxxxx"), Err(PilError::BadMagic));
+    }
+
+    #[test]
+    fn output_round_trips() {
+        let o = Output::<f32, 2> {
+            torque_nm: [0.5, -1.0e-7],
+            feedforward_torque_nm: [f32::MIN_POSITIVE, 3.0],
+            motor_angle_desired_rad: [-0.0, 100.0],
+            motor_velocity_desired_rad_per_s: [1.0, 2.0],
+            saturated: JointMask(2),
+            feedforward_inexact: JointMask(1),
+            fault: Some(Fault { code: FaultCode::ReferenceOutOfRange, joint: 1 }),
+        };
+        let mut buf = [0u8; output_len(2)];
+        encode_output(&o, &mut buf);
+        let back = decode_output::<2>(&buf).unwrap();
+        assert_eq!(back, o);
+        assert_eq!(back.motor_angle_desired_rad[0].to_bits(), (-0.0f32).to_bits());
+        buf[output_len(2) - 2] = 99;
+        assert_eq!(decode_output::<2>(&buf), Err(PilError::BadTag));
+        assert_eq!(decode_output::<2>(&buf[..10]), Err(PilError::Truncated));
     }
 }

@@ -135,3 +135,98 @@ pub fn drive_app<const M: usize>(model: ArmModelSpec<M>) -> ! {
     );
     semihosting::process::exit(0)
 }
+
+/// The two byte streams the lock-step closed loop runs over (`board_common::link` frames).
+pub mod link_io {
+    use board_common::link::ByteLink;
+    use semihosting::fs::File;
+    use semihosting::io::{Read, Write};
+
+    /// The stream is gone (host closed it, or an I/O error): nothing left to serve.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub struct Closed;
+
+    /// Two named pipes in QEMU's working directory, opened with semihosting file calls: one
+    /// host read/write per message part, so ~30k round trips/s.
+    #[derive(Debug)]
+    pub struct SemihostingPipes {
+        rx: File,
+        tx: File,
+    }
+
+    impl SemihostingPipes {
+        /// Host → firmware pipe.
+        pub const TO_FIRMWARE: &core::ffi::CStr = c"to_firmware";
+        /// Firmware → host pipe.
+        pub const FROM_FIRMWARE: &core::ffi::CStr = c"from_firmware";
+
+        /// Open both pipes, host → firmware first (the host opens them in the same order).
+        pub fn open() -> Result<Self, Closed> {
+            let rx = File::open(Self::TO_FIRMWARE).map_err(|_| Closed)?;
+            let tx = File::create(Self::FROM_FIRMWARE).map_err(|_| Closed)?;
+            Ok(Self { rx, tx })
+        }
+    }
+
+    impl ByteLink for SemihostingPipes {
+        type Error = Closed;
+        fn read_exact(&mut self, buf: &mut [u8]) -> Result<(), Closed> {
+            self.rx.read_exact(buf).map_err(|_| Closed)
+        }
+        fn write_all(&mut self, buf: &[u8]) -> Result<(), Closed> {
+            self.tx.write_all(buf).map_err(|_| Closed)
+        }
+    }
+
+    /// mps2-an386's CMSDK APB UART0 (QEMU `-serial`), polled. QEMU's model holds one received
+    /// byte and the host side delivers one per main-loop iteration: ~10 kB/s.
+    #[derive(Debug)]
+    pub struct Uart0(());
+
+    const UART0: usize = 0x4000_4000;
+    const DATA: usize = UART0;
+    const STATE: usize = UART0 + 0x4;
+    const CTRL: usize = UART0 + 0x8;
+    const BAUDDIV: usize = UART0 + 0x10;
+    const STATE_TX_FULL: u32 = 1 << 0;
+    const STATE_RX_FULL: u32 = 1 << 1;
+    const CTRL_TX_RX_ENABLE: u32 = 0b11;
+
+    fn read(addr: usize) -> u32 {
+        // SAFETY: a documented, always-mapped UART0 register of mps2-an386, word aligned.
+        unsafe { core::ptr::read_volatile(addr as *const u32) }
+    }
+
+    fn write(addr: usize, value: u32) {
+        // SAFETY: as in `read`.
+        unsafe { core::ptr::write_volatile(addr as *mut u32, value) }
+    }
+
+    impl Uart0 {
+        /// Enable transmitter and receiver (the baud divisor must be at least 16 for QEMU's
+        /// model to accept it; it does not pace the bytes).
+        pub fn init() -> Self {
+            write(BAUDDIV, 16);
+            write(CTRL, CTRL_TX_RX_ENABLE);
+            Self(())
+        }
+    }
+
+    impl ByteLink for Uart0 {
+        type Error = Closed;
+        fn read_exact(&mut self, buf: &mut [u8]) -> Result<(), Closed> {
+            for b in buf {
+                while read(STATE) & STATE_RX_FULL == 0 {}
+                *b = read(DATA) as u8;
+            }
+            Ok(())
+        }
+        fn write_all(&mut self, buf: &[u8]) -> Result<(), Closed> {
+            for &b in buf {
+                while read(STATE) & STATE_TX_FULL != 0 {}
+                write(DATA, u32::from(b));
+            }
+            Ok(())
+        }
+    }
+}

@@ -1,8 +1,9 @@
 //! `host-sim`: closed-loop runs of fw-core on simulated elastic-joint arms.
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use host_sim::demo::{self, DemoRow};
-use host_sim::scenario::{FeedforwardName, Scenario};
+use host_sim::qemu::{Link, QemuOptions};
+use host_sim::scenario::{ControllerSite, FeedforwardName, Scenario};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -63,7 +64,37 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Where the controller runs: in this process, or the Cortex-M4F firmware in QEMU, stepped
+        /// in lock-step with the plant (f32; 1, 2 or 6 joints).
+        #[arg(long, value_enum, default_value_t = Site::InProcess)]
+        controller: Site,
+        /// With `--controller qemu`: the firmware ELF (default: the workspace's
+        /// target/thumbv7em-none-eabihf/release/closed_loop).
+        #[arg(long)]
+        firmware: Option<PathBuf>,
+        /// With `--controller qemu`: named pipes (semihosting) or the board's UART0.
+        #[arg(long, value_enum, default_value_t = LinkArg::Pipe)]
+        link: LinkArg,
+        /// With `--controller qemu`: also run the controller in process and fail unless the two
+        /// traces are bit-identical.
+        #[arg(long)]
+        compare: bool,
+        /// Simulated time, s (default: the scenario's).
+        #[arg(long)]
+        duration: Option<f64>,
     },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Site {
+    InProcess,
+    Qemu,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum LinkArg {
+    Pipe,
+    Uart,
 }
 
 fn bar(len: u64, label: String) -> ProgressBar {
@@ -125,14 +156,63 @@ fn main() -> ExitCode {
             }
             Ok(())
         })(),
-        Command::Run { scenario, out } => (|| {
-            let s = Scenario::from_file(&scenario)?;
+        Command::Run { scenario, out, controller, firmware, link, compare, duration } => (|| {
+            let mut s = Scenario::from_file(&scenario)?;
+            if duration.is_some() {
+                s.duration_s = duration;
+            }
             let arm = s.load_arm(scenario.parent().unwrap_or(Path::new(".")))?;
+            let site = match controller {
+                Site::InProcess => ControllerSite::InProcess,
+                Site::Qemu => ControllerSite::Qemu {
+                    firmware: firmware.unwrap_or_else(QemuOptions::default_firmware),
+                    link: match link {
+                        LinkArg::Pipe => Link::Pipe,
+                        LinkArg::Uart => Link::Uart,
+                    },
+                },
+            };
             let pb = bar(1000, scenario.display().to_string());
-            let run = s.run(&arm, &scenario, |f| pb.set_position((f * 1000.0) as u64))?;
+            let started = std::time::Instant::now();
+            // The first progress report comes after the first tick, i.e. after QEMU start-up.
+            let mut first_tick = None;
+            let run = s.run_on(&arm, &scenario, &site, |f| {
+                first_tick.get_or_insert_with(std::time::Instant::now);
+                pb.set_position((f * 1000.0) as u64)
+            })?;
+            let wall_s = started.elapsed().as_secs_f64();
+            let loop_s = first_tick.map_or(wall_s, |t| t.elapsed().as_secs_f64());
             pb.finish_and_clear();
             host_sim::output::write_run(&run, &out)?;
             println!("{}", serde_json::to_string_pretty(&host_sim::output::summary_json(&run))?);
+            let ticks = run.trace.len();
+            let what = match &site {
+                ControllerSite::InProcess => "in-process controller".to_string(),
+                ControllerSite::Qemu { link, .. } => {
+                    format!("firmware on QEMU mps2-an386 (Cortex-M4F), {link:?} link, lock-step")
+                }
+            };
+            eprintln!(
+                "{what}: {ticks} ticks in {wall_s:.2} s; loop {:.0} ticks/s (start-up {:.2} s)",
+                ticks.saturating_sub(1) as f64 / loop_s,
+                wall_s - loop_s
+            );
+            if compare && site != ControllerSite::InProcess {
+                let reference = s.run(&arm, &scenario, |_| {})?;
+                let c = run.compare(&reference);
+                eprintln!(
+                    "against the in-process run: {} rows, max |u difference| = {:e} N·m, max |link angle difference| = {:e} rad",
+                    c.rows, c.max_torque_difference_nm, c.max_link_angle_difference_rad
+                );
+                if !c.identical() {
+                    return Err(format!(
+                        "traces differ (same length: {}, first differing row: {:?})",
+                        c.same_length, c.first_difference_row
+                    )
+                    .into());
+                }
+                eprintln!("traces bit-identical");
+            }
             Ok(())
         })(),
     };
