@@ -223,8 +223,8 @@ impl PipeDir {
         std::fs::create_dir_all(&dir).map_err(|e| QemuError::Io(e.kind()))?;
         let pipes = Self { dir };
         let status = Command::new("mkfifo")
-            .arg(pipes.to_firmware())
-            .arg(pipes.from_firmware())
+            .arg(pipes.host_to_firmware())
+            .arg(pipes.firmware_to_host())
             .status()
             .map_err(|e| QemuError::Io(e.kind()))?;
         if !status.success() {
@@ -232,10 +232,10 @@ impl PipeDir {
         }
         Ok(pipes)
     }
-    fn to_firmware(&self) -> PathBuf {
+    fn host_to_firmware(&self) -> PathBuf {
         self.dir.join("to_firmware")
     }
-    fn from_firmware(&self) -> PathBuf {
+    fn firmware_to_host(&self) -> PathBuf {
         self.dir.join("from_firmware")
     }
 }
@@ -334,9 +334,9 @@ impl<const M: usize> QemuController<M> {
         let tx: Box<dyn WriteDebug> = match &pipes {
             Some(p) => {
                 // Read + write: opening never blocks, whether or not QEMU got as far as its open.
-                let to_fw = std::fs::OpenOptions::new().read(true).write(true).open(p.to_firmware());
+                let to_fw = std::fs::OpenOptions::new().read(true).write(true).open(p.host_to_firmware());
                 let to_fw = to_fw.map_err(|e| QemuError::Io(e.kind()));
-                let from_fw = p.from_firmware();
+                let from_fw = p.firmware_to_host();
                 std::thread::spawn(move || {
                     // Blocks until the firmware opens its end (or `Drop` unblocks it).
                     if let Ok(f) = std::fs::File::open(from_fw) {
@@ -473,7 +473,7 @@ impl<const M: usize> QemuController<M> {
     /// opening and closing the other end.
     fn unblock_reader(&self) {
         if let Some(p) = &self.pipes {
-            let _ = std::fs::OpenOptions::new().read(true).write(true).open(p.from_firmware());
+            let _ = std::fs::OpenOptions::new().read(true).write(true).open(p.firmware_to_host());
         }
     }
 

@@ -16,7 +16,7 @@ use host_sim::demo::scenario_path;
 use host_sim::load::load_named;
 use host_sim::plant::Plant;
 use host_sim::qemu::{Link, QemuController, QemuError, QemuExit, QemuOptions};
-use host_sim::scenario::{FeedforwardName, Scenario};
+use host_sim::scenario::{ControllerSite, FeedforwardName, ScalarName, Scenario, ScenarioError};
 use host_sim::trajectory::Trajectory;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -255,4 +255,30 @@ fn a_firmware_that_exits_or_is_missing_is_an_error() {
     // A joint count the firmware does not carry is refused from its announcement.
     let e = QemuController::<3>::launch(&options(Link::Pipe)).unwrap_err();
     assert_eq!(e, QemuError::JointCountNotBuilt { joints: 3, built_mask: 0b10_0011 });
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and the closed_loop firmware: cargo xtask test runs it"]
+fn a_scenario_run_on_qemu_equals_the_in_process_run() {
+    // What `host-sim run planar2.toml --controller qemu --compare` does.
+    let path = scenario_path("planar2");
+    let mut s = Scenario::from_file(&path).unwrap();
+    s.duration_s = Some(0.2);
+    let arm = s.load_arm(path.parent().unwrap()).unwrap();
+    let site = ControllerSite::Qemu { firmware: firmware(), link: Link::Pipe };
+    let on_target = s.run_on(&arm, &path, &site, |_| {}).unwrap();
+    let in_process = s.run(&arm, &path, |_| {}).unwrap();
+    let c = on_target.compare(&in_process);
+    assert!(c.identical(), "{c:?}");
+    assert_eq!((c.rows, c.max_torque_difference_nm), (2000, 0.0));
+    // The comparison itself sees a one-ulp change in one torque.
+    let mut tampered = on_target.clone();
+    let u = tampered.columns.iter().position(|n| n.starts_with("torque_nm.")).unwrap();
+    tampered.trace[1234][u] = f64::from_bits(tampered.trace[1234][u].to_bits() + 1);
+    let c = tampered.compare(&in_process);
+    assert_eq!(c.first_difference_row, Some(1234));
+    assert!(!c.identical() && c.max_torque_difference_nm > 0.0);
+    // The firmware runs f32 only.
+    s.controller.scalar = ScalarName::F64;
+    assert!(matches!(s.run_on(&arm, &path, &site, |_| {}), Err(ScenarioError::File { .. })));
 }

@@ -10,8 +10,11 @@
 //!
 //! `test` also builds the QEMU firmware (`boards/qemu-m4f`) and runs the processor-in-the-loop
 //! agreement test: host-sim's closed-loop streams replayed on the emulated MCU must reproduce the
-//! host's `f32` outputs byte for byte. It installs what that needs: `qemu-system-arm` (Debian),
-//! the `llvm-tools` rustup component, `flip-link`.
+//! host's `f32` outputs byte for byte; then the lock-step closed loop through the firmware
+//! (`tests/tests/qemu_closed_loop.rs`, ignored in a plain `cargo test`, run here with
+//! `--ignored`): host-sim's plant driven by the ARM binary must give the in-process trace bit
+//! for bit. It installs what that needs: `qemu-system-arm` (Debian), the `llvm-tools` rustup
+//! component, `flip-link`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -170,6 +173,16 @@ fn pil() -> Result<(), String> {
     Ok(())
 }
 
+/// The plant in lock-step with the `closed_loop` firmware in QEMU: bit-identical traces,
+/// target-side validation errors, corrupt frames, hung and exiting firmware. The tests need the
+/// ELF just built, so they are `#[ignore]`d in the host test run and run here, none skipped.
+fn qemu_closed_loop() -> Result<(), String> {
+    let mut c = cargo();
+    c.args(["test", "-p", "workspace-tests", "--test", "qemu_closed_loop", "--", "--ignored", "--nocapture"]);
+    c.env("FW_CLOSED_LOOP_ELF", elf("closed_loop"));
+    run("closed loop through the firmware in QEMU (lock-step with host-sim's plant)", c)
+}
+
 fn insn_count_tool() -> Option<PathBuf> {
     let candidates = [
         std::env::var("QEMU_INSN_COUNT").ok().map(PathBuf::from),
@@ -316,6 +329,7 @@ fn test() -> Result<(), String> {
     c.args(["--", "-D", "warnings"]);
     run("B-G431B-ESC1 board firmware (build + clippy; needs hardware to run)", c)?;
     pil()?;
+    qemu_closed_loop()?;
     c_firmware()?;
     let report = firmware_report()?;
     write_report(&report)?;

@@ -14,6 +14,10 @@ pub mod pil;
 
 use fw_core::{Controller, Measurement, Output, Reference};
 
+/// The signature of the instances below, for firmware that picks one by joint count.
+pub type StepFn<const M: usize> =
+    fn(&mut Controller<f32, M>, &Measurement<f32, M>, &Reference<f32, M>) -> Output<f32, M>;
+
 macro_rules! instance {
     ($name:ident, $m:literal) => {
         /// One control tick of an `f32` controller with this many joints.

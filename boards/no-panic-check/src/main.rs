@@ -1,5 +1,7 @@
 //! Link-time proof that `fw-core`'s `Config::validate` and `Controller::step` keep no panic path
-//! after optimization, for the shipped shapes (f32; 1, 2, 6 joints; FF7 and FF8).
+//! after optimization, for the shipped shapes (f32; 1, 2, 6 joints; FF7 and FF8), nor do the
+//! start-up decoders (arm-model and configuration blobs) and the lock-step link's frame reader,
+//! frame encoder and record codecs that the closed-loop firmware runs on untrusted bytes.
 //!
 //! The panic handler calls a function that is declared but defined nowhere. If the optimizer
 //! cannot remove every panic (bounds check, overflow, `unwrap`, assertion) reachable from the
@@ -36,9 +38,7 @@ fn limits<const M: usize>() -> Limits<f64, M> {
     }
 }
 
-fn exercise<const M: usize>(
-    step: fn(&mut Controller<f32, M>, &Measurement<f32, M>, &Reference<f32, M>) -> Output<f32, M>,
-) {
+fn exercise<const M: usize>(step: board_common::StepFn<M>) {
     let joint = JointGravitySpec {
         origin_xyz_m: black_box([0.1, 0.0, 0.3]),
         origin_rpy_rad: black_box([0.2, 0.0, 0.0]),
@@ -64,10 +64,10 @@ fn exercise<const M: usize>(
     let velocity = black_box(
         [VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: 0.05, zero_rad_per_s: 30.0, pole_rad_per_s: 600.0 }; M],
     );
-    // The blob decoder runs at start-up on the target too.
+    // The blob decoders run at start-up on the target too.
     let mut blob = [0u8; fw_core::blob::blob_len(7)];
     if model.to_blob(&mut blob).is_ok() {
-        black_box(ArmModelSpec::<M>::from_blob(black_box(&blob)));
+        let _ = black_box(ArmModelSpec::<M>::from_blob(black_box(&blob)));
     }
     for feedforward in [FeedforwardSpec::Ff7, FeedforwardSpec::Ff8 { r: None }, FeedforwardSpec::RigidNone] {
         let config = Config {
@@ -79,6 +79,11 @@ fn exercise<const M: usize>(
             limits: limits(),
             plant_link_damping_nm_s_per_rad: black_box(Some([0.1; M])),
         };
+        let mut config_blob = [0u8; fw_core::blob::config_blob_len(7)];
+        if config.to_blob(&mut config_blob).is_ok() {
+            let _ = black_box(fw_core::blob::config_joint_count(black_box(&config_blob)));
+            let _ = black_box(Config::<M>::from_blob(black_box(&config_blob)));
+        }
         match config.validate::<f32>() {
             Ok(mut controller) => {
                 let m = black_box(Measurement::<f32, M>::default());
@@ -93,12 +98,55 @@ fn exercise<const M: usize>(
     }
 }
 
+/// The closed-loop firmware's link: frames read from an untrusted byte source, tick and output
+/// records, rejections.
+fn exercise_link<const M: usize>() {
+    use board_common::link::{self, Kind, Rejection};
+    use board_common::pil;
+    let source = black_box([0xA5u8; 64]);
+    let mut at = 0usize;
+    let mut read_exact = |buf: &mut [u8]| -> Result<(), ()> {
+        for b in buf {
+            *b = *source.get(at % 64).ok_or(())?;
+            at = black_box(at.wrapping_add(1));
+        }
+        Ok(())
+    };
+    let mut payload = [0u8; link::MAX_PAYLOAD];
+    if let Ok(Ok(frame)) = link::read_frame(&mut read_exact, &mut payload) {
+        let bytes = payload.get(..frame.len).unwrap_or(&[]);
+        if let Ok((m, r)) = pil::decode_tick::<M>(bytes) {
+            black_box((m, r));
+        }
+        let _ = black_box(Rejection::decode(bytes));
+        let _ = black_box(pil::decode_output::<M>(bytes));
+    }
+    let mut out = [0u8; pil::output_len(7)];
+    let output = Output::<f32, M> {
+        torque_nm: black_box([0.5; M]),
+        feedforward_torque_nm: black_box([0.25; M]),
+        motor_angle_desired_rad: black_box([1.0; M]),
+        motor_velocity_desired_rad_per_s: black_box([2.0; M]),
+        saturated: JointMask(black_box(1)),
+        feedforward_inexact: JointMask(0),
+        fault: black_box(Some(Fault { code: FaultCode::MeasurementOutOfRange, joint: 0 })),
+    };
+    pil::encode_output(&output, &mut out);
+    let rejection = Rejection::Config(black_box(ConfigError::ZeroAxis { joint: 1 }));
+    let mut frame = [0u8; link::HEADER_BYTES + pil::output_len(7) + 4];
+    let _ = black_box(link::encode_frame(Kind::Output, black_box(&out[..pil::output_len(M)]), &mut frame));
+    let _ = black_box(link::encode_frame(Kind::Rejected, &rejection.encode(), &mut frame));
+}
+
 /// Entry point (never run: this binary exists to be linked).
 #[unsafe(no_mangle)]
 pub extern "C" fn _start() -> ! {
     exercise::<1>(board_common::step_f32_m1);
     exercise::<2>(board_common::step_f32_m2);
     exercise::<6>(board_common::step_f32_m6);
+    exercise_link::<1>();
+    exercise_link::<2>();
+    exercise_link::<6>();
     loop {
         core::hint::spin_loop();
     }

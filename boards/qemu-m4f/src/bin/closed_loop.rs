@@ -11,10 +11,10 @@
 #![no_main]
 
 use board_common::link::{self, ByteLink, Kind, LinkError, Rejection};
-use board_common::{pil, step_f32_m1, step_f32_m2, step_f32_m6};
+use board_common::{StepFn, pil, step_f32_m1, step_f32_m2, step_f32_m6};
 use cortex_m_rt::entry;
 use fw_core::blob::config_joint_count;
-use fw_core::{Config, Controller, Measurement, Output, Reference};
+use fw_core::{Config, Controller};
 use qemu_m4f::link_io::{SemihostingPipes, Uart0};
 
 /// Joint counts built in, bit `m − 1` (announced in `Ready`).
@@ -22,9 +22,9 @@ const JOINT_MASK: u8 = 0b10_0011;
 /// Largest frame this firmware sends: an output of the largest shape built in.
 const TX_FRAME_BYTES: usize = link::HEADER_BYTES + pil::output_len(6) + 4;
 
-type Step<const M: usize> = fn(&mut Controller<f32, M>, &Measurement<f32, M>, &Reference<f32, M>) -> Output<f32, M>;
-
 /// The configured controller, one variant per shape built in.
+// One instance on the stack and no allocator: the largest shape sizes it either way.
+#[allow(clippy::large_enum_variant)]
 enum Active {
     Idle,
     M1(Controller<f32, 1>),
@@ -63,7 +63,7 @@ fn configure(blob: &[u8]) -> Result<(Active, u8), Rejection> {
     Ok((active, joints))
 }
 
-fn tick<L: ByteLink, const M: usize>(link: &mut L, c: &mut Controller<f32, M>, step: Step<M>, payload: &[u8]) {
+fn tick<L: ByteLink, const M: usize>(link: &mut L, c: &mut Controller<f32, M>, step: StepFn<M>, payload: &[u8]) {
     if payload.len() != pil::tick_len(M) {
         return send(link, Kind::LinkError, &[LinkError::BadLength as u8]);
     }
