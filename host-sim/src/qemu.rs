@@ -246,6 +246,13 @@ impl Drop for PipeDir {
     }
 }
 
+/// TERM to `timeout`, which passes it on to QEMU (and KILLs it 2 s later if need be); a KILL
+/// to `timeout` itself would orphan QEMU.
+fn stop_timeout_process(child: &mut Child) {
+    let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+    let _ = child.wait();
+}
+
 /// Decode frames from `input` until it ends, sending each to `out`.
 fn pump(mut input: impl Read, out: mpsc::Sender<Frame>) {
     let mut buf = Box::new([0u8; link::MAX_PAYLOAD]);
@@ -346,14 +353,14 @@ impl<const M: usize> QemuController<M> {
                 match to_fw {
                     Ok(f) => Box::new(f),
                     Err(e) => {
-                        let _ = child.kill();
+                        stop_timeout_process(&mut child);
                         return Err(e);
                     }
                 }
             }
             None => {
                 let (Some(stdin), Some(stdout)) = (child.stdin.take(), child.stdout.take()) else {
-                    let _ = child.kill();
+                    stop_timeout_process(&mut child);
                     return Err(QemuError::Io(std::io::ErrorKind::BrokenPipe));
                 };
                 std::thread::spawn(move || pump(std::io::BufReader::new(stdout), frames));
@@ -458,13 +465,12 @@ impl<const M: usize> QemuController<M> {
         }
     }
 
-    /// Stop QEMU: TERM to `timeout`, which passes it on to QEMU (a KILL would orphan QEMU).
+    /// Stop QEMU now.
     fn terminate(&mut self) {
         if self.finished {
             return;
         }
-        let _ = Command::new("kill").args(["-TERM", &self.child.id().to_string()]).status();
-        let _ = self.child.wait();
+        stop_timeout_process(&mut self.child);
         self.finished = true;
         self.unblock_reader();
     }

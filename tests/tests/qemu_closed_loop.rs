@@ -136,13 +136,18 @@ fn the_uart_link_gives_the_same_trace() {
 fn configurations_invalid_on_the_target_return_the_validation_error() {
     let (_, good, ..) = case::<2>("planar2", FeedforwardName::Ff8, 0.01);
     let spring_r = RMatrix::spring_linear_part(&good.model.validate().unwrap());
-    let zero = [[0.0; 2]; 2];
     let mut negative_gain = good;
     negative_gain.position_gain_nm_per_rad[1] = -0.5;
     let mut beyond_trig = good;
     beyond_trig.limits.link_angle_limit_rad[0] = 5000.0;
-    let singular =
-        Config { feedforward: FeedforwardSpec::Ff8 { r: Some(RMatrix { r12: zero, r21: zero, ..spring_r }) }, ..good };
+    // R_12 nearly singular (condition ~1e15): the error carries a finite estimate.
+    let mut r12 = spring_r.r12;
+    r12[1][1] *= 1e-15;
+    let transpose = |a: [[f64; 2]; 2]| [[a[0][0], a[1][0]], [a[0][1], a[1][1]]];
+    let singular = Config {
+        feedforward: FeedforwardSpec::Ff8 { r: Some(RMatrix { r12, r21: transpose(r12), ..spring_r }) },
+        ..good
+    };
     let unstable_motor_block = Config {
         feedforward: FeedforwardSpec::Ff8 {
             r: Some(RMatrix { r22: spring_r.r22.map(|row| row.map(|x| -x)), ..spring_r }),
@@ -163,7 +168,11 @@ fn configurations_invalid_on_the_target_return_the_validation_error() {
     // An error carrying a number computed on the target (soft-float f64 on the M4F): the same
     // number as on the host.
     let host = singular.validate::<f32>().unwrap_err();
-    assert!(matches!(host, ConfigError::R12Singular { .. }), "{host:?}");
+    assert!(
+        matches!(host, ConfigError::R12Singular { condition_estimate } if condition_estimate.is_finite()),
+        "{host:?}"
+    );
+    eprintln!("target and host agree on {host:?}");
     assert_eq!(qemu.configure(&singular), Err(QemuError::Rejected(Rejection::Config(host))));
     // The firmware stays up after refusals: a valid configuration is accepted and steps.
     qemu.configure(&good).unwrap();
