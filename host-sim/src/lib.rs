@@ -11,6 +11,9 @@
 //! - [`integrate`]: RK4 and adaptive Dormand–Prince 5(4).
 //! - [`closed_loop`], [`scenario`]: the sampled-data loop (zero-order hold, encoder quantization,
 //!   noise, delay) calling the real `Controller::step`, driven by scenario files.
+//! - [`qemu`]: the same loop with the controller being the Cortex-M4F firmware in QEMU, in
+//!   lock-step (configuration validated on the target; traces bit-identical to in-process runs).
+//! - [`pil`]: processor-in-the-loop streams for replay on the emulated MCU.
 //! - [`output`], [`demo`]: trace CSV, summary JSON, SVG plots; the shipped demo.
 //! - [`export`]: the fw-core model of an arm as Rust source or binary blob; `M`, `C`, `g`, `k`
 //!   at a state as JSON.

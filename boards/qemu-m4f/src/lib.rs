@@ -1,8 +1,8 @@
-//! Support shared by the QEMU firmware binaries: instruction-count markers, stack painting, and
-//! the controller configurations measured.
+//! Support shared by the QEMU firmware binaries: instruction-count markers, stack painting, the
+//! controller configurations measured, and the byte links of the lock-step closed loop.
 //!
 //! The unsafe code here is the firmware's, not fw-core's: reading and writing the stack region
-//! for the high-water mark, and exporting unmangled marker symbols.
+//! for the high-water mark, exporting unmangled marker symbols, and the UART's registers.
 #![no_std]
 
 use core::sync::atomic::{AtomicU32, Ordering};
