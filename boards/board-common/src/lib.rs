@@ -4,13 +4,19 @@
 //! compiles none of the step. These non-generic, never-inlined entry points monomorphize the
 //! step for the shapes we ship (f32; 1, 2 and 6 joints), so a cross build of this crate compiles
 //! the real per-tick code for the MCU, and board crates (and, later, instruction counts) have one
-//! symbol per shape. [`arms`] holds the shipped arms' models, exported from host-sim.
+//! symbol per shape. [`arms`] holds the shipped arms' models, exported from host-sim; [`pil`]
+//! and [`link`] the record formats and the framed link the host and the firmware share.
 #![no_std]
 
 pub mod arms;
+pub mod link;
 pub mod pil;
 
 use fw_core::{Controller, Measurement, Output, Reference};
+
+/// The signature of the instances below, for firmware that picks one by joint count.
+pub type StepFn<const M: usize> =
+    fn(&mut Controller<f32, M>, &Measurement<f32, M>, &Reference<f32, M>) -> Output<f32, M>;
 
 macro_rules! instance {
     ($name:ident, $m:literal) => {
