@@ -54,11 +54,7 @@ pub fn table(rows: &[DemoRow]) -> String {
         out += &format!(
             "{:<9} {:<6} {:>13.3} {:>12.3} {:>13.4} {:>10.3} {:>8.3}{}\n",
             r.scenario,
-            match r.feedforward {
-                FeedforwardName::Rigid => "rigid",
-                FeedforwardName::Ff7 => "FF7",
-                FeedforwardName::Ff8 => "FF8",
-            },
+            r.feedforward.label(),
             1e3 * max(&s.max_link_error_rad),
             1e3 * max(&s.rms_link_error_rad),
             1e3 * max(&s.final_link_error_rad),

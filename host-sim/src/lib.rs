@@ -21,6 +21,7 @@
 //! Not here yet (issue 6): the Lagrange-stability certificate and the sweeps.
 
 pub mod arm;
+pub mod baseline;
 pub mod certificate;
 pub mod closed_loop;
 pub mod demo;

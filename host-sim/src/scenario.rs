@@ -62,6 +62,21 @@ pub enum FeedforwardName {
     Ff7,
     /// FF8 with `R` the springs' linear part.
     Ff8,
+    /// Not fw-core: the cascaded P → PI motor loop with gravity feedforward of today's drive
+    /// firmware ([`crate::baseline`]), tuned from the same `K_p`, `K_v`.
+    Cascaded,
+}
+
+impl FeedforwardName {
+    /// Report label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Rigid => "rigid",
+            Self::Ff7 => "FF7",
+            Self::Ff8 => "FF8",
+            Self::Cascaded => "cascaded",
+        }
+    }
 }
 
 /// Controller scalar.
@@ -356,7 +371,7 @@ impl Scenario {
         let config = Config {
             model,
             feedforward: match c.feedforward {
-                FeedforwardName::Rigid => FeedforwardSpec::RigidNone,
+                FeedforwardName::Rigid | FeedforwardName::Cascaded => FeedforwardSpec::RigidNone,
                 FeedforwardName::Ff7 => FeedforwardSpec::Ff7,
                 FeedforwardName::Ff8 => FeedforwardSpec::Ff8 { r: None },
             },
@@ -426,7 +441,20 @@ impl Scenario {
     ) -> Result<RunOutput, ScenarioError> {
         let (config, trajectory, timing, sensors) = self.build::<M>(arm, file)?;
         let plant = Plant::<M>::new(arm).map_err(ScenarioError::Plant)?;
+        let cascaded = self.controller.feedforward == FeedforwardName::Cascaded;
+        if cascaded && *site != ControllerSite::InProcess {
+            return Err(ScenarioError::File {
+                file: file.to_path_buf(),
+                message: "the cascaded baseline is not fw-core and has no firmware: run it in process".into(),
+            });
+        }
         let (trace, summary) = match (site, self.controller.scalar) {
+            (ControllerSite::InProcess, ScalarName::F32) if cascaded => {
+                run_cascaded::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+            }
+            (ControllerSite::InProcess, ScalarName::F64) if cascaded => {
+                run_cascaded::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+            }
             (ControllerSite::InProcess, ScalarName::F32) => {
                 run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
             }
@@ -445,7 +473,9 @@ impl Scenario {
                 run_on_qemu::<M>(&options, &plant, &config, &trajectory, &timing, &sensors, progress)?
             }
         };
-        let (certificate, certificate_note) = if self.certificate.enabled {
+        let (certificate, certificate_note) = if cascaded {
+            (None, Some("the cascaded baseline is not the paper's controller: no certificate".into()))
+        } else if self.certificate.enabled {
             let mut options = crate::certificate::Options::for_joints(M);
             if let Some(p) = self.certificate.points_per_joint {
                 options.points_per_joint = p.max(1);
@@ -544,6 +574,18 @@ fn run_with<S: Real, const M: usize>(
     progress: impl FnMut(f64),
 ) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
     let mut controller: Controller<S, M> = config.validate().map_err(ScenarioError::Controller)?;
+    closed_loop::run(plant, &mut controller, trajectory, timing, sensors, progress).map_err(ScenarioError::Run)
+}
+
+fn run_cascaded<S: Real, const M: usize>(
+    plant: &Plant<M>,
+    config: &Config<M>,
+    trajectory: &Trajectory<M>,
+    timing: &Timing,
+    sensors: &Sensors,
+    progress: impl FnMut(f64),
+) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
+    let mut controller = crate::baseline::Cascaded::<S, M>::from_config(config).map_err(ScenarioError::Controller)?;
     closed_loop::run(plant, &mut controller, trajectory, timing, sensors, progress).map_err(ScenarioError::Run)
 }
 

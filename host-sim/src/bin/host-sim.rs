@@ -115,7 +115,9 @@ fn main() -> ExitCode {
                 if only.is_empty() { demo::DEMO_SCENARIOS.iter().map(|s| s.to_string()).collect() } else { only };
             let mut rows = Vec::new();
             for name in &names {
-                for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+                for ff in
+                    [FeedforwardName::Rigid, FeedforwardName::Cascaded, FeedforwardName::Ff7, FeedforwardName::Ff8]
+                {
                     let pb = bar(1000, format!("{name} {ff:?}"));
                     let run = demo::run_variant(name, ff, speed, |f| pb.set_position((f * 1000.0) as u64))?;
                     pb.finish_and_clear();
