@@ -35,4 +35,5 @@ pub mod plant;
 pub mod qemu;
 pub mod scenario;
 pub mod spatial;
+pub mod sweep;
 pub mod trajectory;

@@ -17,6 +17,34 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Sweep trajectory speed over scenarios and controllers, each run with its certificate
+    /// (parallel; `--shard K/N` runs every N-th point for a batch job array, merge with
+    /// `sweep-merge`).
+    Sweep {
+        /// Scenario (shipped name or file); repeat for several.
+        #[arg(long = "scenario", default_values_t = ["spong1".to_string(), "planar2".to_string()])]
+        scenarios: Vec<String>,
+        /// Speed scales, comma-separated.
+        #[arg(long, value_delimiter = ',', default_values_t = [0.25, 0.5, 1.0, 2.0, 4.0])]
+        speeds: Vec<f64>,
+        /// Controllers, comma-separated: rigid, cascaded, ff7, ff8.
+        #[arg(long, value_delimiter = ',', default_values_t = ["rigid".to_string(), "cascaded".to_string(), "ff7".to_string(), "ff8".to_string()])]
+        controllers: Vec<String>,
+        /// This job's shard, K/N.
+        #[arg(long, default_value = "1/1")]
+        shard: host_sim::sweep::Shard,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Merge sweep shards into sweep.csv, plots and summary.md.
+    SweepMerge {
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Shard CSV files.
+        files: Vec<PathBuf>,
+    },
     /// Run the shipped demo scenarios with the rigid baseline, FF7 and FF8 and print the table.
     Demo {
         /// Trajectory speed scale (2 = twice as fast).
@@ -107,9 +135,45 @@ fn bar(len: u64, label: String) -> ProgressBar {
     pb
 }
 
+fn merge_sweep(out: &Path, files: &[PathBuf]) -> Result<(), Box<dyn std::error::Error>> {
+    let rows = host_sim::sweep::merge(files)?;
+    std::fs::create_dir_all(out)?;
+    host_sim::sweep::write_csv(&rows, &out.join("sweep.csv"))?;
+    host_sim::sweep::write_plots(&rows, out)?;
+    let md = host_sim::sweep::summary_markdown(&rows);
+    host_sim::output::write_atomic(&out.join("summary.md"), md.as_bytes())?;
+    print!("{md}");
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<(), Box<dyn std::error::Error>> = match cli.command {
+        Command::Sweep { scenarios, speeds, controllers, shard, out } => (|| {
+            let controllers = controllers
+                .iter()
+                .map(|c| match c.as_str() {
+                    "rigid" => Ok(FeedforwardName::Rigid),
+                    "cascaded" => Ok(FeedforwardName::Cascaded),
+                    "ff7" => Ok(FeedforwardName::Ff7),
+                    "ff8" => Ok(FeedforwardName::Ff8),
+                    other => Err(format!("--controllers: unknown '{other}' (rigid, cascaded, ff7, ff8)")),
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let points = shard.select(host_sim::sweep::points(&scenarios, &controllers, &speeds));
+            let pb = bar(points.len() as u64, format!("sweep {}/{}", shard.index, shard.count));
+            let rows = host_sim::sweep::run(&points, || pb.inc(1))?;
+            pb.finish_and_clear();
+            std::fs::create_dir_all(&out)?;
+            let file = out.join(format!("sweep-{}-of-{}.csv", shard.index, shard.count));
+            host_sim::sweep::write_csv(&rows, &file)?;
+            println!("{} points -> {}", rows.len(), file.display());
+            if shard == host_sim::sweep::Shard::ALL {
+                merge_sweep(&out, &[file])?;
+            }
+            Ok(())
+        })(),
+        Command::SweepMerge { out, files } => merge_sweep(&out, &files),
         Command::Demo { speed, out, only } => (|| {
             let names: Vec<String> =
                 if only.is_empty() { demo::DEMO_SCENARIOS.iter().map(|s| s.to_string()).collect() } else { only };

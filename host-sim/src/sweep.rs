@@ -1,0 +1,373 @@
+//! `host-sim sweep`: scenarios × trajectory speed scales × controllers, each run with its
+//! certificate, in parallel (rayon), shardable (`--shard K/N`, point `i` belongs to shard
+//! `i mod N + 1`) so a batch scheduler's job array can spread a big sweep, then merged
+//! (`host-sim sweep-merge`) into one CSV, plots and the certified speed limits.
+
+use crate::demo;
+use crate::scenario::FeedforwardName;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One point of the sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepPoint {
+    /// Shipped scenario name or path.
+    pub scenario: String,
+    /// Controller.
+    pub controller: FeedforwardName,
+    /// Trajectory speed scale.
+    pub speed_scale: f64,
+}
+
+/// Every point, in a fixed order (scenario, controller, speed).
+pub fn points(scenarios: &[String], controllers: &[FeedforwardName], speeds: &[f64]) -> Vec<SweepPoint> {
+    let mut out = Vec::new();
+    for s in scenarios {
+        for &c in controllers {
+            for &v in speeds {
+                out.push(SweepPoint { scenario: s.clone(), controller: c, speed_scale: v });
+            }
+        }
+    }
+    out
+}
+
+/// `K/N` (1-based) as given on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, `1..=count`.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (k, n) = s.split_once('/').ok_or_else(|| format!("--shard {s}: expected K/N, e.g. 3/8"))?;
+        let parse = |v: &str| v.trim().parse::<usize>().map_err(|e| format!("--shard {s}: {e}"));
+        let (index, count) = (parse(k)?, parse(n)?);
+        if count == 0 || index == 0 || index > count {
+            return Err(format!("--shard {s}: need 1 ≤ K ≤ N"));
+        }
+        Ok(Self { index, count })
+    }
+}
+
+impl Shard {
+    /// The whole sweep in one shard.
+    pub const ALL: Self = Self { index: 1, count: 1 };
+
+    /// This shard's points (round robin, so shards get a similar mix of cheap and costly runs).
+    pub fn select(&self, points: Vec<SweepPoint>) -> Vec<SweepPoint> {
+        points.into_iter().enumerate().filter(|(i, _)| i % self.count + 1 == self.index).map(|(_, p)| p).collect()
+    }
+}
+
+/// One CSV row: a run and its best certificate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepRow {
+    /// Scenario.
+    pub scenario: String,
+    /// Arm.
+    pub arm: String,
+    /// Controller label.
+    pub controller: String,
+    /// Speed scale.
+    pub speed_scale: f64,
+    /// Largest link error over joints and time, rad.
+    pub max_link_error_rad: f64,
+    /// Largest per-joint RMS link error, rad.
+    pub rms_link_error_rad: f64,
+    /// Largest final link error, rad.
+    pub final_link_error_rad: f64,
+    /// Ultimate link error (second half), rad; empty without a certificate.
+    pub measured_ultimate_link_error_rad: Option<f64>,
+    /// The paper's certificate holds in at least one coordinate system.
+    pub paper_certified: Option<bool>,
+    /// Coordinates of the best paper variant.
+    pub paper_coordinates: Option<String>,
+    /// Its ultimate bound on `‖Δθ_l‖`, rad (infinite when not certified).
+    pub paper_bound_rad: Option<f64>,
+    /// Its worst condition, and by how many decades it fails.
+    pub paper_worst_condition: Option<String>,
+    /// Decades of the worst condition.
+    pub paper_worst_decades: Option<f64>,
+    /// The a-posteriori bound (paper route, V̇_2 along the run), rad.
+    pub a_posteriori_bound_rad: Option<f64>,
+    /// Seconds for the run and its certificate.
+    pub elapsed_s: f64,
+}
+
+/// Run every point (in parallel), calling `progress` after each.
+pub fn run(points: &[SweepPoint], progress: impl Fn() + Sync) -> Result<Vec<SweepRow>, String> {
+    use rayon::prelude::*;
+    points
+        .par_iter()
+        .map(|p| {
+            let start = std::time::Instant::now();
+            let run = demo::run_variant(&p.scenario, p.controller, p.speed_scale, |_| {})
+                .map_err(|e| format!("{} {} ×{}: {e}", p.scenario, p.controller.label(), p.speed_scale))?;
+            let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+            let best = run.certificate.as_ref().and_then(|c| c.best());
+            let row = SweepRow {
+                scenario: p.scenario.clone(),
+                arm: run.arm.clone(),
+                controller: p.controller.label().into(),
+                speed_scale: p.speed_scale,
+                max_link_error_rad: max(&run.summary.max_link_error_rad),
+                rms_link_error_rad: max(&run.summary.rms_link_error_rad),
+                final_link_error_rad: max(&run.summary.final_link_error_rad),
+                measured_ultimate_link_error_rad: best.map(|b| b.check.measured_ultimate_link_error_rad),
+                paper_certified: run
+                    .certificate
+                    .as_ref()
+                    .map(|c| c.variants.iter().any(|v| v.variant.certificate.certified)),
+                paper_coordinates: best.map(|b| b.variant.certificate.coordinates.clone()),
+                paper_bound_rad: best.map(|b| b.variant.certificate.ultimate_link_error_bound_rad),
+                paper_worst_condition: best
+                    .and_then(|b| b.variant.certificate.worst_condition().map(|w| w.name.to_string())),
+                paper_worst_decades: best.and_then(|b| b.variant.certificate.worst_condition().map(|w| w.decades())),
+                a_posteriori_bound_rad: best.map(|b| b.check.a_posteriori_link_error_bound_rad),
+                elapsed_s: start.elapsed().as_secs_f64(),
+            };
+            progress();
+            Ok(row)
+        })
+        .collect()
+}
+
+fn sort(rows: &mut [SweepRow]) {
+    rows.sort_by(|a, b| {
+        (&a.scenario, &a.controller).cmp(&(&b.scenario, &b.controller)).then(a.speed_scale.total_cmp(&b.speed_scale))
+    });
+}
+
+/// Write rows as CSV (sorted), atomically.
+pub fn write_csv(rows: &[SweepRow], path: &Path) -> Result<(), String> {
+    let mut rows = rows.to_vec();
+    sort(&mut rows);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in &rows {
+        w.serialize(r).map_err(|e| e.to_string())?;
+    }
+    let bytes = w.into_inner().map_err(|e| e.to_string())?;
+    crate::output::write_atomic(path, &bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Read a CSV written by [`write_csv`].
+pub fn read_csv(path: &Path) -> Result<Vec<SweepRow>, String> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    r.deserialize().map(|row| row.map_err(|e| format!("{}: {e}", path.display()))).collect()
+}
+
+/// Merge shard files; a point present twice (same scenario, controller, speed) is an error.
+pub fn merge(files: &[impl AsRef<Path>]) -> Result<Vec<SweepRow>, String> {
+    let mut rows = Vec::new();
+    for f in files {
+        rows.extend(read_csv(f.as_ref())?);
+    }
+    sort(&mut rows);
+    for w in rows.windows(2) {
+        if w[0].scenario == w[1].scenario && w[0].controller == w[1].controller && w[0].speed_scale == w[1].speed_scale
+        {
+            return Err(format!(
+                "point {} {} ×{} appears in two shards",
+                w[0].scenario, w[0].controller, w[0].speed_scale
+            ));
+        }
+    }
+    Ok(rows)
+}
+
+/// The largest swept speed scale up to which every point of (scenario, controller) is certified
+/// (`None`: not certified even at the slowest). Controllers without a certificate are left out.
+pub fn certified_speed_limits(rows: &[SweepRow]) -> Vec<(String, String, Option<f64>)> {
+    let mut sorted = rows.to_vec();
+    sort(&mut sorted);
+    let mut out: Vec<(String, String, Option<f64>)> = Vec::new();
+    let mut stopped = false;
+    for r in &sorted {
+        let Some(certified) = r.paper_certified else { continue };
+        let same = out.last().is_some_and(|(s, c, _)| *s == r.scenario && *c == r.controller);
+        if !same {
+            out.push((r.scenario.clone(), r.controller.clone(), None));
+            stopped = false;
+        }
+        let last = out.last_mut().map(|(_, _, l)| l);
+        if let Some(limit) = last {
+            if certified && !stopped {
+                *limit = Some(r.speed_scale);
+            } else {
+                stopped = true;
+            }
+        }
+    }
+    out
+}
+
+/// One SVG per scenario: measured max error, the paper bound (where finite) and the
+/// a-posteriori bound against speed scale, log10 axes.
+pub fn write_plots(rows: &[SweepRow], dir: &Path) -> Result<(), String> {
+    use plotters::prelude::*;
+    let io = |e: &dyn std::fmt::Display| e.to_string();
+    let mut scenarios: Vec<&str> = rows.iter().map(|r| r.scenario.as_str()).collect();
+    scenarios.dedup();
+    for scenario in scenarios {
+        let mine: Vec<&SweepRow> = rows.iter().filter(|r| r.scenario == scenario).collect();
+        let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+        let mut controllers: Vec<&str> = mine.iter().map(|r| r.controller.as_str()).collect();
+        controllers.sort();
+        controllers.dedup();
+        for c in controllers {
+            let pts = |f: &dyn Fn(&SweepRow) -> Option<f64>| -> Vec<(f64, f64)> {
+                mine.iter()
+                    .filter(|r| r.controller == c)
+                    .filter_map(|r| {
+                        f(r).filter(|v| v.is_finite() && *v > 0.0).map(|v| (r.speed_scale.log10(), v.log10()))
+                    })
+                    .collect()
+            };
+            series.push((format!("{c} measured max |e|"), pts(&|r| Some(r.max_link_error_rad))));
+            series.push((format!("{c} paper bound"), pts(&|r| r.paper_bound_rad)));
+            series.push((format!("{c} a-posteriori bound"), pts(&|r| r.a_posteriori_bound_rad)));
+        }
+        series.retain(|(_, p)| !p.is_empty());
+        let (mut xlo, mut xhi, mut ylo, mut yhi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for (_, p) in &series {
+            for &(x, y) in p {
+                (xlo, xhi, ylo, yhi) = (xlo.min(x), xhi.max(x), ylo.min(y), yhi.max(y));
+            }
+        }
+        if !(xlo.is_finite() && ylo.is_finite()) {
+            continue;
+        }
+        let (xhi, yhi) = (xhi.max(xlo + 1e-3), yhi.max(ylo + 1e-3));
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (960, 560)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| io(&e))?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(format!("{scenario}: link error and bounds vs trajectory speed"), ("sans-serif", 20))
+                .margin(12)
+                .x_label_area_size(36)
+                .y_label_area_size(64)
+                .build_cartesian_2d(xlo..xhi, (ylo - 0.2)..(yhi + 0.2))
+                .map_err(|e| io(&e))?;
+            chart.configure_mesh().x_desc("log10 speed scale").y_desc("log10 rad").draw().map_err(|e| io(&e))?;
+            for (k, (name, p)) in series.iter().enumerate() {
+                let color = Palette99::pick(k).to_rgba();
+                chart
+                    .draw_series(LineSeries::new(p.iter().copied(), color))
+                    .map_err(|e| io(&e))?
+                    .label(name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
+            }
+            chart
+                .configure_series_labels()
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.8))
+                .draw()
+                .map_err(|e| io(&e))?;
+            root.present().map_err(|e| io(&e))?;
+        }
+        let name = Path::new(scenario).file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
+        crate::output::write_atomic(&dir.join(format!("sweep-{name}.svg")), svg.as_bytes()).map_err(|e| io(&e))?;
+    }
+    Ok(())
+}
+
+/// Markdown: the certified speed limits and the error ratio of the cascaded baseline to FF7/FF8.
+pub fn summary_markdown(rows: &[SweepRow]) -> String {
+    let mut out = String::from("| scenario | controller | certified speed limit (paper) |\n|---|---|---|\n");
+    for (s, c, l) in certified_speed_limits(rows) {
+        out += &format!("| {s} | {c} | {} |\n", l.map_or("none in the sweep".into(), |v| format!("×{v}")));
+    }
+    out += "\n| scenario | speed | max error cascaded / FF7 | cascaded / FF8 |\n|---|---|---|---|\n";
+    let find = |s: &str, c: &str, v: f64| {
+        rows.iter().find(|r| r.scenario == s && r.controller == c && r.speed_scale == v).map(|r| r.max_link_error_rad)
+    };
+    for r in rows.iter().filter(|r| r.controller == "cascaded") {
+        let ratio = |c: &str| {
+            find(&r.scenario, c, r.speed_scale).map_or("–".into(), |e| format!("{:.2}", r.max_link_error_rad / e))
+        };
+        out += &format!("| {} | ×{} | {} | {} |\n", r.scenario, r.speed_scale, ratio("FF7"), ratio("FF8"));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_points() {
+        let p = points(&["a".into(), "b".into()], &[FeedforwardName::Ff7, FeedforwardName::Ff8], &[0.5, 1.0, 2.0]);
+        assert_eq!(p.len(), 12);
+        let mut seen = Vec::new();
+        for k in 1..=5 {
+            let shard: Shard = format!("{k}/5").parse().unwrap();
+            seen.extend(shard.select(p.clone()));
+        }
+        assert_eq!(seen.len(), p.len());
+        for q in &p {
+            assert_eq!(seen.iter().filter(|s| *s == q).count(), 1, "{q:?}");
+        }
+        assert!("0/3".parse::<Shard>().is_err() && "4/3".parse::<Shard>().is_err() && "x".parse::<Shard>().is_err());
+    }
+
+    fn row(scenario: &str, controller: &str, speed: f64, certified: Option<bool>) -> SweepRow {
+        SweepRow {
+            scenario: scenario.into(),
+            arm: scenario.into(),
+            controller: controller.into(),
+            speed_scale: speed,
+            max_link_error_rad: 1e-3 * speed,
+            rms_link_error_rad: 0.0,
+            final_link_error_rad: 0.0,
+            measured_ultimate_link_error_rad: None,
+            paper_certified: certified,
+            paper_coordinates: None,
+            paper_bound_rad: None,
+            paper_worst_condition: None,
+            paper_worst_decades: None,
+            a_posteriori_bound_rad: None,
+            elapsed_s: 0.0,
+        }
+    }
+
+    #[test]
+    fn speed_limit_is_the_last_certified_speed_before_the_first_failure() {
+        let rows = vec![
+            row("s", "FF8", 2.0, Some(false)),
+            row("s", "FF8", 0.5, Some(true)),
+            row("s", "FF8", 1.0, Some(true)),
+            row("s", "FF8", 4.0, Some(true)), // certified again past a failure: not counted
+            row("s", "FF7", 0.5, Some(false)),
+            row("s", "cascaded", 0.5, None),
+        ];
+        let limits = certified_speed_limits(&rows);
+        assert_eq!(limits, vec![("s".into(), "FF7".into(), None), ("s".into(), "FF8".into(), Some(1.0))]);
+    }
+
+    #[test]
+    fn shard_files_merge_and_duplicates_are_rejected() {
+        let dir = std::env::temp_dir().join(format!("host-sim-sweep-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let points = points(&["spong1".into()], &[FeedforwardName::Ff8, FeedforwardName::Cascaded], &[0.5]);
+        let a = Shard { index: 1, count: 2 }.select(points.clone());
+        let b = Shard { index: 2, count: 2 }.select(points);
+        let (fa, fb) = (dir.join("a.csv"), dir.join("b.csv"));
+        write_csv(&run(&a, || {}).unwrap(), &fa).unwrap();
+        write_csv(&run(&b, || {}).unwrap(), &fb).unwrap();
+        let merged = merge(&[&fa, &fb]).unwrap();
+        assert_eq!(merged.len(), 2);
+        let ff8 = merged.iter().find(|r| r.controller == "FF8").unwrap();
+        assert_eq!(ff8.paper_certified, Some(true), "{ff8:?}");
+        assert!(merged.iter().find(|r| r.controller == "cascaded").unwrap().paper_certified.is_none());
+        assert!(merge(&[&fa, &fa]).unwrap_err().contains("two shards"));
+        write_plots(&merged, &dir).unwrap();
+        assert!(dir.join("sweep-spong1.svg").exists());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
