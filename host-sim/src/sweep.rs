@@ -83,7 +83,10 @@ pub struct SweepRow {
     pub final_link_error_rad: f64,
     /// Ultimate link error (second half), rad; empty without a certificate.
     pub measured_ultimate_link_error_rad: Option<f64>,
-    /// The paper's certificate holds in at least one coordinate system.
+    /// Some joint hit its torque limit during the run.
+    pub saturated: bool,
+    /// The paper's certificate holds in at least one coordinate system *and* its hypotheses
+    /// (no saturation, perturbation bound, region, deflection range) held along this run.
     pub paper_certified: Option<bool>,
     /// Coordinates of the best paper variant.
     pub paper_coordinates: Option<String>,
@@ -119,10 +122,11 @@ pub fn run(points: &[SweepPoint], progress: impl Fn() + Sync) -> Result<Vec<Swee
                 rms_link_error_rad: max(&run.summary.rms_link_error_rad),
                 final_link_error_rad: max(&run.summary.final_link_error_rad),
                 measured_ultimate_link_error_rad: best.map(|b| b.check.measured_ultimate_link_error_rad),
+                saturated: run.summary.saturation_time_s.iter().any(|t| *t > 0.0),
                 paper_certified: run
                     .certificate
                     .as_ref()
-                    .map(|c| c.variants.iter().any(|v| v.variant.certificate.certified)),
+                    .map(|c| c.variants.iter().any(|v| v.variant.certificate.certified && v.check.hypotheses_hold)),
                 paper_coordinates: best.map(|b| b.variant.certificate.coordinates.clone()),
                 paper_bound_rad: best.map(|b| b.variant.certificate.ultimate_link_error_bound_rad),
                 paper_worst_condition: best
@@ -296,9 +300,87 @@ pub fn summary_markdown(rows: &[SweepRow]) -> String {
     out
 }
 
+/// Least-squares slope of `log y` against `log x` (the exponent of `y ∝ x^k`).
+pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
+    let pts: Vec<(f64, f64)> =
+        points.iter().filter(|(x, y)| *x > 0.0 && *y > 0.0).map(|(x, y)| (x.ln(), y.ln())).collect();
+    if pts.len() < 2 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The paper's Tables 1–2 from measurements, one table per scenario: the stability type observed,
+/// how the error scales with speed (`γ_d ∝ s`, `γ_dd ∝ s²`, so an exponent near 2 says the
+/// omitted `M θ̈_d` dominates, near 1 that velocity terms do), the paper's prediction, and
+/// whether the paper's certificate holds anywhere in the sweep.
+pub fn tables_markdown(rows: &[SweepRow]) -> String {
+    let mut out = String::new();
+    let mut scenarios: Vec<&str> = rows.iter().map(|r| r.scenario.as_str()).collect();
+    scenarios.sort();
+    scenarios.dedup();
+    for scenario in scenarios {
+        out += &format!(
+            "\n### {scenario}\n\n| controller | paper (Table 1): stability | observed (unsaturated runs) | max error ∝ speed^k | final error ∝ speed^k | torque saturates from | paper certificate |\n|---|---|---|---|---|---|---|\n"
+        );
+        let mut controllers: Vec<&str> =
+            rows.iter().filter(|r| r.scenario == scenario).map(|r| r.controller.as_str()).collect();
+        controllers.sort();
+        controllers.dedup();
+        for c in controllers {
+            let all: Vec<&SweepRow> = rows.iter().filter(|r| r.scenario == scenario && r.controller == c).collect();
+            // The paper's analysis is of the unsaturated loop: fit and classify on those runs.
+            let mine: Vec<&SweepRow> = all.iter().copied().filter(|r| !r.saturated).collect();
+            let saturates_from =
+                all.iter().filter(|r| r.saturated).map(|r| r.speed_scale).fold(f64::INFINITY, f64::min);
+            let bounded = mine.iter().all(|r| r.max_link_error_rad.is_finite() && r.max_link_error_rad < 1.0);
+            let converges = mine.iter().all(|r| r.final_link_error_rad < 1e-5);
+            let observed = match (bounded, converges) {
+                (true, true) => "bounded in motion (Lagrange), → 0 at rest",
+                (true, false) => "bounded, non-zero error at rest",
+                _ => "large error (> 1 rad)",
+            };
+            let paper = match c {
+                "FF7" => "Lagrange; small enough (γ_d, γ_R)",
+                "FF8" => "Lagrange; small enough (γ_d)",
+                "rigid" => "(not in the paper: u_ff = 0)",
+                _ => "(not in the paper)",
+            };
+            let slope = |f: &dyn Fn(&SweepRow) -> f64| {
+                log_log_slope(&mine.iter().map(|r| (r.speed_scale, f(r))).collect::<Vec<_>>())
+                    .map_or("–".into(), |k| format!("{k:.2}"))
+            };
+            let certified = mine.iter().filter_map(|r| r.paper_certified).collect::<Vec<_>>();
+            let cert = if certified.is_empty() {
+                "n/a".to_string()
+            } else {
+                format!("{}/{} speeds", certified.iter().filter(|c| **c).count(), certified.len())
+            };
+            let sat = if saturates_from.is_finite() { format!("×{saturates_from}") } else { "–".into() };
+            out += &format!(
+                "| {c} | {paper} | {observed} | {} | {} | {sat} | {cert} |\n",
+                slope(&|r| r.max_link_error_rad),
+                slope(&|r| r.final_link_error_rad)
+            );
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn log_log_slope_recovers_the_exponent() {
+        let pts: Vec<(f64, f64)> = [0.25, 0.5, 1.0, 2.0].iter().map(|&x| (x, 3e-3 * x * x)).collect();
+        assert!((log_log_slope(&pts).unwrap() - 2.0).abs() < 1e-12);
+        assert!(log_log_slope(&pts[..1]).is_none());
+    }
 
     #[test]
     fn shards_partition_the_points() {
@@ -326,6 +408,7 @@ mod tests {
             rms_link_error_rad: 0.0,
             final_link_error_rad: 0.0,
             measured_ultimate_link_error_rad: None,
+            saturated: false,
             paper_certified: certified,
             paper_coordinates: None,
             paper_bound_rad: None,

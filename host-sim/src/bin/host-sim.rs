@@ -140,7 +140,9 @@ fn merge_sweep(out: &Path, files: &[PathBuf]) -> Result<(), Box<dyn std::error::
     std::fs::create_dir_all(out)?;
     host_sim::sweep::write_csv(&rows, &out.join("sweep.csv"))?;
     host_sim::sweep::write_plots(&rows, out)?;
-    let md = host_sim::sweep::summary_markdown(&rows);
+    let md = host_sim::sweep::summary_markdown(&rows)
+        + "\n## Tables 1–2, measured\n"
+        + &host_sim::sweep::tables_markdown(&rows);
     host_sim::output::write_atomic(&out.join("summary.md"), md.as_bytes())?;
     print!("{md}");
     Ok(())
