@@ -138,7 +138,8 @@ pub struct ConfigurationBounds {
     /// `sup ‖r̄ − g‖` over the deflection range, linear springs with the springs' `R`: zero.
     pub spring_remainder: f64,
     /// Deflections `|δ_i| ≤` this the spring bounds hold for (twice the largest static
-    /// deflection under gravity): an assumption the run check verifies.
+    /// deflection under gravity; unbounded for a linear spring): an assumption the run check
+    /// verifies.
     pub deflection_range_rad: Vec<f64>,
     /// Grid of `M`-quantities.
     pub inertia_grid: Grid,
@@ -295,7 +296,9 @@ pub fn configuration_bounds<const M: usize>(
         let spring = &model.springs()[i];
         let static_deflection = spring.inverse(gravity_stats[2 + i].sup() / n_gear[i], 0.0).deflection_rad.abs();
         let range = (2.0 * static_deflection).max(1e-6);
-        deflection_range_rad.push(range);
+        // A linear spring has no remainder anywhere: no deflection range to assume.
+        let linear = matches!(spring, fw_core::SpringLaw::Linear { .. });
+        deflection_range_rad.push(if linear { f64::INFINITY } else { range });
         let v2 = (n_gear[i] / coordinates.scale[i]).powi(2) + coordinates.scale[M + i].powi(-2);
         for k in 0..=2000 {
             let d = -range + range * k as f64 / 1000.0;
