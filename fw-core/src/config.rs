@@ -53,6 +53,29 @@ pub struct ValidationReport<const M: usize> {
     pub velocity_passivity_margin_nm_s_per_rad: [f64; M],
 }
 
+/// Largest relative rounding a coefficient (gain, stiffness, gear ratio and its inverse, filter
+/// coefficient, spring breakpoint) or a limit may suffer in the controller's scalar: its
+/// relative error becomes the relative error of a torque term or of a fault threshold. `f32`
+/// rounds by ≤ 6e-8; `I32F32` by ≤ 2.3e-10 / |value|, i.e. ≤ 1e-7 for every coefficient of the
+/// shipped arms; `I16F16` passes only coefficients ≥ 7.6e-4.
+pub const COEFFICIENT_MAX_RELATIVE_ROUNDING: f64 = 0.01;
+
+/// `value` converts to `S` without saturating or overflowing (absolute quantities: angles,
+/// lengths, masses, torques, worst-case signal magnitudes).
+pub(crate) fn fits<S: Real>(value: f64, field: Field, joint: usize) -> Result<(), ConfigError> {
+    if S::from_f64(value).is_finite() { Ok(()) } else { Err(ConfigError::OutOfScalarRange { field, joint: joint as u8 }) }
+}
+
+/// [`fits`], and a non-zero `value` rounds by at most [`COEFFICIENT_MAX_RELATIVE_ROUNDING`].
+pub(crate) fn coefficient<S: Real>(value: f64, field: Field, joint: usize) -> Result<(), ConfigError> {
+    fits::<S>(value, field, joint)?;
+    let rounded = S::from_f64(value).to_f64();
+    if value != 0.0 && libm::fabs(rounded - value) > COEFFICIENT_MAX_RELATIVE_ROUNDING * libm::fabs(value) {
+        return Err(ConfigError::BelowScalarResolution { field, joint: joint as u8 });
+    }
+    Ok(())
+}
+
 fn finite_at_least(value: f64, min_exclusive: Option<f64>, field: Field, joint: usize) -> Result<f64, ConfigError> {
     let joint = joint as u8;
     if !value.is_finite() {
@@ -66,6 +89,44 @@ fn finite_at_least(value: f64, min_exclusive: Option<f64>, field: Field, joint: 
 }
 
 impl<const M: usize> Config<M> {
+    /// Every limit and gain fits `S` and resolves to [`COEFFICIENT_MAX_RELATIVE_ROUNDING`], and
+    /// so do the worst-case magnitudes of the step's signals for inputs inside the limits:
+    /// `θ_md`, `θ̇_md` (`N θ_l,max`, `N θ̇_l,max`, plus the gravity deflection `ḡ/(N k_min)` and
+    /// its rate), the gravity torque bound `ḡ` and its rate `ḡ Σ θ̇_l,max`, the position-error
+    /// torque `K_p (θ_m,max + θ_md,max)` and the velocity-feedback output
+    /// `‖h‖₁ (θ̇_m,max + θ̇_md,max)`. Beyond these the arithmetic saturates, never wraps.
+    fn check_signal_ranges<S: Real>(
+        &self,
+        model: &ArmModel<f64, M>,
+        filters: &[crate::feedback::DiscreteFilter; M],
+    ) -> Result<(), ConfigError> {
+        let l = &self.limits;
+        let gravity_nm = model.gravity().torque_bound_nm();
+        let link_speed_sum: f64 = l.link_velocity_limit_rad_per_s.iter().sum();
+        fits::<S>(gravity_nm * (1.0 + link_speed_sum), Field::GravityVector, 0)?;
+        for i in 0..M {
+            coefficient::<S>(self.position_gain_nm_per_rad[i], Field::PositionGain, i)?;
+            coefficient::<S>(l.torque_limit_nm[i], Field::TorqueLimit, i)?;
+            coefficient::<S>(l.link_angle_limit_rad[i], Field::LinkAngleLimit, i)?;
+            coefficient::<S>(l.link_velocity_limit_rad_per_s[i], Field::LinkVelocityLimit, i)?;
+            coefficient::<S>(l.motor_angle_limit_rad[i], Field::MotorAngleLimit, i)?;
+            coefficient::<S>(l.motor_velocity_limit_rad_per_s[i], Field::MotorVelocityLimit, i)?;
+            let n = model.gear_ratio()[i];
+            let deflection = gravity_nm / (n * model.springs()[i].min_stiffness_nm_per_rad());
+            let motor_angle_desired = n * l.link_angle_limit_rad[i] + deflection;
+            let motor_velocity_desired = n * l.link_velocity_limit_rad_per_s[i] + deflection * link_speed_sum;
+            fits::<S>(motor_angle_desired, Field::LinkAngleLimit, i)?;
+            fits::<S>(motor_velocity_desired, Field::LinkVelocityLimit, i)?;
+            let position_error = l.motor_angle_limit_rad[i] + motor_angle_desired;
+            fits::<S>(position_error, Field::MotorAngleLimit, i)?;
+            fits::<S>(self.position_gain_nm_per_rad[i] * position_error, Field::PositionGain, i)?;
+            let velocity_error = l.motor_velocity_limit_rad_per_s[i] + motor_velocity_desired;
+            fits::<S>(velocity_error, Field::MotorVelocityLimit, i)?;
+            fits::<S>(filters[i].l1_gain_nm_s_per_rad() * velocity_error, Field::VelocityGain, i)?;
+        }
+        Ok(())
+    }
+
     /// The `R` that FF8 uses and that Assumption 6.1 is checked with: the user's, or the
     /// springs' linear part (also for FF7 and the rigid baseline, whose analysis uses it).
     pub fn r_matrix(&self, model: &ArmModel<f64, M>) -> RMatrix<M> {
@@ -107,14 +168,21 @@ impl<const M: usize> Config<M> {
                 return Err(ConfigError::LinkAngleLimitBeyondTrigRange { joint: i as u8 });
             }
         }
+        model.check_fits::<S>()?;
+        for i in 0..M {
+            filters[i].check_fits::<S>(i)?;
+        }
+        self.check_signal_ranges::<S>(&model, &filters)?;
         let r = self.r_matrix(&model);
         let feedforward = match self.feedforward {
             FeedforwardSpec::RigidNone => Feedforward::RigidNone,
             FeedforwardSpec::Ff7 => Feedforward::Ff7,
             FeedforwardSpec::Ff8 { .. } => Feedforward::Ff8(feedforward::build_ff8::<S, M>(&model, &r)?),
         };
-        // Assumption 6.1 on the symmetric R: [[R11, R12], [R12ᵀ, R22 + K_p]] > 0.
-        let a22 = linalg::mat_sub(&r.r22, &linalg::diag(&self.position_gain_nm_per_rad.map(|k| -k)));
+        // Assumption 6.1 on the symmetric R: [[R11, R12], [R12ᵀ, R22 + K_p]] > 0, with the K_p
+        // the step will use (rounded to S).
+        let kp_rounded = self.position_gain_nm_per_rad.map(|k| S::from_f64(k).to_f64());
+        let a22 = linalg::mat_sub(&r.r22, &linalg::diag(&kp_rounded.map(|k| -k)));
         linalg::is_block_positive_definite(&r.r11, &r.r12, &a22).map_err(|motor_block| {
             ConfigError::Assumption61Violated {
                 block: if motor_block { PdBlock::MotorBlock } else { PdBlock::SchurComplement },

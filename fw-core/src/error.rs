@@ -123,6 +123,24 @@ pub enum ConfigError {
         /// Discrete pole magnitude (must be < 1).
         pole_magnitude: f64,
     },
+    /// A configuration value, or a worst-case signal magnitude derived from the limits (e.g.
+    /// `N θ_l,max`, `K_p (θ_m,max + N θ_l,max)`), does not fit the controller's scalar: it would
+    /// saturate (fixed point) or overflow to infinity (`f32`).
+    OutOfScalarRange {
+        /// Which parameter (for a derived magnitude: the limit or gain that drives it).
+        field: Field,
+        /// Which joint (0 for arm-wide fields).
+        joint: u8,
+    },
+    /// A gain, stiffness, ratio or limit rounds in the controller's scalar by more than
+    /// [`crate::config::COEFFICIENT_MAX_RELATIVE_ROUNDING`] (it is too small for a fixed-point
+    /// format's resolution, or subnormal in `f32`).
+    BelowScalarResolution {
+        /// Which parameter.
+        field: Field,
+        /// Which joint (0 for arm-wide fields).
+        joint: u8,
+    },
 }
 
 /// The block of `R + B K_p Bᵀ` whose positive-definiteness test failed.
@@ -199,6 +217,14 @@ impl fmt::Display for ConfigError {
             ConfigError::FilterNotStrictlyPassive { joint, min_real_part, pole_magnitude } => write!(
                 f,
                 "velocity filter of joint {joint} is not strictly passive: min Re C_v = {min_real_part:e} (need > 0), |pole| = {pole_magnitude} (need < 1)"
+            ),
+            ConfigError::OutOfScalarRange { field, joint } => {
+                write!(f, "{field} of joint {joint} (or a signal bound derived from it) exceeds the scalar's range")
+            }
+            ConfigError::BelowScalarResolution { field, joint } => write!(
+                f,
+                "{field} of joint {joint} rounds by more than {} % in the scalar's resolution",
+                crate::config::COEFFICIENT_MAX_RELATIVE_ROUNDING * 100.0
             ),
         }
     }

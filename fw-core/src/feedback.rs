@@ -115,6 +115,31 @@ impl VelocityFeedbackSpec {
 }
 
 impl DiscreteFilter {
+    /// Whether the coefficients survive the conversion to `S`, and the filter that actually runs
+    /// — the rounded coefficients — is still strictly passive and stable.
+    pub(crate) fn check_fits<S: Real>(&self, joint: usize) -> Result<(), ConfigError> {
+        use crate::config::coefficient;
+        coefficient::<S>(self.b0, Field::VelocityGain, joint)?;
+        coefficient::<S>(self.b1, Field::VelocityGain, joint)?;
+        coefficient::<S>(self.a1, Field::FilterPole, joint)?;
+        coefficient::<S>(self.dc_gain_nm_s_per_rad, Field::VelocityGain, joint)?;
+        let q = |x: f64| S::from_f64(x).to_f64();
+        let (b0, b1, a1) = (q(self.b0), q(self.b1), q(self.a1));
+        let pole_magnitude = libm::fabs(a1);
+        let min_real_part = if pole_magnitude < 1.0 { Self::min_real_part(b0, b1, a1) } else { f64::NEG_INFINITY };
+        if pole_magnitude < 1.0 && min_real_part > 0.0 {
+            Ok(())
+        } else {
+            Err(ConfigError::FilterNotStrictlyPassive { joint: joint as u8, min_real_part, pole_magnitude })
+        }
+    }
+
+    /// `Σ_k |h_k|` of the impulse response (`h_0 = b0`, `h_k = (b1 − a1 b0)(−a1)^{k−1}`): the
+    /// largest `|y|` for `|w| ≤ 1`, which bounds the filter's output and state.
+    pub(crate) fn l1_gain_nm_s_per_rad(&self) -> f64 {
+        libm::fabs(self.b0) + libm::fabs(self.b1 - self.a1 * self.b0) / (1.0 - libm::fabs(self.a1))
+    }
+
     /// Convert to the controller's scalar.
     pub fn cast<S: Real>(&self) -> VelocityFilter<S> {
         VelocityFilter {

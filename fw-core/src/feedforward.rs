@@ -8,6 +8,7 @@
 use crate::error::{ConfigError, Field};
 use crate::linalg::{self, BlockMatrix, Mat};
 use crate::model::ArmModel;
+use crate::spring::SpringLaw;
 use crate::scalar::Real;
 
 /// The matrix `R` of the split `r(θ) = r̄(θ) + Rθ` (3.9), in `M × M` blocks.
@@ -93,10 +94,9 @@ pub struct Ff8<S, const M: usize> {
     /// so the large linear spring terms never cancel in floating point.
     delta_r: [BlockMatrix<S, M>; 4],
     /// `R` is exactly the springs' linear part: (5.38)–(5.39) reduce to per-joint scalars
-    /// (`R_12⁻¹ = −(K N)⁻¹`, `R_22 R_12⁻¹ = −N⁻¹`, `R_21 − R_22 R_12⁻¹ R_11 = 0`).
+    /// (`R_12⁻¹ = −(K N)⁻¹` — the model's [`ArmModel::inv_stiffness_gear`] —,
+    /// `R_22 R_12⁻¹ = −N⁻¹`, `R_21 − R_22 R_12⁻¹ R_11 = 0`).
     spring_r: bool,
-    /// `1 / (K N)` per joint.
-    inv_stiffness_gear_nm: [S; M],
 }
 
 /// Validated feedforward.
@@ -142,11 +142,17 @@ pub(crate) fn build_ff8<S: Real, const M: usize>(
     let spring_r = [(&r.r11, &spring.r11), (&r.r12, &spring.r12), (&r.r21, &spring.r21), (&r.r22, &spring.r22)]
         .iter()
         .all(|(a, b)| a == b);
-    let k0 = |i: usize| model.springs()[i].stiffness_at_zero_nm_per_rad();
-    let n = model.gear_ratio();
+    let delta = [
+        linalg::mat_sub(&r.r11, &spring.r11),
+        linalg::mat_sub(&r.r12, &spring.r12),
+        linalg::mat_sub(&r.r21, &spring.r21),
+        linalg::mat_sub(&r.r22, &spring.r22),
+    ];
+    for m in [&r12_inv, &r12_inv_r11, &r22_r12_inv, &schur].into_iter().chain(delta.iter()) {
+        m.iter().flatten().try_for_each(|&x| crate::config::fits::<S>(x, Field::RMatrix, 0))?;
+    }
     Ok(Ff8 {
         spring_r,
-        inv_stiffness_gear_nm: core::array::from_fn(|i| S::from_f64(1.0 / (k0(i) * n[i]))),
         r12_inv: BlockMatrix::from_f64(&r12_inv),
         r12_inv_r11: BlockMatrix::from_f64(&r12_inv_r11),
         r22_r12_inv: BlockMatrix::from_f64(&r22_r12_inv),
@@ -211,8 +217,12 @@ pub fn ff7<S: Real, const M: usize>(
         }
         out.motor_angle_desired_rad[i] = n[i] * link_angle_desired_rad[i] - d;
         out.torque_nm[i] = -spring.torque_nm(d);
-        out.motor_velocity_desired_rad_per_s[i] =
-            n[i] * link_velocity_desired_rad_per_s[i] + g_rate[i] / (n[i] * spring.stiffness_nm_per_rad(d));
+        let divisor = n[i] * spring.stiffness_nm_per_rad(d);
+        let deflection_rate = match spring {
+            SpringLaw::Linear { .. } => g_rate[i].div_by_constant(divisor, model.inv_stiffness_gear()[i]),
+            _ => g_rate[i] / divisor,
+        };
+        out.motor_velocity_desired_rad_per_s[i] = n[i] * link_velocity_desired_rad_per_s[i] + deflection_rate;
     }
     out
 }
@@ -252,14 +262,15 @@ pub fn ff8<S: Real, const M: usize>(
         rbar2[i] = -remainder;
     }
     if params.spring_r {
+        let inv_kn = model.inv_stiffness_gear();
         // R = R_spring: θ_md = N θ_ld + r̄_1/(K N), θ̇_md = N θ̇_ld + (d/dt r̄_1)/(K N),
         // u_ff = r̄_2 + r̄_1/N.
         return FeedforwardOutput {
             motor_angle_desired_rad: core::array::from_fn(|i| {
-                n[i] * link_angle_desired_rad[i] + rbar1[i] * params.inv_stiffness_gear_nm[i]
+                n[i] * link_angle_desired_rad[i] + rbar1[i] * inv_kn[i]
             }),
             motor_velocity_desired_rad_per_s: core::array::from_fn(|i| {
-                n[i] * link_velocity_desired_rad_per_s[i] + rbar1_rate[i] * params.inv_stiffness_gear_nm[i]
+                n[i] * link_velocity_desired_rad_per_s[i] + rbar1_rate[i] * inv_kn[i]
             }),
             torque_nm: core::array::from_fn(|i| rbar2[i] + rbar1[i] * model.inv_gear_ratio()[i]),
             inexact_mask: 0,

@@ -202,6 +202,33 @@ impl<const M: usize> GravitySpec<M> {
 }
 
 impl<const M: usize> GravityModel<f64, M> {
+    /// Whether every number of the table fits `S` (absolute quantities: range only).
+    pub(crate) fn check_fits<S: Real>(&self) -> Result<(), ConfigError> {
+        use crate::config::fits;
+        let all = |v: &[f64; 3], field: Field, joint: usize| v.iter().try_for_each(|&x| fits::<S>(x, field, joint));
+        all(&self.gravity_m_per_s2, Field::GravityVector, 0)?;
+        all(&self.gravity_first_joint_frame, Field::GravityVector, 0)?;
+        for (i, j) in self.joints.iter().enumerate() {
+            j.fixed_rotation.iter().try_for_each(|row| all(row, Field::JointOrigin, i))?;
+            all(&j.origin_m, Field::JointOrigin, i)?;
+            all(&j.link_com_m, Field::LinkCenterOfMass, i)?;
+            fits::<S>(j.link_mass_kg, Field::LinkMass, i)?;
+            fits::<S>(j.rotor_mass_kg, Field::RotorMass, i)?;
+            all(&self.link_first_moment[i], Field::LinkCenterOfMass, i)?;
+            all(&self.carried_first_moment[i], Field::JointOrigin, i)?;
+        }
+        Ok(())
+    }
+
+    /// A bound on every `|g_l,i(θ_l)|`, N·m: `|γ| Σ_j (|m_j c_j| + |carried first moment_j|)`
+    /// (each subtree's first moment is at most the sum of its parts').
+    pub(crate) fn torque_bound_nm(&self) -> f64 {
+        let norm = |v: &[f64; 3]| libm::sqrt(v.iter().map(|x| x * x).sum());
+        let moments: f64 =
+            (0..M).map(|i| norm(&self.link_first_moment[i]) + norm(&self.carried_first_moment[i])).sum();
+        norm(&self.gravity_m_per_s2) * moments
+    }
+
     /// Convert to the controller's scalar.
     pub fn cast<S: Real>(&self) -> GravityModel<S, M> {
         let c3 = |v: [f64; 3]| v.map(S::from_f64);

@@ -87,6 +87,7 @@ pub mod controller;
 pub mod error;
 pub mod feedback;
 pub mod feedforward;
+pub mod fixed_point;
 pub mod gravity;
 pub mod linalg;
 pub mod model;
@@ -99,6 +100,7 @@ pub use controller::{Controller, JointMask, Limits, Measurement, Output, Referen
 pub use error::{ConfigError, Fault, FaultCode, Field, PdBlock};
 pub use feedback::VelocityFeedbackSpec;
 pub use feedforward::{FeedforwardSpec, RMatrix};
+pub use fixed_point::{Q16, Q32, Sat};
 pub use gravity::{GravityModel, GravitySpec, JointGravitySpec};
 pub use model::{ArmModel, ArmModelSpec};
 pub use scalar::{Dual, Real};

@@ -30,6 +30,9 @@ pub struct ArmModel<S, const M: usize> {
     gear_ratio: [S; M],
     /// `1/N`, so the step multiplies instead of dividing.
     inv_gear_ratio: [S; M],
+    /// `1/(N K)`, `K` the spring's slope at zero: FF8's `R_12⁻¹` for the springs' `R`, and FF7's
+    /// `θ̇_md` divisor for a linear spring.
+    inv_stiffness_gear: [S; M],
     springs: [SpringLaw<S>; M],
     gravity: GravityModel<S, M>,
 }
@@ -46,13 +49,16 @@ impl<const M: usize> ArmModelSpec<M> {
                 return Err(ConfigError::NotPositive { field: Field::GearRatio, joint: i as u8 });
             }
         }
-        let mut springs = [SpringLaw::Linear { stiffness_nm_per_rad: 0.0 }; M];
+        let mut springs = [SpringLaw::Linear { stiffness_nm_per_rad: 0.0, compliance_rad_per_nm: 0.0 }; M];
         for (i, (out, spec)) in springs.iter_mut().zip(self.springs.iter()).enumerate() {
             *out = spec.to_motor_side(self.gear_ratio[i], i)?;
         }
         Ok(ArmModel {
             gear_ratio: self.gear_ratio,
             inv_gear_ratio: self.gear_ratio.map(|n| 1.0 / n),
+            inv_stiffness_gear: core::array::from_fn(|i| {
+                1.0 / (springs[i].stiffness_at_zero_nm_per_rad() * self.gear_ratio[i])
+            }),
             springs,
             gravity: self.gravity.validate()?,
         })
@@ -60,11 +66,23 @@ impl<const M: usize> ArmModelSpec<M> {
 }
 
 impl<const M: usize> ArmModel<f64, M> {
+    /// Whether every number of the model survives the conversion to `S`.
+    pub(crate) fn check_fits<S: Real>(&self) -> Result<(), ConfigError> {
+        for i in 0..M {
+            crate::config::coefficient::<S>(self.gear_ratio[i], Field::GearRatio, i)?;
+            crate::config::coefficient::<S>(self.inv_gear_ratio[i], Field::GearRatio, i)?;
+            crate::config::coefficient::<S>(self.inv_stiffness_gear[i], Field::SpringStiffness, i)?;
+            self.springs[i].check_fits::<S>(i)?;
+        }
+        self.gravity.check_fits::<S>()
+    }
+
     /// Convert to the controller's scalar.
     pub fn cast<S: Real>(&self) -> ArmModel<S, M> {
         ArmModel {
             gear_ratio: self.gear_ratio.map(S::from_f64),
             inv_gear_ratio: self.inv_gear_ratio.map(S::from_f64),
+            inv_stiffness_gear: self.inv_stiffness_gear.map(S::from_f64),
             springs: self.springs.map(|s| s.cast()),
             gravity: self.gravity.cast(),
         }
@@ -79,6 +97,10 @@ impl<S: Real, const M: usize> ArmModel<S, M> {
     /// `1/N_i`.
     pub fn inv_gear_ratio(&self) -> &[S; M] {
         &self.inv_gear_ratio
+    }
+    /// `1/(N_i K_i)`, `K_i` the spring's slope at zero deflection, rad/(N·m).
+    pub fn inv_stiffness_gear(&self) -> &[S; M] {
+        &self.inv_stiffness_gear
     }
     /// Motor-side spring laws `k_1`.
     pub fn springs(&self) -> &[SpringLaw<S>; M] {

@@ -1,8 +1,8 @@
 //! The scalar the controller computes in.
 //!
 //! [`Real`] is deliberately small: the operations the per-tick step needs and nothing else, so a
-//! fixed-point type can implement it later. Configuration is validated in `f64` and converted
-//! once with [`Real::from_f64`]; the step never converts back.
+//! fixed-point type implements it too ([`crate::fixed_point`]). Configuration is validated in
+//! `f64` and converted once with [`Real::from_f64`]; the step never converts back.
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -28,6 +28,10 @@ pub trait Real:
     const ONE: Self;
     /// Machine epsilon (spacing of representable numbers at 1).
     const EPSILON: Self;
+    /// Spacing of representable numbers that does not shrink with magnitude: the LSB of a
+    /// fixed-point type; zero for floating point, whose spacing is relative ([`Self::EPSILON`]).
+    /// Tolerances that must survive rounding (the spring inverse's residual) add a few of these.
+    const ABSOLUTE_RESOLUTION: Self;
     /// Iteration cap of the safeguarded Newton solve of nonlinear spring inverses (FF7).
     const NEWTON_MAX_ITERATIONS: u32;
 
@@ -35,12 +39,23 @@ pub trait Real:
     fn from_f64(value: f64) -> Self;
     /// Conversion for logging and host-side checks (never used by the step).
     fn to_f64(self) -> f64;
-    /// `false` for NaN and ±∞.
+    /// `false` for NaN and ±∞ — for a saturating fixed-point type, `false` at its two rails,
+    /// which is where NaN, ±∞ and every overflow end up.
     fn is_finite(self) -> bool;
     /// Absolute value.
     fn abs(self) -> Self;
     /// `(sin x, cos x)`. For `f32` this is [`sin_cos_f32`], see its accuracy statement.
     fn sin_cos(self) -> (Self, Self);
+
+    /// `self / divisor`, where `reciprocal = 1 / divisor` was computed once at validation.
+    /// Floating point divides (so results stay those of IEEE division); a fixed-point scalar
+    /// multiplies by the reciprocal instead of running a long division (hundreds of
+    /// instructions on a Cortex-M0+).
+    #[inline(always)]
+    fn div_by_constant(self, divisor: Self, reciprocal: Self) -> Self {
+        let _ = reciprocal;
+        self / divisor
+    }
 
     /// Smaller of two values (`self` if they compare equal or unordered).
     #[inline(always)]
@@ -64,6 +79,7 @@ impl Real for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const EPSILON: Self = f64::EPSILON;
+    const ABSOLUTE_RESOLUTION: Self = 0.0;
     const NEWTON_MAX_ITERATIONS: u32 = 48;
 
     #[inline(always)]
@@ -92,6 +108,7 @@ impl Real for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const EPSILON: Self = f32::EPSILON;
+    const ABSOLUTE_RESOLUTION: Self = 0.0;
     const NEWTON_MAX_ITERATIONS: u32 = 32;
 
     #[inline(always)]
@@ -263,6 +280,7 @@ impl<S: Real> Real for Dual<S> {
     const ZERO: Self = Self { re: S::ZERO, du: S::ZERO };
     const ONE: Self = Self { re: S::ONE, du: S::ZERO };
     const EPSILON: Self = Self { re: S::EPSILON, du: S::ZERO };
+    const ABSOLUTE_RESOLUTION: Self = Self { re: S::ABSOLUTE_RESOLUTION, du: S::ZERO };
     const NEWTON_MAX_ITERATIONS: u32 = S::NEWTON_MAX_ITERATIONS;
 
     #[inline(always)]

@@ -149,6 +149,8 @@ pub enum SpringLaw<S> {
     Linear {
         /// Motor-side stiffness, N·m/rad.
         stiffness_nm_per_rad: S,
+        /// `1/K`, rad/(N·m): the inverse law without a division ([`Real::div_by_constant`]).
+        compliance_rad_per_nm: S,
     },
     /// `k_1 = K δ + K_3 δ³`.
     CubicHardening {
@@ -188,7 +190,7 @@ impl SpringSpec {
         match *self {
             SpringSpec::Linear { stiffness_link_side_nm_per_rad } => {
                 let k = positive_finite(stiffness_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
-                Ok(SpringLaw::Linear { stiffness_nm_per_rad: k / n2 })
+                Ok(SpringLaw::Linear { stiffness_nm_per_rad: k / n2, compliance_rad_per_nm: n2 / k })
             }
             SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad, cubic_link_side_nm_per_rad3 } => {
                 let k = positive_finite(stiffness_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
@@ -229,13 +231,43 @@ impl SpringSpec {
 }
 
 impl SpringLaw<f64> {
+    /// Whether every number of the law survives the conversion to `S` (range, and 1 %-level
+    /// resolution of slopes, breakpoints and corner torques). `joint` only labels errors.
+    pub(crate) fn check_fits<S: Real>(&self, joint: usize) -> Result<(), ConfigError> {
+        use crate::config::{coefficient, fits};
+        match *self {
+            SpringLaw::Linear { stiffness_nm_per_rad, compliance_rad_per_nm } => {
+                coefficient::<S>(stiffness_nm_per_rad, Field::SpringStiffness, joint)?;
+                coefficient::<S>(compliance_rad_per_nm, Field::SpringStiffness, joint)
+            }
+            SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => {
+                coefficient::<S>(stiffness_nm_per_rad, Field::SpringStiffness, joint)?;
+                coefficient::<S>(cubic_nm_per_rad3, Field::SpringCubicCoefficient, joint)
+            }
+            SpringLaw::PiecewiseLinear(p) => {
+                for k in p.stiffness_nm_per_rad {
+                    coefficient::<S>(k, Field::SpringStiffness, joint)?;
+                }
+                for q in p.pieces {
+                    coefficient::<S>(q.start_rad, Field::SpringTorqueBreakpoint, joint)?;
+                    coefficient::<S>(q.torque_nm, Field::SpringTorqueBreakpoint, joint)?;
+                    coefficient::<S>(q.stiffness_nm_per_rad, Field::SpringStiffness, joint)?;
+                    fits::<S>(q.curvature_nm_per_rad2, Field::SpringStiffness, joint)?;
+                    fits::<S>(q.energy_j, Field::SpringTorqueBreakpoint, joint)?;
+                }
+                Ok(())
+            }
+        }
+    }
+
     /// Convert the (validated) law to the controller's scalar.
     pub fn cast<S: Real>(&self) -> SpringLaw<S> {
         let c = S::from_f64;
         match *self {
-            SpringLaw::Linear { stiffness_nm_per_rad } => {
-                SpringLaw::Linear { stiffness_nm_per_rad: c(stiffness_nm_per_rad) }
-            }
+            SpringLaw::Linear { stiffness_nm_per_rad, compliance_rad_per_nm } => SpringLaw::Linear {
+                stiffness_nm_per_rad: c(stiffness_nm_per_rad),
+                compliance_rad_per_nm: c(compliance_rad_per_nm),
+            },
             SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => SpringLaw::CubicHardening {
                 stiffness_nm_per_rad: c(stiffness_nm_per_rad),
                 cubic_nm_per_rad3: c(cubic_nm_per_rad3),
@@ -265,7 +297,7 @@ impl<S: Real> SpringLaw<S> {
     pub fn torque_nm(&self, deflection_rad: S) -> S {
         let d = deflection_rad;
         match self {
-            SpringLaw::Linear { stiffness_nm_per_rad } => *stiffness_nm_per_rad * d,
+            SpringLaw::Linear { stiffness_nm_per_rad, .. } => *stiffness_nm_per_rad * d,
             SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => {
                 d * (*stiffness_nm_per_rad + *cubic_nm_per_rad3 * d * d)
             }
@@ -282,7 +314,7 @@ impl<S: Real> SpringLaw<S> {
     pub fn stiffness_nm_per_rad(&self, deflection_rad: S) -> S {
         let d = deflection_rad;
         match self {
-            SpringLaw::Linear { stiffness_nm_per_rad } => *stiffness_nm_per_rad,
+            SpringLaw::Linear { stiffness_nm_per_rad, .. } => *stiffness_nm_per_rad,
             SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => {
                 let three = S::ONE + S::ONE + S::ONE;
                 *stiffness_nm_per_rad + three * *cubic_nm_per_rad3 * d * d
@@ -319,7 +351,7 @@ impl<S: Real> SpringLaw<S> {
     #[inline]
     pub fn stiffness_at_zero_nm_per_rad(&self) -> S {
         match self {
-            SpringLaw::Linear { stiffness_nm_per_rad } | SpringLaw::CubicHardening { stiffness_nm_per_rad, .. } => {
+            SpringLaw::Linear { stiffness_nm_per_rad, .. } | SpringLaw::CubicHardening { stiffness_nm_per_rad, .. } => {
                 *stiffness_nm_per_rad
             }
             SpringLaw::PiecewiseLinear(p) => p.stiffness_nm_per_rad[0],
@@ -330,7 +362,7 @@ impl<S: Real> SpringLaw<S> {
     #[inline]
     pub fn min_stiffness_nm_per_rad(&self) -> S {
         match self {
-            SpringLaw::Linear { stiffness_nm_per_rad } | SpringLaw::CubicHardening { stiffness_nm_per_rad, .. } => {
+            SpringLaw::Linear { stiffness_nm_per_rad, .. } | SpringLaw::CubicHardening { stiffness_nm_per_rad, .. } => {
                 *stiffness_nm_per_rad
             }
             SpringLaw::PiecewiseLinear(p) => {
@@ -345,7 +377,7 @@ impl<S: Real> SpringLaw<S> {
         let d = deflection_rad;
         let half = S::ONE / (S::ONE + S::ONE);
         match self {
-            SpringLaw::Linear { stiffness_nm_per_rad } => half * *stiffness_nm_per_rad * d * d,
+            SpringLaw::Linear { stiffness_nm_per_rad, .. } => half * *stiffness_nm_per_rad * d * d,
             SpringLaw::CubicHardening { stiffness_nm_per_rad, cubic_nm_per_rad3 } => {
                 let quarter = half * half;
                 d * d * (half * *stiffness_nm_per_rad + quarter * *cubic_nm_per_rad3 * d * d)
@@ -361,12 +393,30 @@ impl<S: Real> SpringLaw<S> {
         }
     }
 
-    /// Residual tolerance of [`Self::inverse`] at target torque `τ`: `16 ε |τ|` (zero target is
-    /// solved exactly by `δ = 0`).
+    /// Residual tolerance of [`Self::inverse`] at target torque `τ`: `16 ε |τ|` for floating
+    /// point (zero target is solved exactly by `δ = 0`). A fixed-point scalar rounds by an
+    /// absolute amount, so it adds `16 LSB · (1 + k')` (`k'` bounded over the Newton bracket):
+    /// one LSB of deflection moves the torque by `k'` LSB, so nothing tighter is reachable.
     #[inline]
     pub fn inverse_residual_tolerance(&self, torque_nm: S) -> S {
         let sixteen = S::from_f64(16.0);
-        sixteen * S::EPSILON * torque_nm.abs()
+        let relative = sixteen * S::EPSILON * torque_nm.abs();
+        // A constant condition: folded away for `f32`/`f64`, whose tolerance stays `16 ε |τ|`.
+        if S::ABSOLUTE_RESOLUTION > S::ZERO {
+            let bracket_end = torque_nm.abs() / self.min_stiffness_nm_per_rad();
+            let slope = match self {
+                SpringLaw::PiecewiseLinear(p) => {
+                    let [k1, k2, k3] = p.stiffness_nm_per_rad;
+                    // The blends' slopes lie between their segments'.
+                    let k12 = if k1 > k2 { k1 } else { k2 };
+                    if k12 > k3 { k12 } else { k3 }
+                }
+                _ => self.stiffness_nm_per_rad(bracket_end),
+            };
+            relative + sixteen * S::ABSOLUTE_RESOLUTION * (S::ONE + slope)
+        } else {
+            relative
+        }
     }
 
     /// `δ` with `k_1(δ) = τ`: closed form for the linear law and on the straight pieces of the
@@ -376,9 +426,10 @@ impl<S: Real> SpringLaw<S> {
     #[inline]
     pub fn inverse(&self, torque_nm: S, guess_rad: S) -> SpringInverse<S> {
         match self {
-            SpringLaw::Linear { stiffness_nm_per_rad } => {
-                SpringInverse { deflection_rad: torque_nm / *stiffness_nm_per_rad, converged: true }
-            }
+            SpringLaw::Linear { stiffness_nm_per_rad, compliance_rad_per_nm } => SpringInverse {
+                deflection_rad: torque_nm.div_by_constant(*stiffness_nm_per_rad, *compliance_rad_per_nm),
+                converged: true,
+            },
             SpringLaw::CubicHardening { .. } => self.newton_inverse(torque_nm, guess_rad),
             SpringLaw::PiecewiseLinear(p) => {
                 let q = p.piece_at_torque(torque_nm.abs());
@@ -498,7 +549,7 @@ mod tests {
 
     #[test]
     fn potential_energy_is_the_integral_of_torque() {
-        for law in [harmonic(), cubic(), SpringLaw::Linear { stiffness_nm_per_rad: 3.0 }] {
+        for law in [harmonic(), cubic(), SpringLaw::Linear { stiffness_nm_per_rad: 3.0, compliance_rad_per_nm: 1.0 / 3.0 }] {
             for &d in &[-0.25, -0.05, 0.01, 0.08, 0.2] {
                 // Simpson on a fine grid.
                 let n = 20_000;

@@ -2,30 +2,34 @@
 //!
 //! `fw-core` is generic over the joint count and the scalar, so building it alone for a target
 //! compiles none of the step. These non-generic, never-inlined entry points monomorphize the
-//! step for the shapes we ship (f32; 1, 2 and 6 joints), so a cross build of this crate compiles
-//! the real per-tick code for the MCU, and board crates (and, later, instruction counts) have one
-//! symbol per shape. [`arms`] holds the shipped arms' models, exported from host-sim.
+//! step for the shapes we ship (`f32` for FPU parts, the fixed-point [`Q32`] for parts without
+//! one; 1, 2 and 6 joints), so a cross build of this crate compiles the real per-tick code for the
+//! MCU, and board crates and instruction counts have one symbol per shape. [`arms`] holds the
+//! shipped arms' models, exported from host-sim.
 #![no_std]
 
 pub mod arms;
 pub mod pil;
 
-use fw_core::{Controller, Measurement, Output, Reference};
+use fw_core::{Controller, Measurement, Output, Q32, Reference};
 
 macro_rules! instance {
-    ($name:ident, $m:literal) => {
-        /// One control tick of an `f32` controller with this many joints.
+    ($name:ident, $s:ty, $m:literal, $what:literal) => {
+        #[doc = concat!("One control tick of ", $what, " controller with this many joints.")]
         #[inline(never)]
         pub fn $name(
-            controller: &mut Controller<f32, $m>,
-            measurement: &Measurement<f32, $m>,
-            reference: &Reference<f32, $m>,
-        ) -> Output<f32, $m> {
+            controller: &mut Controller<$s, $m>,
+            measurement: &Measurement<$s, $m>,
+            reference: &Reference<$s, $m>,
+        ) -> Output<$s, $m> {
             controller.step(measurement, reference)
         }
     };
 }
 
-instance!(step_f32_m1, 1);
-instance!(step_f32_m2, 2);
-instance!(step_f32_m6, 6);
+instance!(step_f32_m1, f32, 1, "an `f32`");
+instance!(step_f32_m2, f32, 2, "an `f32`");
+instance!(step_f32_m6, f32, 6, "an `f32`");
+instance!(step_q32_m1, Q32, 1, "a fixed-point (`I32F32`)");
+instance!(step_q32_m2, Q32, 2, "a fixed-point (`I32F32`)");
+instance!(step_q32_m6, Q32, 6, "a fixed-point (`I32F32`)");
