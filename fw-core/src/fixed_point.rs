@@ -333,8 +333,8 @@ pub const SIN_TABLE_SEGMENTS: usize = 256;
 /// Fraction bits of the table entries: unsigned Q1.31, so `sin(π/2) = 1` is exactly `2^31`.
 pub const SIN_TABLE_FRAC_BITS: u32 = 31;
 /// Largest absolute error of [`sin_cos_q32`] for any `I32F32` input, as measured by this
-/// module's tests (a sweep of ±1024 rad plus large multi-turn angles), rounded up.
-pub const SIN_COS_Q32_MAX_ERROR: f64 = 2.0e-9;
+/// module's tests (a sweep of ±1024 rad plus large multi-turn angles: 1.03e-9), with margin.
+pub const SIN_COS_Q32_MAX_ERROR: f64 = 1.5e-9;
 
 /// `round(2^64 / 2π)`: one radian in units of `2^-64` turn (the binary angle of the integer part).
 const TURNS_PER_RAD_Q64: u64 = 2_935_890_503_282_001_226;

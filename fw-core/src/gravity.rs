@@ -514,6 +514,30 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn q32_model_matches_f64_better_than_f32_does() {
+        // Torques and rates (dual numbers) along a sweep of angles and speeds, relative to
+        // 1 + |value|. Q32's error is the integer sine's 1e-9 times moments (≈ 30 N·m) times
+        // speeds (≈ 10 rad/s), ~1e-7 absolute; f32's is its sine's 2.5e-7 times the same.
+        let g64 = spatial6().validate().unwrap();
+        let gq = g64.cast::<crate::Q32>();
+        let g32 = g64.cast::<f32>();
+        let (mut worst_q32, mut worst_f32) = (0.0f64, 0.0f64);
+        let rel = |a: f64, b: f64| (a - b).abs() / (1.0 + b.abs());
+        for k in 0..200 {
+            let q: [f64; 6] = core::array::from_fn(|i| -3.0 + 0.03 * k as f64 + 0.7 * i as f64);
+            let v: [f64; 6] = core::array::from_fn(|i| 5.0 - 0.05 * k as f64 + i as f64);
+            let (t64, r64) = g64.torques_and_rate(&q, &v);
+            let (tq, rq) = gq.torques_and_rate(&q.map(crate::Q32::from_f64), &v.map(crate::Q32::from_f64));
+            let (t32, r32) = g32.torques_and_rate(&q.map(|x| x as f32), &v.map(|x| x as f32));
+            for i in 0..6 {
+                worst_q32 = worst_q32.max(rel(tq[i].to_f64(), t64[i])).max(rel(rq[i].to_f64(), r64[i]));
+                worst_f32 = worst_f32.max(rel(f64::from(t32[i]), t64[i])).max(rel(f64::from(r32[i]), r64[i]));
+            }
+        }
+        assert!(worst_q32 < 2e-7 && worst_q32 < worst_f32 / 10.0, "Q32 {worst_q32:e}, f32 {worst_f32:e}");
+    }
+
+    #[test]
     fn invalid_tables_name_the_joint_and_field() {
         let mut spec = spatial6();
         spec.joints[4].axis = [0.0; 3];

@@ -588,6 +588,9 @@ mod tests {
         check_newton_residual(cubic(), max_motor_torque);
         check_newton_residual(harmonic().cast::<f32>(), max_motor_torque);
         check_newton_residual(cubic().cast::<f32>(), max_motor_torque);
+        // Fixed point: the tolerance adds 16 LSB · (1 + k'), which the solve reaches too.
+        check_newton_residual(harmonic().cast::<crate::Q32>(), max_motor_torque);
+        check_newton_residual(cubic().cast::<crate::Q32>(), max_motor_torque);
     }
 
     #[test]
