@@ -14,6 +14,8 @@
 //! - [`output`], [`demo`]: trace CSV, summary JSON, SVG plots; the shipped demo.
 //! - [`export`]: the fw-core model of an arm as Rust source or binary blob; `M`, `C`, `g`, `k`
 //!   at a state as JSON.
+//! - [`fixed_point`]: the fixed-point controller against the `f32` one, on the same streams and
+//!   in closed loop.
 //!
 //! Not here yet (issue 6): the Lagrange-stability certificate and the sweeps.
 
@@ -22,6 +24,7 @@ pub mod closed_loop;
 pub mod demo;
 pub mod dynamics;
 pub mod export;
+pub mod fixed_point;
 pub mod integrate;
 pub mod load;
 pub mod output;

@@ -6,7 +6,7 @@ use crate::closed_loop::{self, Integrator, RunError, Sensors, Summary, Timing, T
 use crate::load::{self, LoadError};
 use crate::plant::{Plant, PlantError};
 use crate::trajectory::{PointToPoint, Sinusoid, Trajectory};
-use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Real, VelocityFeedbackSpec};
+use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Q16, Q32, Real, VelocityFeedbackSpec};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -51,6 +51,12 @@ pub enum ScalarName {
     F32,
     /// `f64`.
     F64,
+    /// Fixed point `I32F32` (fw-core's `Q32`), as on a Cortex-M0+/M3 without an FPU.
+    #[serde(rename = "i32f32")]
+    I32F32,
+    /// Fixed point `I16F16` (`Q16`): too coarse for the shipped arms' gains, kept for comparison.
+    #[serde(rename = "i16f16")]
+    I16F16,
 }
 
 /// `[controller]`.
@@ -59,7 +65,7 @@ pub enum ScalarName {
 pub struct ControllerSection {
     /// rigid | ff7 | ff8
     pub feedforward: FeedforwardName,
-    /// f32 | f64
+    /// f32 | f64 | i32f32 | i16f16
     #[serde(default)]
     pub scalar: ScalarName,
     /// Controller rate, Hz.
@@ -352,6 +358,8 @@ impl Scenario {
         let (trace, summary) = match self.controller.scalar {
             ScalarName::F32 => run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
             ScalarName::F64 => run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
+            ScalarName::I32F32 => run_with::<Q32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
+            ScalarName::I16F16 => run_with::<Q16, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?,
         };
         let names: Vec<String> = arm.joints.iter().map(|j| j.name.clone()).collect();
         let mut columns = vec!["time_s".to_string()];

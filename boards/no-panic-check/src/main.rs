@@ -1,5 +1,6 @@
 //! Link-time proof that `fw-core`'s `Config::validate` and `Controller::step` keep no panic path
-//! after optimization, for the shipped shapes (f32; 1, 2, 6 joints; FF7 and FF8).
+//! after optimization, for the shipped shapes (`f32` and the fixed-point `Q32`; 1, 2, 6 joints;
+//! rigid, FF7 and FF8; every spring law).
 //!
 //! The panic handler calls a function that is declared but defined nowhere. If the optimizer
 //! cannot remove every panic (bounds check, overflow, `unwrap`, assertion) reachable from the
@@ -36,8 +37,8 @@ fn limits<const M: usize>() -> Limits<f64, M> {
     }
 }
 
-fn exercise<const M: usize>(
-    step: fn(&mut Controller<f32, M>, &Measurement<f32, M>, &Reference<f32, M>) -> Output<f32, M>,
+fn exercise<S: Real, const M: usize>(
+    step: fn(&mut Controller<S, M>, &Measurement<S, M>, &Reference<S, M>) -> Output<S, M>,
 ) {
     let joint = JointGravitySpec {
         origin_xyz_m: black_box([0.1, 0.0, 0.3]),
@@ -47,6 +48,7 @@ fn exercise<const M: usize>(
         link_com_m: black_box([0.3, 0.0, 0.0]),
         rotor_mass_kg: black_box(0.5),
     };
+    // The spring law is opaque to the optimizer, so every law's code stays reachable.
     let springs = black_box(
         [SpringSpec::HarmonicDrive {
             k1_link_side_nm_per_rad: 3.1e4,
@@ -79,10 +81,10 @@ fn exercise<const M: usize>(
             limits: limits(),
             plant_link_damping_nm_s_per_rad: black_box(Some([0.1; M])),
         };
-        match config.validate::<f32>() {
+        match config.validate::<S>() {
             Ok(mut controller) => {
-                let m = black_box(Measurement::<f32, M>::default());
-                let r = black_box(Reference::<f32, M>::default());
+                let m = black_box(Measurement::<S, M>::default());
+                let r = black_box(Reference::<S, M>::default());
                 black_box(step(&mut controller, &m, &r));
                 controller.reset();
             }
@@ -96,9 +98,12 @@ fn exercise<const M: usize>(
 /// Entry point (never run: this binary exists to be linked).
 #[unsafe(no_mangle)]
 pub extern "C" fn _start() -> ! {
-    exercise::<1>(board_common::step_f32_m1);
-    exercise::<2>(board_common::step_f32_m2);
-    exercise::<6>(board_common::step_f32_m6);
+    exercise::<f32, 1>(board_common::step_f32_m1);
+    exercise::<f32, 2>(board_common::step_f32_m2);
+    exercise::<f32, 6>(board_common::step_f32_m6);
+    exercise::<Q32, 1>(board_common::step_q32_m1);
+    exercise::<Q32, 2>(board_common::step_q32_m2);
+    exercise::<Q32, 6>(board_common::step_q32_m6);
     loop {
         core::hint::spin_loop();
     }

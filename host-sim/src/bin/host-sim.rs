@@ -47,6 +47,22 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Measure the fixed-point controller against the f32 one (same streams, closed loop) and
+    /// print the Markdown table.
+    FixedPoint {
+        /// Scenarios (default: spong1, planar2, puma6).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Fixed-point scalars (default: i32f32, i16f16).
+        #[arg(long, value_delimiter = ',')]
+        scalar: Vec<String>,
+        /// Simulated time per closed loop, s (default: each scenario's full trajectory).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Random ticks per case.
+        #[arg(long, default_value_t = 20_000)]
+        random_ticks: usize,
+    },
     /// Write processor-in-the-loop streams (inputs and expected f32 outputs) for the firmware.
     PilStreams {
         /// Output directory (one subdirectory per case).
@@ -117,6 +133,22 @@ fn main() -> ExitCode {
                 None if format == "rust" => print!("{}", String::from_utf8_lossy(&bytes)),
                 None => return Err("--format blob needs --out FILE".into()),
             }
+            Ok(())
+        })(),
+        Command::FixedPoint { only, scalar, duration, random_ticks } => (|| {
+            let scenarios: Vec<String> =
+                if only.is_empty() { demo::DEMO_SCENARIOS.iter().map(|s| s.to_string()).collect() } else { only };
+            let scalars = if scalar.is_empty() { vec!["i32f32".to_string(), "i16f16".to_string()] } else { scalar };
+            let mut cases = Vec::new();
+            for name in &scenarios {
+                for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
+                    for sc in &scalars {
+                        eprintln!("fixed-point: {name} {ff:?} {sc}");
+                        cases.push(host_sim::fixed_point::case(name, ff, sc, duration, random_ticks)?);
+                    }
+                }
+            }
+            print!("{}", host_sim::fixed_point::table(&cases));
             Ok(())
         })(),
         Command::PilStreams { out, duration } => (|| {
