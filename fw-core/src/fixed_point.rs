@@ -95,28 +95,32 @@ const NO_WIDENING_MULTIPLY: bool = cfg!(all(target_arch = "arm", not(target_has_
 /// `(a · b) >> 32` for unsigned 32-bit `a`, `b`.
 #[inline(always)]
 fn mul_u32_high(a: u32, b: u32) -> u32 {
-    if NO_WIDENING_MULTIPLY {
-        // The cross terms are summed in 64 bits: the textbook 32-bit carry form is recognized
-        // by LLVM as a multiply-high and turned back into `__aeabi_lmul`.
-        let (a0, a1, b0, b1) = (a & 0xFFFF, a >> 16, b & 0xFFFF, b >> 16);
-        let cross = u64::from(a0 * b1) + u64::from(a1 * b0) + u64::from((a0 * b0) >> 16);
-        (a1 * b1).wrapping_add((cross >> 16) as u32)
-    } else {
-        ((u64::from(a) * u64::from(b)) >> 32) as u32
-    }
+    if NO_WIDENING_MULTIPLY { mul_u32_high_by_halves(a, b) } else { ((u64::from(a) * u64::from(b)) >> 32) as u32 }
+}
+
+/// [`mul_u32_high`] from four 16×16 products (the ARMv6-M form; tested on every target). The
+/// cross terms are summed in 64 bits: the textbook 32-bit carry form is recognized by LLVM as a
+/// multiply-high and turned back into `__aeabi_lmul`.
+#[inline(always)]
+fn mul_u32_high_by_halves(a: u32, b: u32) -> u32 {
+    let (a0, a1, b0, b1) = (a & 0xFFFF, a >> 16, b & 0xFFFF, b >> 16);
+    let cross = u64::from(a0 * b1) + u64::from(a1 * b0) + u64::from((a0 * b0) >> 16);
+    (a1 * b1).wrapping_add((cross >> 16) as u32)
 }
 
 /// `s · u` for `|s| ≤ 2^15` (exact).
 #[inline(always)]
 fn mul_small_u32(s: i32, u: u32) -> i64 {
-    if NO_WIDENING_MULTIPLY {
-        // |s| · (2^16 − 1) < 2^31: both halves fit i32.
-        let low = s * (u & 0xFFFF) as i32;
-        let high = s * (u >> 16) as i32;
-        (i64::from(high) << 16) + i64::from(low)
-    } else {
-        i64::from(s) * i64::from(u)
-    }
+    if NO_WIDENING_MULTIPLY { mul_small_u32_by_halves(s, u) } else { i64::from(s) * i64::from(u) }
+}
+
+/// [`mul_small_u32`] from two 32-bit products (the ARMv6-M form; tested on every target):
+/// `|s| · (2^16 − 1) < 2^31`, so both halves fit `i32`.
+#[inline(always)]
+fn mul_small_u32_by_halves(s: i32, u: u32) -> i64 {
+    let low = s * (u & 0xFFFF) as i32;
+    let high = s * (u >> 16) as i32;
+    (i64::from(high) << 16) + i64::from(low)
 }
 
 /// Operands below this magnitude (`2^47` in bits, i.e. `|x| < 32768`) take the fast path of
@@ -473,6 +477,28 @@ mod tests {
             let (s, c) = sin_cos_q32(bits);
             assert!(s.abs() <= (1 << 32) + 4 && c.abs() <= (1 << 32) + 4);
         }
+    }
+
+    #[test]
+    fn the_armv6m_partial_product_forms_are_exact() {
+        // Edges, then a deterministic pseudo-random sweep (xorshift64*).
+        let edges = [0u32, 1, 0xFFFF, 0x1_0000, 0x8000_0000, 0xFFFF_FFFF, 0x7FFF_FFFF, 0xFFFF_0000, 0x0000_FFFF];
+        let mut pairs: std::vec::Vec<(u32, u32)> = edges.iter().flat_map(|&a| edges.iter().map(move |&b| (a, b))).collect();
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        for _ in 0..1_000_000 {
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            let r = x.wrapping_mul(0x2545_F491_4F6C_DD1D);
+            pairs.push((r as u32, (r >> 32) as u32));
+        }
+        for (a, b) in pairs {
+            assert_eq!(mul_u32_high_by_halves(a, b), ((u64::from(a) * u64::from(b)) >> 32) as u32, "{a:#x} {b:#x}");
+            let s = (a as i32) >> 16; // |s| ≤ 2^15
+            assert_eq!(mul_small_u32_by_halves(s, b), i64::from(s) * i64::from(b), "{s} {b:#x}");
+        }
+        assert_eq!(mul_small_u32_by_halves(-(1 << 15), u32::MAX), -(1i64 << 15) * i64::from(u32::MAX));
+        assert_eq!(mul_small_u32_by_halves(1 << 15, u32::MAX), (1i64 << 15) * i64::from(u32::MAX));
     }
 
     #[test]

@@ -2,6 +2,8 @@
 //! scenarios with the `f32` controller, recording every measurement and reference the controller
 //! saw (`pil_in.bin`) and every output it produced (`expected.bin`), in `board_common::pil`'s
 //! format. The firmware replays `pil_in.bin` and must reproduce `expected.bin` byte for byte.
+//! `expected_q32.bin` holds the fixed-point (`Q32`) controller's outputs on the same ticks, for
+//! the FPU-less firmware (`boards/qemu-nofpu`).
 
 use crate::closed_loop;
 use crate::demo::scenario_path;
@@ -58,11 +60,28 @@ fn case_m<const M: usize>(name: &str, ff: FeedforwardName, duration_s: f64, dir:
     .map_err(|e| e.to_string())?;
     let mut input = vec![0u8; pil::header_len(M)];
     pil::encode_header(&config, count, &mut input).map_err(|e| format!("{e:?}"))?;
+    let expected_q32 = replay_q32(&config, &ticks)?;
     input.extend_from_slice(&ticks);
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     write_atomic(&dir.join("pil_in.bin"), &input).map_err(|e| e.to_string())?;
     write_atomic(&dir.join("expected.bin"), &expected).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("expected_q32.bin"), &expected_q32).map_err(|e| e.to_string())?;
     Ok(count)
+}
+
+/// The fixed-point controller's outputs on the recorded `ticks` (encoded as the firmware reads
+/// them), as the FPU-less firmware must write them.
+fn replay_q32<const M: usize>(config: &fw_core::Config<M>, ticks: &[u8]) -> Result<Vec<u8>, String> {
+    let mut c: fw_core::Controller<fw_core::Q32, M> = config.validate().map_err(|e| e.to_string())?;
+    let mut out = Vec::new();
+    let mut buf = vec![0u8; pil::output_len_q32(M)];
+    for tick in ticks.chunks_exact(pil::tick_len(M)) {
+        let (m, r) = pil::decode_tick::<M>(tick).map_err(|e| format!("{e:?}"))?;
+        let (m, r) = pil::tick_to_q32(&m, &r);
+        pil::encode_output_q32(&c.step(&m, &r), &mut buf);
+        out.extend_from_slice(&buf);
+    }
+    Ok(out)
 }
 
 /// Write every case under `out/<scenario>-<ff>/`; returns `(case directory name, ticks)`.

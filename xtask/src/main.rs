@@ -2,22 +2,32 @@
 //!
 //! - `test`: everything CI runs, on a fresh clone — installs the cross targets, then format and
 //!   lint checks, host tests (unit, integration, doc, benchmarks in test mode), release cross
-//!   builds of the firmware-side crates for Cortex-M4F and Cortex-M0+, and the link-time check
-//!   that `validate` and `step` keep no panic path (`boards/no-panic-check`).
+//!   builds of the firmware-side crates for Cortex-M4F, Cortex-M0+ and Cortex-M3, and the
+//!   link-time check that `validate` and `step` (f32 and fixed point) keep no panic path
+//!   (`boards/no-panic-check`).
 //! - `bench`: the criterion benchmarks of `fw-core`'s step.
-//! - `firmware-report`: build the Cortex-M4F firmware and write `target/firmware-report.md`
-//!   (instructions per step, flash/RAM, stack high-water marks).
+//! - `firmware-report`: build the Cortex-M4F and the FPU-less firmware and write
+//!   `target/firmware-report.md` (instructions per step, f32 on the M4F and fixed point on
+//!   Cortex-M3/M0+; flash/RAM, stack high-water marks).
 //!
 //! `test` also builds the QEMU firmware (`boards/qemu-m4f`) and runs the processor-in-the-loop
 //! agreement test: host-sim's closed-loop streams replayed on the emulated MCU must reproduce the
 //! host's `f32` outputs byte for byte. It installs what that needs: `qemu-system-arm` (Debian),
-//! the `llvm-tools` rustup component, `flip-link`.
+//! the `llvm-tools` rustup component, `flip-link`. The fixed-point (`Q32`) controller gets the
+//! same treatment without an FPU (`boards/qemu-nofpu`, built for Cortex-M3 and Cortex-M0+, run
+//! on QEMU's Cortex-M3 `mps2-an385`): its outputs must equal the host's `Q32` outputs to the bit.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-/// Cross targets every firmware-side crate must build for.
-const TARGETS: &[&str] = &["thumbv7em-none-eabihf", "thumbv6m-none-eabi"];
+/// Cross targets every firmware-side crate must build for: Cortex-M4F, Cortex-M0+, Cortex-M3.
+const TARGETS: &[&str] = &["thumbv7em-none-eabihf", "thumbv6m-none-eabi", "thumbv7m-none-eabi"];
+
+/// The FPU-less firmware's targets (`boards/qemu-nofpu`, fixed point).
+const NOFPU_TARGETS: &[&str] = &["thumbv7m-none-eabi", "thumbv6m-none-eabi"];
+
+/// QEMU's Cortex-M3 machine, which runs both FPU-less builds (ARMv6-M is a subset of ARMv7-M).
+const NOFPU_MACHINE: &[&str] = &["-cpu", "cortex-m3", "-machine", "mps2-an385"];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
@@ -86,13 +96,37 @@ fn build_firmware() -> Result<(), String> {
     run("QEMU Cortex-M4F firmware (boards/qemu-m4f)", c)
 }
 
+fn nofpu_dir() -> PathBuf {
+    root().join("boards/qemu-nofpu")
+}
+
+fn build_nofpu_firmware() -> Result<(), String> {
+    for target in NOFPU_TARGETS {
+        let mut c = cargo();
+        c.current_dir(nofpu_dir()).args(["build", "--release", "--target", target, "--target-dir"]);
+        c.arg(root().join("target"));
+        run(&format!("FPU-less fixed-point firmware (boards/qemu-nofpu), {target}"), c)?;
+    }
+    Ok(())
+}
+
 fn elf(bin: &str) -> PathBuf {
-    root().join("target/thumbv7em-none-eabihf/release").join(bin)
+    elf_for("thumbv7em-none-eabihf", bin)
+}
+
+fn elf_for(target: &str, bin: &str) -> PathBuf {
+    root().join("target").join(target).join("release").join(bin)
 }
 
 fn qemu(kernel: &Path, cwd: &Path) -> Result<String, String> {
+    qemu_on(&["-cpu", "cortex-m4", "-machine", "mps2-an386"], kernel, cwd)
+}
+
+fn qemu_on(machine: &[&str], kernel: &Path, cwd: &Path) -> Result<String, String> {
     let out = Command::new("timeout")
-        .args(["300", "qemu-system-arm", "-cpu", "cortex-m4", "-machine", "mps2-an386", "-nographic"])
+        .args(["300", "qemu-system-arm"])
+        .args(machine)
+        .arg("-nographic")
         .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
         .arg(kernel)
         .current_dir(cwd)
@@ -166,6 +200,22 @@ fn pil() -> Result<(), String> {
             ));
         }
         eprintln!("    {name}: {} output bytes identical ({})", got.len(), log.trim());
+        for target in NOFPU_TARGETS {
+            let _ = std::fs::remove_file(case.join("pil_q32_out.bin"));
+            let log = qemu_on(NOFPU_MACHINE, &elf_for(target, "pil"), &case)?;
+            let got = std::fs::read(case.join("pil_q32_out.bin")).map_err(|e| format!("{}: {e}", case.display()))?;
+            let want =
+                std::fs::read(case.join("expected_q32.bin")).map_err(|e| format!("{}: {e}", case.display()))?;
+            if got != want {
+                let first = got.iter().zip(&want).position(|(a, b)| a != b);
+                return Err(format!(
+                    "PIL {name}: {target} fixed-point outputs differ from the host Q32 step (lengths {} vs {}, first differing byte {first:?})",
+                    got.len(),
+                    want.len()
+                ));
+            }
+            eprintln!("    {name}: {target} Q32, {} output bytes identical ({})", got.len(), log.trim());
+        }
     }
     Ok(())
 }
@@ -192,48 +242,105 @@ fn llvm_tool(name: &str) -> Result<PathBuf, String> {
     Err(format!("{name} not found under {}: rustup component add llvm-tools", lib.display()))
 }
 
+/// Run the counting plugin on `elf` under `machine` (`None`: the tool's default, the M4F); returns
+/// `(marker overhead, rows)`, a row being the label without its tick and the counts of its ticks
+/// with the overhead subtracted.
+fn instruction_counts(tool: &Path, elf: &Path, machine: Option<&str>) -> Result<(u64, Vec<(String, Vec<u64>)>), String> {
+    let mut c = Command::new(tool);
+    c.arg(elf);
+    if let Some(m) = machine {
+        c.env("QEMU_MACHINE", m);
+    }
+    let out = c.output().map_err(|e| format!("{}: {e}", tool.display()))?;
+    if !out.status.success() {
+        return Err(format!("{}: failed: {}", tool.display(), String::from_utf8_lossy(&out.stderr)));
+    }
+    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    if let Some(e) = text.lines().find(|l| l.starts_with("error ")) {
+        return Err(format!("{}: {e}", elf.display()));
+    }
+    let labels: Vec<String> = text.lines().filter_map(|l| l.strip_prefix("label ").map(str::to_string)).collect();
+    let counts: Vec<u64> = text
+        .lines()
+        .filter(|l| l.starts_with("region "))
+        .filter_map(|l| l.split(':').nth(1)?.trim().strip_suffix(" insns")?.parse().ok())
+        .collect();
+    if labels.len() != counts.len() || counts.len() < 2 {
+        return Err(format!("{}: {} labels but {} counted regions\n{text}", elf.display(), labels.len(), counts.len()));
+    }
+    let overhead = counts[0];
+    let mut rows: Vec<(String, Vec<u64>)> = Vec::new();
+    for (label, count) in labels.iter().zip(&counts).skip(1) {
+        let key = label.rsplit_once(" tick=").map_or(label.as_str(), |(k, _)| k).to_string();
+        match rows.last_mut() {
+            Some((k, v)) if *k == key => v.push(count.saturating_sub(overhead)),
+            _ => rows.push((key, vec![count.saturating_sub(overhead)])),
+        }
+    }
+    Ok((overhead, rows))
+}
+
+fn counts_list(v: &[u64]) -> String {
+    v.iter().map(u64::to_string).collect::<Vec<_>>().join(" / ")
+}
+
+/// Instructions per step of the fixed-point controller (and, for comparison, `Q16` and soft-float
+/// `f32`) without an FPU: the thumbv7m (Cortex-M3) and thumbv6m (Cortex-M0/M0+) builds of
+/// `boards/qemu-nofpu`, both run on QEMU's Cortex-M3 model.
+fn nofpu_report(tool: &Path) -> Result<String, String> {
+    let machine = NOFPU_MACHINE.join(" ");
+    let mut per_target = Vec::new();
+    for target in NOFPU_TARGETS {
+        per_target.push(instruction_counts(tool, &elf_for(target, "insn"), Some(&machine))?);
+    }
+    let mut md = format!(
+        "## Without an FPU: fixed point (QEMU `{machine}`)\n\n\
+         Instructions per `Controller::step`, same configurations as above (static K_v), three ticks each, \
+         marker overhead subtracted. `q32` is fw-core's `I32F32` scalar, `q16` `I16F16`, `f32-soft` the f32 \
+         controller in software floating point. The thumbv6m build is the Cortex-M0/M0+ code: ARMv6-M is a \
+         subset of ARMv7-M, so the M3 model executes it instruction for instruction (QEMU's Cortex-M0 machine, \
+         `microbit`, gives identical counts for the 1- and 2-joint shapes but has too little RAM for 6).\n\n\
+         | arm | M | feedforward | scalar | thumbv7m (M3) | thumbv6m (M0+) |\n|---|---|---|---|---|---|\n"
+    );
+    let (m3, m0) = (&per_target[0].1, &per_target[1].1);
+    for (key, v3) in m3 {
+        let v0 = m0.iter().find(|(k, _)| k == key).map(|(_, v)| counts_list(v)).unwrap_or_default();
+        let parts: Vec<&str> = key.split(' ').collect();
+        md += &format!(
+            "| {} | {} | {} | {} | {} | {} |\n",
+            parts.first().unwrap_or(&""),
+            parts.get(1).map_or("", |m| m.trim_start_matches("M=")),
+            parts.get(2).unwrap_or(&""),
+            parts.get(3).unwrap_or(&""),
+            counts_list(v3),
+            v0
+        );
+    }
+    Ok(md + "\n")
+}
+
 /// Instruction counts, footprint and stack figures as a Markdown report.
 fn firmware_report() -> Result<String, String> {
     let mut md = String::from("# fw-core firmware figures (Cortex-M4F, QEMU mps2-an386, release, LTO)\n\n");
     match insn_count_tool() {
         Some(tool) => {
-            let out = Command::new(&tool).arg(elf("insn")).output().map_err(|e| format!("{}: {e}", tool.display()))?;
-            if !out.status.success() {
-                return Err(format!("{}: failed: {}", tool.display(), String::from_utf8_lossy(&out.stderr)));
-            }
-            let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-            let labels: Vec<String> =
-                text.lines().filter_map(|l| l.strip_prefix("label ").map(str::to_string)).collect();
-            let counts: Vec<u64> = text
-                .lines()
-                .filter(|l| l.starts_with("region "))
-                .filter_map(|l| l.split(':').nth(1)?.trim().strip_suffix(" insns")?.parse().ok())
-                .collect();
-            let overhead = counts.first().copied().unwrap_or(0);
+            let (overhead, rows) = instruction_counts(&tool, &elf("insn"), None)?;
             md += &format!(
                 "Instructions per `Controller::step` (f32, static K_v; marker overhead of {overhead} subtracted; \
                  counts are deterministic, three different ticks each):\n\n| arm | M | feedforward | instructions |\n|---|---|---|---|\n"
             );
-            let mut rows: Vec<(String, Vec<u64>)> = Vec::new();
-            for (label, count) in labels.iter().zip(&counts).skip(1) {
-                let key = label.rsplit_once(" tick=").map_or(label.as_str(), |(k, _)| k).to_string();
-                match rows.last_mut() {
-                    Some((k, v)) if *k == key => v.push(count.saturating_sub(overhead)),
-                    _ => rows.push((key, vec![count.saturating_sub(overhead)])),
-                }
-            }
             for (key, v) in rows {
                 let parts: Vec<&str> = key.split(' ').collect();
-                let list: Vec<String> = v.iter().map(u64::to_string).collect();
                 md += &format!(
                     "| {} | {} | {} | {} |\n",
                     parts.first().unwrap_or(&""),
                     parts.get(1).map_or("", |m| m.trim_start_matches("M=")),
                     parts.get(2).unwrap_or(&""),
-                    list.join(" / ")
+                    counts_list(&v)
                 );
             }
             md += "\n";
+            md += &nofpu_report(&tool)?;
         }
         None => md += "Instruction counts skipped: qemu-insn-count tool not found (set QEMU_INSN_COUNT).\n\n",
     }
@@ -271,7 +378,7 @@ fn test() -> Result<(), String> {
     let mut c = cargo();
     c.args(["fmt", "--all", "--", "--check"]);
     run("format check", c)?;
-    for krate in ["boards/no-panic-check", "boards/qemu-m4f", "boards/b-g431b-esc1"] {
+    for krate in ["boards/no-panic-check", "boards/qemu-m4f", "boards/qemu-nofpu", "boards/b-g431b-esc1"] {
         let mut c = cargo();
         c.args(["fmt", "--manifest-path"]).arg(root().join(krate).join("Cargo.toml")).args(["--", "--check"]);
         run(&format!("format check, {krate}"), c)?;
@@ -310,6 +417,11 @@ fn test() -> Result<(), String> {
     c.current_dir(firmware_dir()).args(["clippy", "--release", "--target-dir"]).arg(root().join("target"));
     c.args(["--", "-D", "warnings"]);
     run("clippy, boards/qemu-m4f", c)?;
+    build_nofpu_firmware()?;
+    let mut c = cargo();
+    c.current_dir(nofpu_dir()).args(["clippy", "--release", "--target", "thumbv7m-none-eabi", "--target-dir"]);
+    c.arg(root().join("target")).args(["--", "-D", "warnings"]);
+    run("clippy, boards/qemu-nofpu", c)?;
     let board = root().join("boards/b-g431b-esc1");
     let mut c = cargo();
     c.current_dir(&board).args(["clippy", "--release", "--target-dir"]).arg(root().join("target"));
@@ -343,6 +455,7 @@ fn main() -> ExitCode {
         Some("bench") => bench(&args[1..]),
         Some("firmware-report") => ensure_firmware_tools()
             .and_then(|()| build_firmware())
+            .and_then(|()| build_nofpu_firmware())
             .and_then(|()| firmware_report())
             .and_then(|md| write_report(&md)),
         _ => Err("usage: cargo xtask <test|bench [criterion args]|firmware-report>".into()),

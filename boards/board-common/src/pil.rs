@@ -12,10 +12,17 @@
 //!
 //! Output per tick: `u, u_ff, θ_md, θ̇_md` (4 × `M` × f32), saturated mask, inexact mask, fault
 //! code, fault joint (4 × u8).
+//!
+//! The fixed-point (`Q32`) replay reads the same input: each `f32` tick value is converted with
+//! [`tick_to_q32`] (exact widening to `f64`, then `Q32::from_f64`, an integer-exact rounding), and
+//! writes [`output_len_q32`] bytes per tick: the four arrays as `Q32` raw bits (i64), then the
+//! same 4 × u8. Integer arithmetic is the same on every target, so host and MCU must agree to
+//! the bit.
 
 use fw_core::blob::blob_len;
 use fw_core::{
-    ArmModelSpec, BlobError, Config, FeedforwardSpec, Limits, Measurement, Output, Reference, VelocityFeedbackSpec,
+    ArmModelSpec, BlobError, Config, FeedforwardSpec, Limits, Measurement, Output, Q32, Real, Reference,
+    VelocityFeedbackSpec,
 };
 
 /// `PIL1`.
@@ -32,6 +39,10 @@ pub const fn tick_len(m: usize) -> usize {
 /// Bytes of one output tick.
 pub const fn output_len(m: usize) -> usize {
     4 * m * 4 + 4
+}
+/// Bytes of one fixed-point output tick.
+pub const fn output_len_q32(m: usize) -> usize {
+    4 * m * 8 + 4
 }
 
 /// Why a stream could not be read.
@@ -231,6 +242,35 @@ pub fn encode_output<const M: usize>(o: &Output<f32, M>, out: &mut [u8]) {
     let mut w = W { buf: out, at: 0 };
     for a in [&o.torque_nm, &o.feedforward_torque_nm, &o.motor_angle_desired_rad, &o.motor_velocity_desired_rad_per_s] {
         w.f32s(a);
+    }
+    let (code, joint) = o.fault.map_or((0, 0), |f| (f.code as u8, f.joint));
+    w.put(&[o.saturated.0, o.feedforward_inexact.0, code, joint]);
+}
+
+/// An `f32` tick as the fixed-point controller reads it (host and firmware alike).
+pub fn tick_to_q32<const M: usize>(
+    m: &Measurement<f32, M>,
+    r: &Reference<f32, M>,
+) -> (Measurement<Q32, M>, Reference<Q32, M>) {
+    let c = |v: &[f32; M]| v.map(|x| Q32::from_f64(f64::from(x)));
+    (
+        Measurement {
+            link_angle_rad: c(&m.link_angle_rad),
+            link_velocity_rad_per_s: c(&m.link_velocity_rad_per_s),
+            motor_angle_rad: c(&m.motor_angle_rad),
+            motor_velocity_rad_per_s: c(&m.motor_velocity_rad_per_s),
+        },
+        Reference { link_angle_rad: c(&r.link_angle_rad), link_velocity_rad_per_s: c(&r.link_velocity_rad_per_s) },
+    )
+}
+
+/// Write one fixed-point output tick (at least [`output_len_q32`] bytes).
+pub fn encode_output_q32<const M: usize>(o: &Output<Q32, M>, out: &mut [u8]) {
+    let mut w = W { buf: out, at: 0 };
+    for a in [&o.torque_nm, &o.feedforward_torque_nm, &o.motor_angle_desired_rad, &o.motor_velocity_desired_rad_per_s] {
+        for x in a {
+            w.put(&x.to_bits().to_le_bytes());
+        }
     }
     let (code, joint) = o.fault.map_or((0, 0), |f| (f.code as u8, f.joint));
     w.put(&[o.saturated.0, o.feedforward_inexact.0, code, joint]);

@@ -1,6 +1,7 @@
 //! Instructions per `step` without an FPU: for each shipped shape (spong1 M=1, planar2 M=2,
-//! puma6 M=6) and feedforward (rigid, FF7, FF8), the fixed-point (`Q32`) and the soft-float
-//! `f32` controller step between `region_start`/`region_end` on three different warmed-up ticks.
+//! puma6 M=6) and feedforward (rigid, FF7, FF8), the fixed-point (`Q32`) controller — and for
+//! comparison `Q16` (`I16F16`) and the soft-float `f32` controller on spong1 and puma6 — steps
+//! between `region_start`/`region_end` on three different warmed-up ticks.
 //! Prints one label line per counted region, in order; the counting plugin prints the counts.
 //! The first region is empty (marker overhead).
 #![no_std]
@@ -9,7 +10,7 @@
 use board_common::arms;
 use core::hint::black_box;
 use cortex_m_rt::entry;
-use fw_core::{ArmModelSpec, Controller, FeedforwardSpec, Q32, Real};
+use fw_core::{ArmModelSpec, Controller, FeedforwardSpec, Q16, Q32, Real};
 use qemu_nofpu::{config, inputs, region_end, region_start};
 use semihosting::println;
 
@@ -63,6 +64,8 @@ fn main() -> ! {
     measure::<Q32, 1>("q32", "spong1", arms::spong1::ARM_MODEL);
     measure::<Q32, 2>("q32", "planar2", arms::planar2::ARM_MODEL);
     measure::<Q32, 6>("q32", "puma6", arms::puma6::ARM_MODEL);
+    measure::<Q16, 1>("q16", "spong1", arms::spong1::ARM_MODEL);
+    measure::<Q16, 6>("q16", "puma6", arms::puma6::ARM_MODEL);
     measure::<f32, 1>("f32-soft", "spong1", arms::spong1::ARM_MODEL);
     measure::<f32, 6>("f32-soft", "puma6", arms::puma6::ARM_MODEL);
     semihosting::process::exit(0)
