@@ -63,7 +63,11 @@ pub const COEFFICIENT_MAX_RELATIVE_ROUNDING: f64 = 0.01;
 /// `value` converts to `S` without saturating or overflowing (absolute quantities: angles,
 /// lengths, masses, torques, worst-case signal magnitudes).
 pub(crate) fn fits<S: Real>(value: f64, field: Field, joint: usize) -> Result<(), ConfigError> {
-    if S::from_f64(value).is_finite() { Ok(()) } else { Err(ConfigError::OutOfScalarRange { field, joint: joint as u8 }) }
+    if S::from_f64(value).is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError::OutOfScalarRange { field, joint: joint as u8 })
+    }
 }
 
 /// [`fits`], and a non-zero `value` rounds by at most [`COEFFICIENT_MAX_RELATIVE_ROUNDING`].

@@ -8,8 +8,8 @@
 use crate::error::{ConfigError, Field};
 use crate::linalg::{self, BlockMatrix, Mat};
 use crate::model::ArmModel;
-use crate::spring::SpringLaw;
 use crate::scalar::Real;
+use crate::spring::SpringLaw;
 
 /// The matrix `R` of the split `r(θ) = r̄(θ) + Rθ` (3.9), in `M × M` blocks.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -266,9 +266,7 @@ pub fn ff8<S: Real, const M: usize>(
         // R = R_spring: θ_md = N θ_ld + r̄_1/(K N), θ̇_md = N θ̇_ld + (d/dt r̄_1)/(K N),
         // u_ff = r̄_2 + r̄_1/N.
         return FeedforwardOutput {
-            motor_angle_desired_rad: core::array::from_fn(|i| {
-                n[i] * link_angle_desired_rad[i] + rbar1[i] * inv_kn[i]
-            }),
+            motor_angle_desired_rad: core::array::from_fn(|i| n[i] * link_angle_desired_rad[i] + rbar1[i] * inv_kn[i]),
             motor_velocity_desired_rad_per_s: core::array::from_fn(|i| {
                 n[i] * link_velocity_desired_rad_per_s[i] + rbar1_rate[i] * inv_kn[i]
             }),

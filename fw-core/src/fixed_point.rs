@@ -139,7 +139,10 @@ pub fn mul_q32_bits(a: i64, b: i64) -> i64 {
         let (ah, al) = ((a >> 32) as i32, a as u32);
         let (bh, bl) = ((b >> 32) as i32, b as u32);
         // |ah bh| < 2^30, |ah bl|, |al bh| < 2^47: the sum stays below 2^63.
-        return (i64::from(ah * bh) << 32) + mul_small_u32(ah, bl) + mul_small_u32(bh, al) + i64::from(mul_u32_high(al, bl));
+        return (i64::from(ah * bh) << 32)
+            + mul_small_u32(ah, bl)
+            + mul_small_u32(bh, al)
+            + i64::from(mul_u32_high(al, bl));
     }
     mul_q32_bits_wide(a, b)
 }
@@ -388,9 +391,8 @@ const fn sin_table() -> [u32; SIN_TABLE_SEGMENTS + 1] {
 pub fn sin_cos_q32(x_bits: i64) -> (i64, i64) {
     let whole_rad = x_bits >> Q32_FRAC_BITS; // floor
     let fraction = x_bits as u64 & 0xFFFF_FFFF;
-    let turn = (whole_rad as u64)
-        .wrapping_mul(TURNS_PER_RAD_Q64)
-        .wrapping_add((fraction * TURNS_PER_RAD_Q32_GUARD2) >> 2);
+    let turn =
+        (whole_rad as u64).wrapping_mul(TURNS_PER_RAD_Q64).wrapping_add((fraction * TURNS_PER_RAD_Q32_GUARD2) >> 2);
     let quadrant = (turn >> QUADRANT_SHIFT) as u32;
     let in_quadrant = turn & ((1u64 << QUADRANT_SHIFT) - 1);
     let k = (in_quadrant >> SEGMENT_SHIFT) as usize;
@@ -483,7 +485,8 @@ mod tests {
     fn the_armv6m_partial_product_forms_are_exact() {
         // Edges, then a deterministic pseudo-random sweep (xorshift64*).
         let edges = [0u32, 1, 0xFFFF, 0x1_0000, 0x8000_0000, 0xFFFF_FFFF, 0x7FFF_FFFF, 0xFFFF_0000, 0x0000_FFFF];
-        let mut pairs: std::vec::Vec<(u32, u32)> = edges.iter().flat_map(|&a| edges.iter().map(move |&b| (a, b))).collect();
+        let mut pairs: std::vec::Vec<(u32, u32)> =
+            edges.iter().flat_map(|&a| edges.iter().map(move |&b| (a, b))).collect();
         let mut x = 0x9E37_79B9_7F4A_7C15u64;
         for _ in 0..1_000_000 {
             x ^= x >> 12;

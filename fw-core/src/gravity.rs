@@ -224,8 +224,7 @@ impl<const M: usize> GravityModel<f64, M> {
     /// (each subtree's first moment is at most the sum of its parts').
     pub(crate) fn torque_bound_nm(&self) -> f64 {
         let norm = |v: &[f64; 3]| libm::sqrt(v.iter().map(|x| x * x).sum());
-        let moments: f64 =
-            (0..M).map(|i| norm(&self.link_first_moment[i]) + norm(&self.carried_first_moment[i])).sum();
+        let moments: f64 = (0..M).map(|i| norm(&self.link_first_moment[i]) + norm(&self.carried_first_moment[i])).sum();
         norm(&self.gravity_m_per_s2) * moments
     }
 

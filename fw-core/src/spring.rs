@@ -549,7 +549,9 @@ mod tests {
 
     #[test]
     fn potential_energy_is_the_integral_of_torque() {
-        for law in [harmonic(), cubic(), SpringLaw::Linear { stiffness_nm_per_rad: 3.0, compliance_rad_per_nm: 1.0 / 3.0 }] {
+        for law in
+            [harmonic(), cubic(), SpringLaw::Linear { stiffness_nm_per_rad: 3.0, compliance_rad_per_nm: 1.0 / 3.0 }]
+        {
             for &d in &[-0.25, -0.05, 0.01, 0.08, 0.2] {
                 // Simpson on a fine grid.
                 let n = 20_000;

@@ -187,7 +187,8 @@ fn f32_torque_bound_nm<const M: usize>(cfg: &Config<M>) -> f64 {
             let d = j as f64 * 1e-4; // |δ| ≤ 0.5 rad covers the ±0.3 rad twist plus gravity
             let h = 1e-7;
             slope_excess = slope_excess.max((law.stiffness_nm_per_rad(d) - k0).abs());
-            curvature = curvature.max(((law.stiffness_nm_per_rad(d + h) - law.stiffness_nm_per_rad(d - h)) / (2.0 * h)).abs());
+            curvature =
+                curvature.max(((law.stiffness_nm_per_rad(d + h) - law.stiffness_nm_per_rad(d - h)) / (2.0 * h)).abs());
         }
         let dd = 4.0 * u * n * 7.0;
         let ff8 = if matches!(cfg.feedforward, FeedforwardSpec::Ff8 { .. }) {
@@ -228,10 +229,14 @@ fn distances<const M: usize>(cfg: &Config<M>, t: &Tick<M>) -> Distances {
         motor_angle_rad: back(mq.motor_angle_rad),
         motor_velocity_rad_per_s: back(mq.motor_velocity_rad_per_s),
     };
-    let r64q = Reference { link_angle_rad: back(rq.link_angle_rad), link_velocity_rad_per_s: back(rq.link_velocity_rad_per_s) };
+    let r64q = Reference {
+        link_angle_rad: back(rq.link_angle_rad),
+        link_velocity_rad_per_s: back(rq.link_velocity_rad_per_s),
+    };
     let mut d = Distances::default();
     for _ in 0..3 {
-        let (oq, o32, o64, o64q) = (cq.step(&mq, &rq), c32.step(&m32, &r32), c64.step(&m64, &r64), c64q.step(&m64q, &r64q));
+        let (oq, o32, o64, o64q) =
+            (cq.step(&mq, &rq), c32.step(&m32, &r32), c64.step(&m64, &r64), c64q.step(&m64q, &r64q));
         assert!(oq.fault.is_none() && o32.fault.is_none() && o64.fault.is_none());
         assert_eq!(oq.feedforward_inexact, JointMask(0));
         for i in 0..M {
@@ -334,7 +339,13 @@ fn torque_saturates_exactly_at_the_limit_in_both_directions() {
     // Just inside: 2 N·m/rad × 2.4 rad below the limit, not saturated.
     let mut c: Controller<Q32, 1> = cfg.validate().unwrap();
     let out = c.step(&Measurement { motor_angle_rad: [q(-1.0)], ..Measurement::default() }, &Reference::default());
-    assert!(!out.saturated.contains(0) && (out.torque_nm[0].to_f64() - (2.0 + out.feedforward_torque_nm[0].to_f64() + 2.0 * out.motor_angle_desired_rad[0].to_f64())).abs() < 1e-6);
+    assert!(
+        !out.saturated.contains(0)
+            && (out.torque_nm[0].to_f64()
+                - (2.0 + out.feedforward_torque_nm[0].to_f64() + 2.0 * out.motor_angle_desired_rad[0].to_f64()))
+            .abs()
+                < 1e-6
+    );
 }
 
 #[test]
@@ -450,8 +461,10 @@ fn the_lead_lag_filter_runs_in_fixed_point_with_its_dc_gain() {
     let (mut worst, mut last) = (0.0f64, 0.0);
     for k in 0..20_000 {
         let w = if k < 10_000 { 30.0 } else { -12.0 };
-        let out = cq.step(&Measurement { motor_velocity_rad_per_s: [q(w)], ..Measurement::default() }, &Reference::default());
-        let o64 = c64.step(&Measurement { motor_velocity_rad_per_s: [w], ..Measurement::default() }, &Reference::default());
+        let out =
+            cq.step(&Measurement { motor_velocity_rad_per_s: [q(w)], ..Measurement::default() }, &Reference::default());
+        let o64 =
+            c64.step(&Measurement { motor_velocity_rad_per_s: [w], ..Measurement::default() }, &Reference::default());
         worst = worst.max((out.torque_nm[0].to_f64() - o64.torque_nm[0]).abs());
         // u = u_ff − K_p (0 − θ_md) − y, K_p = 2: the filter output y.
         last = out.feedforward_torque_nm[0].to_f64() + 2.0 * out.motor_angle_desired_rad[0].to_f64()

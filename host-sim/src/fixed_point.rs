@@ -104,7 +104,10 @@ fn replay<S: Real, const M: usize>(config: &Config<M>, stream: &Stream<M>) -> Re
                 motor_angle_rad: cv(&m.motor_angle_rad),
                 motor_velocity_rad_per_s: cv(&m.motor_velocity_rad_per_s),
             };
-            let r = Reference { link_angle_rad: cv(&r.link_angle_rad), link_velocity_rad_per_s: cv(&r.link_velocity_rad_per_s) };
+            let r = Reference {
+                link_angle_rad: cv(&r.link_angle_rad),
+                link_velocity_rad_per_s: cv(&r.link_velocity_rad_per_s),
+            };
             c.step(&m, &r).torque_nm.map(S::to_f64)
         })
         .collect())
@@ -114,8 +117,12 @@ fn flat<const M: usize>(a: &[[f64; M]], b: &[[f64; M]]) -> impl Iterator<Item = 
     a.iter().zip(b).flat_map(|(x, y)| x.iter().copied().zip(y.iter().copied()))
 }
 
-fn compare_streams<S: Real, const M: usize>(config: &Config<M>, stream: &Stream<M>) -> Result<StreamComparison, String> {
-    let (uf, u32_, u64_) = (replay::<S, M>(config, stream)?, replay::<f32, M>(config, stream)?, replay::<f64, M>(config, stream)?);
+fn compare_streams<S: Real, const M: usize>(
+    config: &Config<M>,
+    stream: &Stream<M>,
+) -> Result<StreamComparison, String> {
+    let (uf, u32_, u64_) =
+        (replay::<S, M>(config, stream)?, replay::<f32, M>(config, stream)?, replay::<f64, M>(config, stream)?);
     Ok(StreamComparison {
         ticks: stream.len(),
         fixed_vs_f32: Difference::of(flat(&uf, &u32_)),
@@ -187,7 +194,10 @@ fn closed_loop_run<S: Real, const M: usize>(
                     motor_angle_rad: w(&m.motor_angle_rad),
                     motor_velocity_rad_per_s: w(&m.motor_velocity_rad_per_s),
                 },
-                Reference { link_angle_rad: w(&r.link_angle_rad), link_velocity_rad_per_s: w(&r.link_velocity_rad_per_s) },
+                Reference {
+                    link_angle_rad: w(&r.link_angle_rad),
+                    link_velocity_rad_per_s: w(&r.link_velocity_rad_per_s),
+                },
             ));
         },
     )

@@ -204,8 +204,7 @@ fn pil() -> Result<(), String> {
             let _ = std::fs::remove_file(case.join("pil_q32_out.bin"));
             let log = qemu_on(NOFPU_MACHINE, &elf_for(target, "pil"), &case)?;
             let got = std::fs::read(case.join("pil_q32_out.bin")).map_err(|e| format!("{}: {e}", case.display()))?;
-            let want =
-                std::fs::read(case.join("expected_q32.bin")).map_err(|e| format!("{}: {e}", case.display()))?;
+            let want = std::fs::read(case.join("expected_q32.bin")).map_err(|e| format!("{}: {e}", case.display()))?;
             if got != want {
                 let first = got.iter().zip(&want).position(|(a, b)| a != b);
                 return Err(format!(
@@ -242,10 +241,12 @@ fn llvm_tool(name: &str) -> Result<PathBuf, String> {
     Err(format!("{name} not found under {}: rustup component add llvm-tools", lib.display()))
 }
 
+/// A measured shape: its label without the tick, and the counts of its ticks.
+type CountRow = (String, Vec<u64>);
+
 /// Run the counting plugin on `elf` under `machine` (`None`: the tool's default, the M4F); returns
-/// `(marker overhead, rows)`, a row being the label without its tick and the counts of its ticks
-/// with the overhead subtracted.
-fn instruction_counts(tool: &Path, elf: &Path, machine: Option<&str>) -> Result<(u64, Vec<(String, Vec<u64>)>), String> {
+/// the marker overhead and the rows, overhead subtracted.
+fn instruction_counts(tool: &Path, elf: &Path, machine: Option<&str>) -> Result<(u64, Vec<CountRow>), String> {
     let mut c = Command::new(tool);
     c.arg(elf);
     if let Some(m) = machine {
@@ -269,7 +270,7 @@ fn instruction_counts(tool: &Path, elf: &Path, machine: Option<&str>) -> Result<
         return Err(format!("{}: {} labels but {} counted regions\n{text}", elf.display(), labels.len(), counts.len()));
     }
     let overhead = counts[0];
-    let mut rows: Vec<(String, Vec<u64>)> = Vec::new();
+    let mut rows: Vec<CountRow> = Vec::new();
     for (label, count) in labels.iter().zip(&counts).skip(1) {
         let key = label.rsplit_once(" tick=").map_or(label.as_str(), |(k, _)| k).to_string();
         match rows.last_mut() {

@@ -47,6 +47,10 @@ int main(void) {
     cfg.joints = 9;
     printf("bad_joints_code = %d\n", (int)fwc_init(&ctl, &cfg, &err));
     fill(&cfg);
+    cfg.torque_limit_nm[0] = 1e39; /* beyond f32 */
+    code = (int)fwc_init(&ctl, &cfg, &err);
+    printf("huge_torque_limit_code = %d\nhuge_torque_limit_field = %d\n", code, (int)err.field);
+    fill(&cfg);
     if (fwc_init(&ctl, &cfg, &err) != FWC_OK) {
         printf("init failed: %d\n", (int)err.code);
         return 1;

@@ -131,6 +131,16 @@
 #define FWC_E_FILTER_NOT_PASSIVE -20
 
 /**
+ * A parameter (or a signal bound derived from the limits) exceeds the scalar's range.
+ */
+#define FWC_E_OUT_OF_SCALAR_RANGE -21
+
+/**
+ * A gain, ratio or limit rounds by more than 1 % in the scalar (subnormal in `f32`).
+ */
+#define FWC_E_BELOW_SCALAR_RESOLUTION -22
+
+/**
  * Storage for a controller (opaque to C; `u64` words for 8-byte alignment).
  */
 struct fwc_controller {

@@ -204,6 +204,10 @@ pub const FWC_E_ASSUMPTION_6_1_MOTOR_BLOCK: i32 = -18;
 pub const FWC_E_ASSUMPTION_6_1_SCHUR: i32 = -19;
 /// A velocity filter is not strictly passive.
 pub const FWC_E_FILTER_NOT_PASSIVE: i32 = -20;
+/// A parameter (or a signal bound derived from the limits) exceeds the scalar's range.
+pub const FWC_E_OUT_OF_SCALAR_RANGE: i32 = -21;
+/// A gain, ratio or limit rounds by more than 1 % in the scalar (subnormal in `f32`).
+pub const FWC_E_BELOW_SCALAR_RESOLUTION: i32 = -22;
 
 /// Storage for a controller (opaque to C; `u64` words for 8-byte alignment).
 #[repr(C)]
@@ -247,6 +251,10 @@ fn error_of(e: ConfigError) -> fwc_error {
         ConfigError::Assumption61Violated { block: PdBlock::MotorBlock } => (FWC_E_ASSUMPTION_6_1_MOTOR_BLOCK, 0, 0),
         ConfigError::Assumption61Violated { block: PdBlock::SchurComplement } => (FWC_E_ASSUMPTION_6_1_SCHUR, 0, 0),
         ConfigError::FilterNotStrictlyPassive { joint, .. } => (FWC_E_FILTER_NOT_PASSIVE, 0, joint),
+        ConfigError::OutOfScalarRange { field, joint } => (FWC_E_OUT_OF_SCALAR_RANGE, field_index(field), joint),
+        ConfigError::BelowScalarResolution { field, joint } => {
+            (FWC_E_BELOW_SCALAR_RESOLUTION, field_index(field), joint)
+        }
     };
     fwc_error { code, field, joint }
 }

@@ -110,6 +110,9 @@ fn c_program_runs_a_closed_loop_through_the_static_library() {
     assert_eq!(value("bad_gear_ratio_code"), -11.0);
     assert_eq!(value("bad_gear_ratio_field"), 1.0);
     assert_eq!(value("bad_joints_code"), -2.0);
+    // A value beyond f32's range is a typed error, not an infinite limit (torque limit: field 16).
+    assert_eq!(value("huge_torque_limit_code"), -21.0);
+    assert_eq!(value("huge_torque_limit_field"), 16.0);
     // FF7 holds the link where asked: the final error converges to zero (gravity and spring
     // compensated), and the move is tracked to a few mrad.
     assert!(value("final_error_rad").abs() < 1e-4, "{text}");

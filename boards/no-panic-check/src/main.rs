@@ -37,9 +37,10 @@ fn limits<const M: usize>() -> Limits<f64, M> {
     }
 }
 
-fn exercise<S: Real, const M: usize>(
-    step: fn(&mut Controller<S, M>, &Measurement<S, M>, &Reference<S, M>) -> Output<S, M>,
-) {
+/// One of board-common's monomorphized step entry points.
+type StepFn<S, const M: usize> = fn(&mut Controller<S, M>, &Measurement<S, M>, &Reference<S, M>) -> Output<S, M>;
+
+fn exercise<S: Real, const M: usize>(step: StepFn<S, M>) {
     let joint = JointGravitySpec {
         origin_xyz_m: black_box([0.1, 0.0, 0.3]),
         origin_rpy_rad: black_box([0.2, 0.0, 0.0]),
@@ -69,7 +70,7 @@ fn exercise<S: Real, const M: usize>(
     // The blob decoder runs at start-up on the target too.
     let mut blob = [0u8; fw_core::blob::blob_len(7)];
     if model.to_blob(&mut blob).is_ok() {
-        black_box(ArmModelSpec::<M>::from_blob(black_box(&blob)));
+        let _ = black_box(ArmModelSpec::<M>::from_blob(black_box(&blob)));
     }
     for feedforward in [FeedforwardSpec::Ff7, FeedforwardSpec::Ff8 { r: None }, FeedforwardSpec::RigidNone] {
         let config = Config {
