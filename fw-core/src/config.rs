@@ -143,8 +143,11 @@ impl<const M: usize> Config<M> {
     /// Validate everything once and build the controller in scalar `S`.
     ///
     /// Checks, in order: the model; gains; the sample period; each `C_v` (strictly passive and
-    /// stable after discretization); limits; `R` (finite, symmetric; for FF8 `R_12`
-    /// invertible); Assumption 6.1 (`R + B K_p Bᵀ > 0`).
+    /// stable after discretization); limits; that every number fits `S` and resolves to
+    /// [`COEFFICIENT_MAX_RELATIVE_ROUNDING`] (model, filters — whose rounded coefficients must
+    /// still be strictly passive —, gains, limits, and the worst-case signal magnitudes of
+    /// `check_signal_ranges`); `R` (finite, symmetric; for FF8 `R_12` invertible, its products
+    /// representable); Assumption 6.1 (`R + B K_p Bᵀ > 0`, with `K_p` rounded to `S`).
     pub fn validate<S: Real>(&self) -> Result<Controller<S, M>, ConfigError> {
         let model = self.model.validate()?;
         for (i, &kp) in self.position_gain_nm_per_rad.iter().enumerate() {

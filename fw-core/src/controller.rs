@@ -16,12 +16,16 @@ pub struct Limits<S, const M: usize> {
     /// Saturation of the commanded motor torque `|u_i|`, N·m.
     pub torque_limit_nm: [S; M],
     /// Largest valid `|θ_l|` (measured and reference), rad; at most
-    /// [`crate::scalar::SIN_COS_F32_ACCURATE_RANGE_RAD`].
+    /// [`crate::scalar::SIN_COS_F32_ACCURATE_RANGE_RAD`] (the fixed-point sine is accurate over
+    /// its whole range; the limit is the same for every scalar).
     pub link_angle_limit_rad: [S; M],
     /// Largest valid `|θ̇_l|`, rad/s.
     pub link_velocity_limit_rad_per_s: [S; M],
     /// Largest valid `|θ_m|`, rad (multi-turn, motor side). In `f32` the motor angle resolution
-    /// at this magnitude is about `limit · 6e-8` rad: choose the encoder zero accordingly.
+    /// at this magnitude is about `limit · 6e-8` rad: choose the encoder zero accordingly. In
+    /// [`crate::Q32`] it is `2^-32` rad at any magnitude; the limit, and `N θ_l,max` plus the
+    /// gravity deflection (the desired motor angle), must fit `±2^31` rad — validation checks.
+    /// The link limit keeps the motor angle bounded: `θ_m = N θ_l` plus a twist.
     pub motor_angle_limit_rad: [S; M],
     /// Largest valid `|θ̇_m|`, rad/s.
     pub motor_velocity_limit_rad_per_s: [S; M],

@@ -334,6 +334,27 @@ saturating_real!(
     |q32: i64| ((q32 + (1 << (Q32_FRAC_BITS - Q16_FRAC_BITS - 1))) >> (Q32_FRAC_BITS - Q16_FRAC_BITS)) as i32
 );
 
+/// `round(2π · 2^32)`: one turn in [`Q32`] bits (0.04 LSB too small per turn).
+pub const TURN_Q32_BITS: i64 = 26_986_075_409;
+
+/// A multi-turn encoder count as a [`Q32`] angle, rad, for `2^bits_per_turn` counts per turn
+/// (`bits_per_turn ≤ 24`). Whole turns times [`TURN_Q32_BITS`] plus the count within the turn
+/// times one turn, shifted: exact to 1 LSB plus 0.04 LSB per turn, where multiplying by a
+/// rounded "rad per count" constant would err by `count · 2^-33` (2e-4 rad after 100 turns of a
+/// 14-bit encoder). Beyond `±2^31` rad it saturates (and the step faults on the motor-angle
+/// limit long before).
+#[inline]
+pub fn angle_from_counts(count: i64, bits_per_turn: u32) -> Q32 {
+    let bits = bits_per_turn.min(24);
+    let turns = count >> bits;
+    let within = count & ((1i64 << bits) - 1);
+    // |turns| < 2^26 keeps turns · TURN_Q32_BITS (< 2^35 per turn) below 2^61.
+    if turns.unsigned_abs() >= 1 << 26 {
+        return Q32::new(if turns < 0 { I32F32::MIN } else { I32F32::MAX });
+    }
+    Q32::from_bits(turns * TURN_Q32_BITS + ((within * TURN_Q32_BITS) >> bits))
+}
+
 /// Segments of the quarter-wave sine table; the remainder `b < π/(2·SEGMENTS)` is left to a
 /// cubic.
 pub const SIN_TABLE_SEGMENTS: usize = 256;
@@ -502,6 +523,23 @@ mod tests {
         }
         assert_eq!(mul_small_u32_by_halves(-(1 << 15), u32::MAX), -(1i64 << 15) * i64::from(u32::MAX));
         assert_eq!(mul_small_u32_by_halves(1 << 15, u32::MAX), (1i64 << 15) * i64::from(u32::MAX));
+    }
+
+    #[test]
+    fn encoder_counts_convert_without_drift() {
+        // 14-bit motor encoder: every count up to ±200 turns, against f64.
+        let mut worst = 0.0f64;
+        for count in (-200i64 * 16384..=200 * 16384).step_by(7) {
+            let exact = count as f64 * core::f64::consts::TAU / 16384.0;
+            worst = worst.max((angle_from_counts(count, 14).to_f64() - exact).abs());
+        }
+        // 1 LSB plus 200 turns × 0.04 LSB, plus the f64 reference's own rounding.
+        assert!(worst < 12.0 / 4_294_967_296.0, "{worst:e}");
+        assert_eq!(angle_from_counts(0, 14), Q32::ZERO);
+        assert_eq!(angle_from_counts(16384, 14).to_bits(), TURN_Q32_BITS);
+        assert_eq!(angle_from_counts(-16384, 14).to_bits(), -TURN_Q32_BITS);
+        assert_eq!(angle_from_counts(i64::MAX, 14), Q32::new(I32F32::MAX));
+        assert_eq!(angle_from_counts(i64::MIN, 0), Q32::new(I32F32::MIN));
     }
 
     #[test]

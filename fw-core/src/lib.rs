@@ -10,7 +10,8 @@
 //! lead/lag filter whose strict positive realness is checked when it is built.
 //!
 //! `#![no_std]`, no allocator, no `unsafe`. The joint count `M` (1..=7) and the scalar
-//! ([`Real`]: `f32`, `f64`) are type parameters. A [`Config`] is validated once
+//! ([`Real`]: `f32`, `f64`, or the saturating fixed-point [`Q32`] for MCUs without an FPU, see
+//! [`fixed_point`]) are type parameters. A [`Config`] is validated once
 //! ([`Config::validate`]) into a [`Controller`]; every inverse, factorization and filter
 //! coefficient is computed there, so [`Controller::step`] is mat-vec and scalar work only, never
 //! fails, never panics, and never reads a clock.
@@ -73,8 +74,8 @@
 //! core::hint::black_box(f);
 //! ```
 //!
-//! Panic-freedom of `validate` and `step` is checked at link time on Cortex-M0+ and M4F by
-//! `boards/no-panic-check`.
+//! Panic-freedom of `validate` and `step` (`f32` and `Q32`) is checked at link time on
+//! Cortex-M0+, M3 and M4F by `boards/no-panic-check`.
 #![no_std]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 #![warn(missing_docs)]

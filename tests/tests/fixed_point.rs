@@ -5,9 +5,11 @@
 //! - fixed-point arithmetic: `|u_Q32 − u_f64| ≤ 1e-6 N·m` on every stream;
 //! - against `f32`: `|u_Q32 − u_f32| ≤ |u_f32 − u_f64|max + 1e-6 N·m` — the difference is the
 //!   `f32` step's own rounding;
-//! - closed loop: `|e_Q32(t) − e_f32(t)| ≤ 1e-5 rad` (the tracking errors are 1–3 mrad), the
-//!   fixed-point loop at least as close to the `f64` loop as the `f32` loop is, the same max
-//!   tracking error to 1 %, no fault.
+//! - closed loop: `|e_Q32(t) − e_f32(t)| ≤ 1e-5 rad` and `|e_Q32(t) − e_f64(t)| ≤ 1e-5 rad` (the
+//!   tracking errors are 1–3 mrad), the same max tracking error to 1 %, no fault. With quantized
+//!   encoders the loop is discontinuous: any difference eventually flips an encoder count, after
+//!   which two runs differ by a few µrad whatever the scalar (`f32` and `f64` do too), so the
+//!   closed-loop tolerance is absolute, not "closer to `f64` than `f32` is".
 
 use host_sim::demo;
 use host_sim::fixed_point;
@@ -30,7 +32,7 @@ fn q32_controller_matches_f32_on_the_same_streams_and_in_closed_loop() {
             let l = &c.closed_loop;
             assert!(l.fixed_fault.is_none(), "{what}");
             assert!(l.link_error_difference_rad.max <= LINK_ERROR_TOLERANCE_RAD, "{what}");
-            assert!(l.fixed_vs_f64_rad.max <= l.f32_vs_f64_rad.max + 1e-8, "{what}");
+            assert!(l.fixed_vs_f64_rad.max <= LINK_ERROR_TOLERANCE_RAD, "{what}");
             assert!((l.fixed_max_link_error_rad - l.f32_max_link_error_rad).abs() <= 0.01 * l.f32_max_link_error_rad);
         }
     }
