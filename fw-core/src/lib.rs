@@ -10,7 +10,8 @@
 //! lead/lag filter whose strict positive realness is checked when it is built.
 //!
 //! `#![no_std]`, no allocator, no `unsafe`. The joint count `M` (1..=7) and the scalar
-//! ([`Real`]: `f32`, `f64`) are type parameters. A [`Config`] is validated once
+//! ([`Real`]: `f32`, `f64`, or the saturating fixed-point [`Q32`] for MCUs without an FPU, see
+//! [`fixed_point`]) are type parameters. A [`Config`] is validated once
 //! ([`Config::validate`]) into a [`Controller`]; every inverse, factorization and filter
 //! coefficient is computed there, so [`Controller::step`] is mat-vec and scalar work only, never
 //! fails, never panics, and never reads a clock.
@@ -73,8 +74,8 @@
 //! core::hint::black_box(f);
 //! ```
 //!
-//! Panic-freedom of `validate` and `step` is checked at link time on Cortex-M0+ and M4F by
-//! `boards/no-panic-check`.
+//! Panic-freedom of `validate` and `step` (`f32` and `Q32`) is checked at link time on
+//! Cortex-M0+, M3 and M4F by `boards/no-panic-check`.
 #![no_std]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 #![warn(missing_docs)]
@@ -87,6 +88,7 @@ pub mod controller;
 pub mod error;
 pub mod feedback;
 pub mod feedforward;
+pub mod fixed_point;
 pub mod gravity;
 pub mod linalg;
 pub mod model;
@@ -99,6 +101,7 @@ pub use controller::{Controller, JointMask, Limits, Measurement, Output, Referen
 pub use error::{ConfigError, Fault, FaultCode, Field, PdBlock};
 pub use feedback::VelocityFeedbackSpec;
 pub use feedforward::{FeedforwardSpec, RMatrix};
+pub use fixed_point::{Q16, Q32, Sat};
 pub use gravity::{GravityModel, GravitySpec, JointGravitySpec};
 pub use model::{ArmModel, ArmModelSpec};
 pub use scalar::{Dual, Real};

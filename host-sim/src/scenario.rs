@@ -7,7 +7,7 @@ use crate::load::{self, LoadError};
 use crate::plant::{Plant, PlantError};
 use crate::qemu::{Link, QemuController, QemuError, QemuOptions};
 use crate::trajectory::{PointToPoint, Sinusoid, Trajectory};
-use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Real, VelocityFeedbackSpec};
+use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Q16, Q32, Real, VelocityFeedbackSpec};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -88,6 +88,12 @@ pub enum ScalarName {
     F32,
     /// `f64`.
     F64,
+    /// Fixed point `I32F32` (fw-core's `Q32`), as on a Cortex-M0+/M3 without an FPU.
+    #[serde(rename = "i32f32")]
+    I32F32,
+    /// Fixed point `I16F16` (`Q16`): too coarse for the shipped arms' gains, kept for comparison.
+    #[serde(rename = "i16f16")]
+    I16F16,
 }
 
 /// `[controller]`.
@@ -96,7 +102,7 @@ pub enum ScalarName {
 pub struct ControllerSection {
     /// rigid | ff7 | ff8
     pub feedforward: FeedforwardName,
-    /// f32 | f64
+    /// f32 | f64 | i32f32 | i16f16
     #[serde(default)]
     pub scalar: ScalarName,
     /// Controller rate, Hz.
@@ -461,7 +467,13 @@ impl Scenario {
             (ControllerSite::InProcess, ScalarName::F64) => {
                 run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
             }
-            (ControllerSite::Qemu { .. }, ScalarName::F64) => {
+            (ControllerSite::InProcess, ScalarName::I32F32) => {
+                run_with::<Q32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+            }
+            (ControllerSite::InProcess, ScalarName::I16F16) => {
+                run_with::<Q16, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+            }
+            (ControllerSite::Qemu { .. }, ScalarName::F64 | ScalarName::I32F32 | ScalarName::I16F16) => {
                 return Err(ScenarioError::File {
                     file: file.to_path_buf(),
                     message: "the firmware runs the f32 controller: set controller.scalar = \"f32\"".into(),

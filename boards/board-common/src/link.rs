@@ -220,7 +220,7 @@ const CLASS_BLOB: u8 = 1;
 const CLASS_CONFIG: u8 = 2;
 const CLASS_JOINTS: u8 = 3;
 
-/// `(code, field or column, joint or row, x, y)`; codes 10..=20 are the magnitudes of the
+/// `(code, field or column, joint or row, x, y)`; codes 10..=22 are the magnitudes of the
 /// C ABI's `FWC_E_*` values.
 fn config_error_code(e: &ConfigError) -> (u8, u8, u8, f64, f64) {
     match *e {
@@ -237,6 +237,8 @@ fn config_error_code(e: &ConfigError) -> (u8, u8, u8, f64, f64) {
         ConfigError::FilterNotStrictlyPassive { joint, min_real_part, pole_magnitude } => {
             (20, 0, joint, min_real_part, pole_magnitude)
         }
+        ConfigError::OutOfScalarRange { field, joint } => (21, field as u8, joint, 0.0, 0.0),
+        ConfigError::BelowScalarResolution { field, joint } => (22, field as u8, joint, 0.0, 0.0),
     }
 }
 
@@ -325,6 +327,8 @@ impl Rejection {
                     18 => ConfigError::Assumption61Violated { block: PdBlock::MotorBlock },
                     19 => ConfigError::Assumption61Violated { block: PdBlock::SchurComplement },
                     20 => ConfigError::FilterNotStrictlyPassive { joint, min_real_part: x, pole_magnitude: y },
+                    21 => ConfigError::OutOfScalarRange { field: field()?, joint },
+                    22 => ConfigError::BelowScalarResolution { field: field()?, joint },
                     _ => return Err(LinkError::BadPayload),
                 }))
             }
