@@ -123,6 +123,24 @@ pub enum ConfigError {
         /// Discrete pole magnitude (must be < 1).
         pole_magnitude: f64,
     },
+    /// A configuration value, or a worst-case signal magnitude derived from the limits (e.g.
+    /// `N θ_l,max`, `K_p (θ_m,max + N θ_l,max)`), does not fit the controller's scalar: it would
+    /// saturate (fixed point) or overflow to infinity (`f32`).
+    OutOfScalarRange {
+        /// Which parameter (for a derived magnitude: the limit or gain that drives it).
+        field: Field,
+        /// Which joint (0 for arm-wide fields).
+        joint: u8,
+    },
+    /// A gain, stiffness, ratio or limit rounds in the controller's scalar by more than
+    /// [`crate::config::COEFFICIENT_MAX_RELATIVE_ROUNDING`] (it is too small for a fixed-point
+    /// format's resolution, or subnormal in `f32`).
+    BelowScalarResolution {
+        /// Which parameter.
+        field: Field,
+        /// Which joint (0 for arm-wide fields).
+        joint: u8,
+    },
 }
 
 /// The block of `R + B K_p Bᵀ` whose positive-definiteness test failed.
@@ -133,6 +151,38 @@ pub enum PdBlock {
     MotorBlock,
     /// `R_11 − R_12 (R_22 + K_p)⁻¹ R_21`.
     SchurComplement,
+}
+
+impl Field {
+    /// The field with this stable code (its `repr(u8)` value), for decoding errors reported over
+    /// a link or an ABI.
+    pub const fn from_code(code: u8) -> Option<Field> {
+        Some(match code {
+            0 => Field::GearRatio,
+            1 => Field::SpringStiffness,
+            2 => Field::SpringCubicCoefficient,
+            3 => Field::SpringTorqueBreakpoint,
+            4 => Field::GravityVector,
+            5 => Field::JointOrigin,
+            6 => Field::JointAxis,
+            7 => Field::LinkMass,
+            8 => Field::LinkCenterOfMass,
+            9 => Field::RotorMass,
+            10 => Field::PositionGain,
+            11 => Field::VelocityGain,
+            12 => Field::FilterZero,
+            13 => Field::FilterPole,
+            14 => Field::SamplePeriod,
+            15 => Field::TorqueLimit,
+            16 => Field::LinkAngleLimit,
+            17 => Field::LinkVelocityLimit,
+            18 => Field::MotorAngleLimit,
+            19 => Field::MotorVelocityLimit,
+            20 => Field::RMatrix,
+            21 => Field::LinkDamping,
+            _ => return None,
+        })
+    }
 }
 
 impl fmt::Display for Field {
@@ -200,6 +250,14 @@ impl fmt::Display for ConfigError {
                 f,
                 "velocity filter of joint {joint} is not strictly passive: min Re C_v = {min_real_part:e} (need > 0), |pole| = {pole_magnitude} (need < 1)"
             ),
+            ConfigError::OutOfScalarRange { field, joint } => {
+                write!(f, "{field} of joint {joint} (or a signal bound derived from it) exceeds the scalar's range")
+            }
+            ConfigError::BelowScalarResolution { field, joint } => write!(
+                f,
+                "{field} of joint {joint} rounds by more than {} % in the scalar's resolution",
+                crate::config::COEFFICIENT_MAX_RELATIVE_ROUNDING * 100.0
+            ),
         }
     }
 }
@@ -223,6 +281,20 @@ pub enum FaultCode {
     OutputNonFinite = 5,
 }
 
+impl FaultCode {
+    /// The fault with this stable code, for decoding outputs reported over a link.
+    pub const fn from_code(code: u8) -> Option<FaultCode> {
+        Some(match code {
+            1 => FaultCode::MeasurementNonFinite,
+            2 => FaultCode::MeasurementOutOfRange,
+            3 => FaultCode::ReferenceNonFinite,
+            4 => FaultCode::ReferenceOutOfRange,
+            5 => FaultCode::OutputNonFinite,
+            _ => return None,
+        })
+    }
+}
+
 /// A latched fault: what happened first, and on which joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -243,5 +315,20 @@ impl fmt::Display for Fault {
             FaultCode::OutputNonFinite => "computed torque not finite",
         };
         write!(f, "fault {} ({what}) on joint {}", self.code as u8, self.joint)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stable_codes_round_trip() {
+        let fields = (0..=u8::MAX).filter_map(|c| Field::from_code(c).map(|f| (c, f as u8)));
+        assert!(fields.clone().all(|(c, back)| c == back));
+        assert_eq!(fields.count(), 22);
+        let faults = (0..=u8::MAX).filter_map(|c| FaultCode::from_code(c).map(|f| (c, f as u8)));
+        assert!(faults.clone().all(|(c, back)| c == back));
+        assert_eq!(faults.count(), 5);
     }
 }

@@ -54,11 +54,7 @@ pub fn table(rows: &[DemoRow]) -> String {
         out += &format!(
             "{:<9} {:<6} {:>13.3} {:>12.3} {:>13.4} {:>10.3} {:>8.3}{}\n",
             r.scenario,
-            match r.feedforward {
-                FeedforwardName::Rigid => "rigid",
-                FeedforwardName::Ff7 => "FF7",
-                FeedforwardName::Ff8 => "FF8",
-            },
+            r.feedforward.label(),
             1e3 * max(&s.max_link_error_rad),
             1e3 * max(&s.rms_link_error_rad),
             1e3 * max(&s.final_link_error_rad),
@@ -67,5 +63,21 @@ pub fn table(rows: &[DemoRow]) -> String {
             s.first_fault.map_or(String::new(), |(t, code, joint)| format!("  fault {code} joint {joint} at {t:.3} s")),
         );
     }
+    out
+}
+
+/// The certificate table of the demo rows: one line per coordinate system, plus what the
+/// certificate assumes.
+pub fn certificate_table(rows: &[DemoRow]) -> String {
+    let mut out = crate::certificate::report::header();
+    for r in rows {
+        match (&r.run.certificate, &r.run.certificate_note) {
+            (Some(c), _) => out += &crate::certificate::report::lines(&r.scenario, c),
+            (None, note) => {
+                out += &format!("{:<9} {:?}: {}\n", r.scenario, r.feedforward, note.as_deref().unwrap_or("-"))
+            }
+        }
+    }
+    out += crate::certificate::report::ASSUMPTIONS;
     out
 }

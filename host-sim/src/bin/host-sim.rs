@@ -1,8 +1,9 @@
 //! `host-sim`: closed-loop runs of fw-core on simulated elastic-joint arms.
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use host_sim::demo::{self, DemoRow};
-use host_sim::scenario::{FeedforwardName, Scenario};
+use host_sim::qemu::{Link, QemuOptions};
+use host_sim::scenario::{ControllerSite, FeedforwardName, Scenario};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -16,6 +17,34 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Sweep trajectory speed over scenarios and controllers, each run with its certificate
+    /// (parallel; `--shard K/N` runs every N-th point for a batch job array, merge with
+    /// `sweep-merge`).
+    Sweep {
+        /// Scenario (shipped name or file); repeat for several.
+        #[arg(long = "scenario", default_values_t = ["spong1".to_string(), "planar2".to_string()])]
+        scenarios: Vec<String>,
+        /// Speed scales, comma-separated.
+        #[arg(long, value_delimiter = ',', default_values_t = [0.25, 0.5, 1.0, 2.0, 4.0])]
+        speeds: Vec<f64>,
+        /// Controllers, comma-separated: rigid, cascaded, ff7, ff8.
+        #[arg(long, value_delimiter = ',', default_values_t = ["rigid".to_string(), "cascaded".to_string(), "ff7".to_string(), "ff8".to_string()])]
+        controllers: Vec<String>,
+        /// This job's shard, K/N.
+        #[arg(long, default_value = "1/1")]
+        shard: host_sim::sweep::Shard,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Merge sweep shards into sweep.csv, plots and summary.md.
+    SweepMerge {
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Shard CSV files.
+        files: Vec<PathBuf>,
+    },
     /// Run the shipped demo scenarios with the rigid baseline, FF7 and FF8 and print the table.
     Demo {
         /// Trajectory speed scale (2 = twice as fast).
@@ -47,6 +76,22 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Measure the fixed-point controller against the f32 one (same streams, closed loop) and
+    /// print the Markdown table.
+    FixedPoint {
+        /// Scenarios (default: spong1, planar2, puma6).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Fixed-point scalars (default: i32f32, i16f16).
+        #[arg(long, value_delimiter = ',')]
+        scalar: Vec<String>,
+        /// Simulated time per closed loop, s (default: each scenario's full trajectory).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Random ticks per case.
+        #[arg(long, default_value_t = 20_000)]
+        random_ticks: usize,
+    },
     /// Write processor-in-the-loop streams (inputs and expected f32 outputs) for the firmware.
     PilStreams {
         /// Output directory (one subdirectory per case).
@@ -63,7 +108,37 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Where the controller runs: in this process, or the Cortex-M4F firmware in QEMU, stepped
+        /// in lock-step with the plant (f32; 1, 2 or 6 joints).
+        #[arg(long, value_enum, default_value_t = Site::InProcess)]
+        controller: Site,
+        /// With `--controller qemu`: the firmware ELF (default: the workspace's
+        /// target/thumbv7em-none-eabihf/release/closed_loop).
+        #[arg(long)]
+        firmware: Option<PathBuf>,
+        /// With `--controller qemu`: named pipes (semihosting) or the board's UART0.
+        #[arg(long, value_enum, default_value_t = LinkArg::Pipe)]
+        link: LinkArg,
+        /// With `--controller qemu`: also run the controller in process and fail unless the two
+        /// traces are bit-identical.
+        #[arg(long)]
+        compare: bool,
+        /// Simulated time, s (default: the scenario's).
+        #[arg(long)]
+        duration: Option<f64>,
     },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Site {
+    InProcess,
+    Qemu,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum LinkArg {
+    Pipe,
+    Uart,
 }
 
 fn bar(len: u64, label: String) -> ProgressBar {
@@ -76,15 +151,55 @@ fn bar(len: u64, label: String) -> ProgressBar {
     pb
 }
 
+fn merge_sweep(out: &Path, files: &[PathBuf]) -> Result<(), Box<dyn std::error::Error>> {
+    let rows = host_sim::sweep::merge(files)?;
+    std::fs::create_dir_all(out)?;
+    host_sim::sweep::write_csv(&rows, &out.join("sweep.csv"))?;
+    host_sim::sweep::write_plots(&rows, out)?;
+    let md = host_sim::sweep::summary_markdown(&rows)
+        + "\n## Tables 1–2, measured\n"
+        + &host_sim::sweep::tables_markdown(&rows);
+    host_sim::output::write_atomic(&out.join("summary.md"), md.as_bytes())?;
+    print!("{md}");
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<(), Box<dyn std::error::Error>> = match cli.command {
+        Command::Sweep { scenarios, speeds, controllers, shard, out } => (|| {
+            let controllers = controllers
+                .iter()
+                .map(|c| match c.as_str() {
+                    "rigid" => Ok(FeedforwardName::Rigid),
+                    "cascaded" => Ok(FeedforwardName::Cascaded),
+                    "ff7" => Ok(FeedforwardName::Ff7),
+                    "ff8" => Ok(FeedforwardName::Ff8),
+                    other => Err(format!("--controllers: unknown '{other}' (rigid, cascaded, ff7, ff8)")),
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let points = shard.select(host_sim::sweep::points(&scenarios, &controllers, &speeds));
+            let pb = bar(points.len() as u64, format!("sweep {}/{}", shard.index, shard.count));
+            let rows = host_sim::sweep::run(&points, || pb.inc(1))?;
+            pb.finish_and_clear();
+            std::fs::create_dir_all(&out)?;
+            let file = out.join(format!("sweep-{}-of-{}.csv", shard.index, shard.count));
+            host_sim::sweep::write_csv(&rows, &file)?;
+            println!("{} points -> {}", rows.len(), file.display());
+            if shard == host_sim::sweep::Shard::ALL {
+                merge_sweep(&out, &[file])?;
+            }
+            Ok(())
+        })(),
+        Command::SweepMerge { out, files } => merge_sweep(&out, &files),
         Command::Demo { speed, out, only } => (|| {
             let names: Vec<String> =
                 if only.is_empty() { demo::DEMO_SCENARIOS.iter().map(|s| s.to_string()).collect() } else { only };
             let mut rows = Vec::new();
             for name in &names {
-                for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+                for ff in
+                    [FeedforwardName::Rigid, FeedforwardName::Cascaded, FeedforwardName::Ff7, FeedforwardName::Ff8]
+                {
                     let pb = bar(1000, format!("{name} {ff:?}"));
                     let run = demo::run_variant(name, ff, speed, |f| pb.set_position((f * 1000.0) as u64))?;
                     pb.finish_and_clear();
@@ -96,6 +211,8 @@ fn main() -> ExitCode {
             }
             println!("fw-core f32 controller on the full elastic-joint plant, speed x{speed}");
             print!("{}", demo::table(&rows));
+            println!("\nSection 8 certificate per run");
+            print!("{}", demo::certificate_table(&rows));
             Ok(())
         })(),
         Command::Dynamics { arm, state } => (|| {
@@ -119,20 +236,85 @@ fn main() -> ExitCode {
             }
             Ok(())
         })(),
+        Command::FixedPoint { only, scalar, duration, random_ticks } => (|| {
+            let scenarios: Vec<String> =
+                if only.is_empty() { demo::DEMO_SCENARIOS.iter().map(|s| s.to_string()).collect() } else { only };
+            let scalars = if scalar.is_empty() { vec!["i32f32".to_string(), "i16f16".to_string()] } else { scalar };
+            let mut cases = Vec::new();
+            for name in &scenarios {
+                for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
+                    for sc in &scalars {
+                        eprintln!("fixed-point: {name} {ff:?} {sc}");
+                        cases.push(host_sim::fixed_point::case(name, ff, sc, duration, random_ticks)?);
+                    }
+                }
+            }
+            print!("{}", host_sim::fixed_point::table(&cases));
+            Ok(())
+        })(),
         Command::PilStreams { out, duration } => (|| {
             for (case, ticks) in host_sim::pil::write_streams(&out, duration)? {
                 println!("{case} {ticks}");
             }
             Ok(())
         })(),
-        Command::Run { scenario, out } => (|| {
-            let s = Scenario::from_file(&scenario)?;
+        Command::Run { scenario, out, controller, firmware, link, compare, duration } => (|| {
+            let mut s = Scenario::from_file(&scenario)?;
+            if duration.is_some() {
+                s.duration_s = duration;
+            }
             let arm = s.load_arm(scenario.parent().unwrap_or(Path::new(".")))?;
+            let site = match controller {
+                Site::InProcess => ControllerSite::InProcess,
+                Site::Qemu => ControllerSite::Qemu {
+                    firmware: firmware.unwrap_or_else(QemuOptions::default_firmware),
+                    link: match link {
+                        LinkArg::Pipe => Link::Pipe,
+                        LinkArg::Uart => Link::Uart,
+                    },
+                },
+            };
             let pb = bar(1000, scenario.display().to_string());
-            let run = s.run(&arm, &scenario, |f| pb.set_position((f * 1000.0) as u64))?;
+            let started = std::time::Instant::now();
+            // The first progress report comes after the first tick, i.e. after QEMU start-up.
+            let mut first_tick = None;
+            let run = s.run_on(&arm, &scenario, &site, |f| {
+                first_tick.get_or_insert_with(std::time::Instant::now);
+                pb.set_position((f * 1000.0) as u64)
+            })?;
+            let wall_s = started.elapsed().as_secs_f64();
+            let loop_s = first_tick.map_or(wall_s, |t| t.elapsed().as_secs_f64());
             pb.finish_and_clear();
             host_sim::output::write_run(&run, &out)?;
             println!("{}", serde_json::to_string_pretty(&host_sim::output::summary_json(&run))?);
+            let ticks = run.trace.len();
+            let what = match &site {
+                ControllerSite::InProcess => "in-process controller".to_string(),
+                ControllerSite::Qemu { link, .. } => {
+                    format!("firmware on QEMU mps2-an386 (Cortex-M4F), {link:?} link, lock-step")
+                }
+            };
+            eprintln!(
+                "{what}: {ticks} ticks in {wall_s:.2} s; loop {:.0} ticks/s (start-up {:.2} s)",
+                ticks.saturating_sub(1) as f64 / loop_s,
+                wall_s - loop_s
+            );
+            if compare && site != ControllerSite::InProcess {
+                let reference = s.run(&arm, &scenario, |_| {})?;
+                let c = run.compare(&reference);
+                eprintln!(
+                    "against the in-process run: {} rows, max |u difference| = {:e} N·m, max |link angle difference| = {:e} rad",
+                    c.rows, c.max_torque_difference_nm, c.max_link_angle_difference_rad
+                );
+                if !c.identical() {
+                    return Err(format!(
+                        "traces differ (same length: {}, first differing row: {:?})",
+                        c.same_length, c.first_difference_row
+                    )
+                    .into());
+                }
+                eprintln!("traces bit-identical");
+            }
             Ok(())
         })(),
     };
