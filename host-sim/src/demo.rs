@@ -33,10 +33,22 @@ pub fn run_variant(
     speed_scale: f64,
     progress: impl FnMut(f64),
 ) -> Result<RunOutput, ScenarioError> {
+    run_variant_with(scenario, feedforward, speed_scale, false, progress)
+}
+
+/// [`run_variant`], optionally with the SDP certificate.
+pub fn run_variant_with(
+    scenario: &str,
+    feedforward: FeedforwardName,
+    speed_scale: f64,
+    sdp: bool,
+    progress: impl FnMut(f64),
+) -> Result<RunOutput, ScenarioError> {
     let path = if scenario_path(scenario).exists() { scenario_path(scenario) } else { PathBuf::from(scenario) };
     let mut s = Scenario::from_file(&path)?;
     s.controller.feedforward = feedforward;
     s.trajectory.scale_speed(speed_scale);
+    s.certificate.sdp = sdp;
     let base = path.parent().unwrap_or(Path::new("."));
     let arm = s.load_arm(base)?;
     s.run(&arm, &path, progress)

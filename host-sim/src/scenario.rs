@@ -44,11 +44,13 @@ pub struct CertificateSection {
     pub points_per_joint: Option<usize>,
     /// Search a diagonal scaling of the coordinates besides motor- and link-side.
     pub search_scaling: bool,
+    /// Also search the matrix-weighted SDP certificate (seconds to minutes; planar arms).
+    pub sdp: bool,
 }
 
 impl Default for CertificateSection {
     fn default() -> Self {
-        Self { enabled: true, points_per_joint: None, search_scaling: true }
+        Self { enabled: true, points_per_joint: None, search_scaling: true, sdp: false }
     }
 }
 
@@ -210,7 +212,7 @@ pub enum ScenarioError {
     /// The run failed.
     Run(RunError),
     /// A certified run crossed its envelope (a bug in the certificate).
-    Certificate(crate::certificate::check::EnvelopeViolated),
+    Certificate(crate::certificate::CertifyError),
     /// The firmware in QEMU failed (including a configuration the target rejected).
     Qemu {
         /// Simulated time of the failing tick (`None`: while starting or stopping).
@@ -495,9 +497,15 @@ impl Scenario {
             if !self.certificate.search_scaling {
                 options.scaling_search_rounds = 0;
             }
+            options.sdp = self.certificate.sdp;
             match crate::certificate::certify_run(&plant, &config, &trace, &options) {
                 Ok(c) => (Some(c), None),
-                Err(crate::certificate::CertifyError::Envelope(e)) => return Err(ScenarioError::Certificate(e)),
+                Err(
+                    e @ (crate::certificate::CertifyError::Envelope(_)
+                    | crate::certificate::CertifyError::SdpEnvelope(_)),
+                ) => {
+                    return Err(ScenarioError::Certificate(e));
+                }
                 Err(e) => (None, Some(e.to_string())),
             }
         } else {

@@ -56,6 +56,9 @@ enum Command {
         /// Only these scenarios (default: spong1, planar2, puma6).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
+        /// Also search the matrix-weighted SDP certificate (planar arms; adds up to minutes).
+        #[arg(long)]
+        sdp: bool,
     },
     /// Print M(q), C(q, q̇), C q̇, g, k and D at a state as JSON, for checking a model.
     Dynamics {
@@ -192,7 +195,7 @@ fn main() -> ExitCode {
             Ok(())
         })(),
         Command::SweepMerge { out, files } => merge_sweep(&out, &files),
-        Command::Demo { speed, out, only } => (|| {
+        Command::Demo { speed, out, only, sdp } => (|| {
             let names: Vec<String> =
                 if only.is_empty() { demo::DEMO_SCENARIOS.iter().map(|s| s.to_string()).collect() } else { only };
             let mut rows = Vec::new();
@@ -201,7 +204,7 @@ fn main() -> ExitCode {
                     [FeedforwardName::Rigid, FeedforwardName::Cascaded, FeedforwardName::Ff7, FeedforwardName::Ff8]
                 {
                     let pb = bar(1000, format!("{name} {ff:?}"));
-                    let run = demo::run_variant(name, ff, speed, |f| pb.set_position((f * 1000.0) as u64))?;
+                    let run = demo::run_variant_with(name, ff, speed, sdp, |f| pb.set_position((f * 1000.0) as u64))?;
                     pb.finish_and_clear();
                     if let Some(dir) = &out {
                         host_sim::output::write_run(&run, &dir.join(format!("{name}-{ff:?}").to_lowercase()))?;

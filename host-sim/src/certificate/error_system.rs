@@ -147,7 +147,9 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
         let coulomb_nm =
             DVector::from_fn(n, |i, _| if i < M { drives[i].link_coulomb_nm } else { drives[i - M].motor_coulomb_nm });
         // Wide limits: the dual controller only evaluates the feedforward, it never guards a plant.
-        let wide = [f64::MAX / 4.0; M];
+        // Finite and modest enough that the signal bounds validation derives from them (e.g.
+        // the gravity rate ∇g·θ̇_l) stay representable.
+        let wide = [1e9; M];
         let config = Config {
             limits: Limits {
                 torque_limit_nm: wide,

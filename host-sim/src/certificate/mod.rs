@@ -41,6 +41,8 @@ pub struct Options {
     pub search_points_per_joint: usize,
     /// Rounds of the coordinate search over the scaling (0: skip the scaled variant).
     pub scaling_search_rounds: usize,
+    /// Also search the matrix-weighted SDP certificate ([`sdp`]; seconds to minutes per run).
+    pub sdp: bool,
 }
 
 impl Options {
@@ -58,7 +60,7 @@ impl Options {
             4 => 5,
             _ => 3,
         };
-        Self { points_per_joint, search_points_per_joint, scaling_search_rounds: 2 }
+        Self { points_per_joint, search_points_per_joint, scaling_search_rounds: 2, sdp: false }
     }
 }
 
@@ -193,6 +195,8 @@ pub struct RunCertificate {
     pub knowledge: Knowledge,
     /// One per coordinate system.
     pub variants: Vec<CheckedVariant>,
+    /// The SDP certificate and its check, when requested.
+    pub sdp: Option<SdpOutcome>,
     /// Every-`stride`-th tick was checked.
     pub check_stride: usize,
     /// Seconds spent (constants, search, check).
@@ -216,6 +220,17 @@ impl RunCertificate {
     }
 }
 
+/// The SDP certificate of a run: found and checked, or why not.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SdpOutcome {
+    /// The verified certificate.
+    pub certificate: Option<sdp::SdpCertificate>,
+    /// Its check along the run.
+    pub check: Option<sdp::SdpRunCheck>,
+    /// Why there is none.
+    pub note: Option<String>,
+}
+
 /// Why a run has no certificate report, or why its check failed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum CertifyError {
@@ -223,6 +238,8 @@ pub enum CertifyError {
     NotApplicable(error_system::NotApplicable),
     /// A certified run crossed its envelope: a bug.
     Envelope(check::EnvelopeViolated),
+    /// An SDP-certified run crossed its envelope: a bug.
+    SdpEnvelope(sdp::SdpEnvelopeViolated),
 }
 
 impl std::fmt::Display for CertifyError {
@@ -230,6 +247,7 @@ impl std::fmt::Display for CertifyError {
         match self {
             Self::NotApplicable(e) => write!(f, "no certificate: {e}"),
             Self::Envelope(e) => e.fmt(f),
+            Self::SdpEnvelope(e) => e.fmt(f),
         }
     }
 }
@@ -266,10 +284,28 @@ pub fn certify_run<const M: usize>(
         .map_err(CertifyError::Envelope)?;
         checked.push(CheckedVariant { variant, check });
     }
+    let sdp = if options.sdp {
+        let initial = ticks.first().map(|t| sdp::SdpInitial {
+            configuration_rad: &t.desired.angle + &t.angle_error,
+            angle_error: t.angle_error.clone(),
+            velocity_error: t.velocity_error.clone(),
+        });
+        Some(match initial.map(|i| sdp::certify(&system, &desired, &i, &sdp::SdpOptions::default())) {
+            Some(Ok(c)) => {
+                let check = sdp::check_sdp_run(&system, &c, &ticks).map_err(CertifyError::SdpEnvelope)?;
+                SdpOutcome { certificate: Some(c), check: Some(check), note: None }
+            }
+            Some(Err(e)) => SdpOutcome { certificate: None, check: None, note: Some(e.to_string()) },
+            None => SdpOutcome { certificate: None, check: None, note: Some("empty run".into()) },
+        })
+    } else {
+        None
+    };
     Ok(RunCertificate {
         feedforward: system.kind,
         knowledge,
         variants: checked,
+        sdp,
         check_stride: stride,
         elapsed_s: start.elapsed().as_secs_f64(),
     })

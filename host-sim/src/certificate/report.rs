@@ -5,6 +5,41 @@ use super::RunCertificate;
 /// One table line per coordinate system of `certificate` for run `label`.
 pub fn lines(arm: &str, certificate: &RunCertificate) -> String {
     let mut out = String::new();
+    if let Some(sdp) = &certificate.sdp {
+        match (&sdp.certificate, &sdp.check) {
+            (Some(c), Some(k)) => {
+                let verdict = format!("yes ({} vertex LMIs, {:.1} s)", c.vertices, c.solve_time_s);
+                out += &format!(
+                    "{:<9} {:<6} {:<14} {:>10.3e} {:>10} {:>12.4e} {:>12.4e} {:>10.3e} {:>12}  {}\n",
+                    arm,
+                    certificate.feedforward.label(),
+                    "SDP matrix V",
+                    c.sigma_per_s,
+                    "-",
+                    c.ultimate_link_error_bound_rad,
+                    k.measured_ultimate_link_error_rad,
+                    k.conservatism_ratio,
+                    "-",
+                    verdict,
+                );
+            }
+            _ => {
+                out += &format!(
+                    "{:<9} {:<6} {:<14} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12}  no: {}\n",
+                    arm,
+                    certificate.feedforward.label(),
+                    "SDP matrix V",
+                    "-",
+                    "-",
+                    "-",
+                    "-",
+                    "-",
+                    "-",
+                    sdp.note.as_deref().unwrap_or("-")
+                );
+            }
+        }
+    }
     for v in &certificate.variants {
         let c = &v.variant.certificate;
         let k = &v.check;
@@ -52,5 +87,7 @@ a posteriori for FF8 (its θ_md depends on the measured θ_l). Assumes the conti
 checked at the 10 kHz ticks), exact parameters, static K_v, no saturation, configuration suprema sampled on
 a grid with a Lipschitz margin. `bound` and `measured`: ultimate ‖Δθ_l‖ (second half of the run); ratio =
 bound/measured. `a-post.`: the paper's \"less conservative\" route, V̇_2 evaluated along this run — an
-a-posteriori check of this run, not a guarantee.
+a-posteriori check of this run, not a guarantee. `SDP matrix V` (with --sdp): V = ½ΔθᵀQΔθ + ΔθᵀΠᵀMΔθ̇ +
+½μΔθ̇ᵀMΔθ̇ from a semidefinite program over the vertices of the planar arms' trigonometric parameter box,
+verified exactly afterwards (a guarantee under the same loop assumptions; planar arms, linear springs).
 ";

@@ -440,7 +440,8 @@ fn ff8_trajectory_bounds_are_a_posteriori_and_certified_runs_stay_under_their_en
     let plant = Plant::<1>::new(&arm).unwrap();
     let (config, trajectory) = scenario::<1>("spong1", FeedforwardName::Ff8, &arm);
     let trace = short_run(&plant, &config, &trajectory, 1.5);
-    let options = super::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1 };
+    let options =
+        super::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: true };
     let run = super::certify_run(&plant, &config, &trace, &options).unwrap();
     assert_eq!(run.knowledge, Knowledge::APosteriori);
     let certified: Vec<_> = run.variants.iter().filter(|v| v.variant.certificate.certified).collect();
@@ -451,6 +452,15 @@ fn ff8_trajectory_bounds_are_a_posteriori_and_certified_runs_stay_under_their_en
         // The bound holds for the measured error, conservatively.
         assert!(v.check.measured_ultimate_link_error_rad <= v.check.certified_ultimate_link_error_rad);
         assert!(v.check.a_posteriori_link_error_bound_rad >= v.check.measured_ultimate_link_error_rad);
+    }
+    // The SDP certificate rides along: found, verified, and holding along the same run, tighter
+    // than every paper variant.
+    let sdp = run.sdp.as_ref().expect("requested");
+    let (c, k) = (sdp.certificate.as_ref().expect("spong1 FF8 is SDP-certified"), sdp.check.as_ref().unwrap());
+    assert!(k.hypotheses_hold && k.min_envelope_margin > -1e-9, "{k:?}");
+    assert!(c.ultimate_link_error_bound_rad >= k.measured_ultimate_link_error_rad);
+    for v in &certified {
+        assert!(c.ultimate_link_error_bound_rad < v.variant.certificate.ultimate_link_error_bound_rad);
     }
 }
 
