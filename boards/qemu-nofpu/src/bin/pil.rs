@@ -43,10 +43,11 @@ fn replay<const M: usize>(input: &mut File, header: &[u8]) -> ! {
 fn main() -> ! {
     let mut input = File::open(c"pil_in.bin").unwrap_or_else(|_| fail("cannot open pil_in.bin"));
     let mut header = [0u8; pil::header_len(7)];
-    input.read_exact(&mut header[..8]).unwrap_or_else(|_| fail("short header"));
+    let prefix = pil::JOINT_COUNT_PREFIX_BYTES;
+    input.read_exact(&mut header[..prefix]).unwrap_or_else(|_| fail("short header"));
     let m = pil::joint_count(&header).unwrap_or_else(|_| fail("not a PIL stream"));
     let rest = |h: &mut [u8], input: &mut File, len: usize| {
-        input.read_exact(&mut h[8..len]).unwrap_or_else(|_| fail("short header"));
+        input.read_exact(&mut h[prefix..len]).unwrap_or_else(|_| fail("short header"));
     };
     match m {
         1 => {
