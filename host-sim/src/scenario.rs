@@ -457,23 +457,17 @@ impl Scenario {
             });
         }
         let (trace, summary) = match (site, self.controller.scalar) {
-            (ControllerSite::InProcess, ScalarName::F32) if cascaded => {
-                run_cascaded::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
-            }
-            (ControllerSite::InProcess, ScalarName::F64) if cascaded => {
-                run_cascaded::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
-            }
             (ControllerSite::InProcess, ScalarName::F32) => {
-                run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+                run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, cascaded, progress)?
             }
             (ControllerSite::InProcess, ScalarName::F64) => {
-                run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+                run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, cascaded, progress)?
             }
             (ControllerSite::InProcess, ScalarName::I32F32) => {
-                run_with::<Q32, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+                run_with::<Q32, M>(&plant, &config, &trajectory, &timing, &sensors, cascaded, progress)?
             }
             (ControllerSite::InProcess, ScalarName::I16F16) => {
-                run_with::<Q16, M>(&plant, &config, &trajectory, &timing, &sensors, progress)?
+                run_with::<Q16, M>(&plant, &config, &trajectory, &timing, &sensors, cascaded, progress)?
             }
             (ControllerSite::Qemu { .. }, ScalarName::F64 | ScalarName::I32F32 | ScalarName::I16F16) => {
                 return Err(ScenarioError::File {
@@ -585,28 +579,24 @@ fn run_on_qemu<const M: usize>(
     Ok(done)
 }
 
+/// Run fw-core's controller in scalar `S`, or the cascaded baseline built from the same config.
 fn run_with<S: Real, const M: usize>(
     plant: &Plant<M>,
     config: &Config<M>,
     trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
+    cascaded: bool,
     progress: impl FnMut(f64),
 ) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
-    let mut controller: Controller<S, M> = config.validate().map_err(ScenarioError::Controller)?;
-    closed_loop::run(plant, &mut controller, trajectory, timing, sensors, progress).map_err(ScenarioError::Run)
-}
-
-fn run_cascaded<S: Real, const M: usize>(
-    plant: &Plant<M>,
-    config: &Config<M>,
-    trajectory: &Trajectory<M>,
-    timing: &Timing,
-    sensors: &Sensors,
-    progress: impl FnMut(f64),
-) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
-    let mut controller = crate::baseline::Cascaded::<S, M>::from_config(config).map_err(ScenarioError::Controller)?;
-    closed_loop::run(plant, &mut controller, trajectory, timing, sensors, progress).map_err(ScenarioError::Run)
+    let run = if cascaded {
+        let mut c = crate::baseline::Cascaded::<S, M>::from_config(config).map_err(ScenarioError::Controller)?;
+        closed_loop::run(plant, &mut c, trajectory, timing, sensors, progress)
+    } else {
+        let mut c: Controller<S, M> = config.validate().map_err(ScenarioError::Controller)?;
+        closed_loop::run(plant, &mut c, trajectory, timing, sensors, progress)
+    };
+    run.map_err(ScenarioError::Run)
 }
 
 /// How two runs of the same scenario compare (e.g. the firmware in QEMU against the in-process
