@@ -313,6 +313,57 @@ impl<S: Real, const M: usize> Controller<S, M> {
                 &reference.link_velocity_rad_per_s,
             ),
         };
+        self.feedback(measurement, &ff)
+    }
+
+    /// The drive side of the deployment split (DESIGN.md): the feedforward `(θ_md, θ̇_md, u_ff)`
+    /// comes from elsewhere — a central computer running the arm model at a lower rate, or a
+    /// host-side exact inverse — and this tick applies only the strictly passive motor-state
+    /// feedback `u = sat(u_ff − K_p (θ_m − θ_md) − C_v(θ̇_m − θ̇_md))` with this controller's
+    /// gains, filter state, limits and fault latch. The configured [`crate::FeedforwardSpec`] is
+    /// not evaluated. A non-finite or out-of-range feedforward (`θ_md` beyond the motor angle
+    /// limit, `θ̇_md` beyond the motor velocity limit) is a reference fault; `u_ff` need only be
+    /// finite (the output is saturated).
+    pub fn step_with_feedforward(
+        &mut self,
+        measurement: &Measurement<S, M>,
+        feedforward: &FeedforwardOutput<S, M>,
+    ) -> Output<S, M> {
+        if let Some(fault) = self.state.fault {
+            return self.safe_output(measurement, fault);
+        }
+        if let Err(fault) = self.check_external_feedforward(measurement, feedforward) {
+            self.state.fault = Some(fault);
+            return self.safe_output(measurement, fault);
+        }
+        self.feedback(measurement, feedforward)
+    }
+
+    fn check_external_feedforward(&self, m: &Measurement<S, M>, ff: &FeedforwardOutput<S, M>) -> Result<(), Fault> {
+        let l = &self.limits;
+        use FaultCode::*;
+        check_range(&m.motor_angle_rad, &l.motor_angle_limit_rad, MeasurementNonFinite, MeasurementOutOfRange)?;
+        check_range(
+            &m.motor_velocity_rad_per_s,
+            &l.motor_velocity_limit_rad_per_s,
+            MeasurementNonFinite,
+            MeasurementOutOfRange,
+        )?;
+        check_range(&ff.motor_angle_desired_rad, &l.motor_angle_limit_rad, ReferenceNonFinite, ReferenceOutOfRange)?;
+        check_range(
+            &ff.motor_velocity_desired_rad_per_s,
+            &l.motor_velocity_limit_rad_per_s,
+            ReferenceNonFinite,
+            ReferenceOutOfRange,
+        )?;
+        match ff.torque_nm.iter().position(|u| !u.is_finite()) {
+            Some(i) => Err(Fault { code: ReferenceNonFinite, joint: i as u8 }),
+            None => Ok(()),
+        }
+    }
+
+    /// The motor-state feedback around a feedforward (6.1)–(6.8), saturated.
+    fn feedback(&mut self, measurement: &Measurement<S, M>, ff: &FeedforwardOutput<S, M>) -> Output<S, M> {
         let mut torque = [S::ZERO; M];
         let mut saturated = 0u8;
         let mut filter = self.state.filter;

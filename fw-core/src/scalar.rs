@@ -338,6 +338,20 @@ impl<S: Real> Lift<S> for Dual<S> {
     }
 }
 
+/// Hyper-dual numbers: a function evaluated on `X = (x + ẋε₂) + (ẋ + ẍε₂)ε₁` yields
+/// `d²f(x(t))/dt²` in the `ε₁ε₂` part (`X.du.du`), so a time jet of second order runs through the
+/// same generic kernel (host-side exact inverse dynamics).
+impl<S: Real> Lift<S> for Dual<Dual<S>> {
+    #[inline(always)]
+    fn lift(k: S) -> Self {
+        Self::new(Dual::new(k, S::ZERO), Dual::new(S::ZERO, S::ZERO))
+    }
+    #[inline(always)]
+    fn scale(self, k: S) -> Self {
+        Self::new(self.re.scale(k), self.du.scale(k))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -390,5 +404,24 @@ mod tests {
         let h = 1e-6;
         let fd = (f(x + h) - f(x - h)) / (2.0 * h);
         assert!((d - fd).abs() < 1e-9, "{d} vs {fd}");
+    }
+
+    #[test]
+    fn hyper_dual_numbers_give_second_time_derivatives() {
+        // x(t) = t³ through f(x) = sin(x)·x: d²f/dt² against the closed form at t = 0.9.
+        fn f<T: Lift<f64>>(x: T) -> T {
+            let (s, _) = x.sin_cos();
+            s * x
+        }
+        let t = 0.9f64;
+        let (x, xd, xdd) = (t * t * t, 3.0 * t * t, 6.0 * t);
+        let jet = Dual::new(Dual::new(x, xd), Dual::new(xd, xdd));
+        let y = f(jet);
+        let (fp, fpp) = (x.sin() + x * x.cos(), 2.0 * x.cos() - x * x.sin());
+        assert!((y.re.re - x * x.sin()).abs() < 1e-12);
+        assert!((y.re.du - fp * xd).abs() < 1e-12 && (y.du.re - fp * xd).abs() < 1e-12);
+        let expected = fpp * xd * xd + fp * xdd;
+        assert!((y.du.du - expected).abs() < 1e-10, "{} vs {expected}", y.du.du);
+        assert_eq!(<Dual<Dual<f64>> as Lift<f64>>::lift(2.0).scale(3.0).re.re, 6.0);
     }
 }

@@ -2,6 +2,7 @@
 
 mod common;
 use common::*;
+use fw_core::feedforward::FeedforwardOutput;
 use fw_core::*;
 use proptest::prelude::*;
 
@@ -283,6 +284,64 @@ fn faults_latch_until_reset_and_the_safe_torque_is_damping_only() {
     let out = c.step(&fast, &Reference::default());
     assert_eq!(out.fault, Some(Fault { code: FaultCode::MeasurementOutOfRange, joint: 0 }));
     assert_eq!(out.torque_nm[0], 0.0);
+}
+
+#[test]
+fn the_drive_side_of_the_split_reproduces_the_combined_step() {
+    // An FF8 controller, and a rigid-configured one fed FF8's (θ_md, θ̇_md, u_ff) from outside:
+    // with a lead/lag C_v (filter state carried across ticks) both must command the same torque.
+    let lead_lag =
+        VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: 0.05, zero_rad_per_s: 30.0, pole_rad_per_s: 600.0 };
+    let mut combined_config = planar_config(FeedforwardSpec::Ff8 { r: None });
+    combined_config.velocity_feedback = [lead_lag; 2];
+    let drive_config = Config { feedforward: FeedforwardSpec::RigidNone, ..combined_config };
+    let mut combined: Controller<f64, 2> = combined_config.validate().unwrap();
+    let mut drive: Controller<f64, 2> = drive_config.validate().unwrap();
+    for k in 0..200 {
+        let t = k as f64 * 1e-3;
+        let r = Reference { link_angle_rad: [0.4 * t, -0.2 * t], link_velocity_rad_per_s: [0.4, -0.2] };
+        let m = Measurement {
+            link_angle_rad: [0.4 * t + 1e-3 * (7.0 * t).sin(), -0.2 * t],
+            link_velocity_rad_per_s: [0.41, -0.19],
+            motor_angle_rad: [40.0 * t + 0.02 * (5.0 * t).cos(), -16.0 * t + 0.01],
+            motor_velocity_rad_per_s: [40.0 + (3.0 * t).sin(), -16.2],
+        };
+        let want = combined.step(&m, &r);
+        let ff = FeedforwardOutput {
+            motor_angle_desired_rad: want.motor_angle_desired_rad,
+            motor_velocity_desired_rad_per_s: want.motor_velocity_desired_rad_per_s,
+            torque_nm: want.feedforward_torque_nm,
+            inexact_mask: 0,
+        };
+        let got = drive.step_with_feedforward(&m, &ff);
+        assert_eq!(got.torque_nm, want.torque_nm, "tick {k}");
+        assert_eq!(got.fault, None);
+    }
+}
+
+#[test]
+fn an_external_feedforward_out_of_range_is_a_reference_fault() {
+    let mut c: Controller<f32, 2> = planar_config(FeedforwardSpec::RigidNone).validate().unwrap();
+    let m = Measurement { motor_velocity_rad_per_s: [10.0, -4.0], ..Measurement::default() };
+    let ok = FeedforwardOutput {
+        motor_angle_desired_rad: [1.0, 2.0],
+        motor_velocity_desired_rad_per_s: [0.0; 2],
+        torque_nm: [0.1, 0.2],
+        inexact_mask: 0,
+    };
+    assert_eq!(c.step_with_feedforward(&m, &ok).fault, None);
+    let far = FeedforwardOutput { motor_angle_desired_rad: [1.0, 2500.0], ..ok };
+    let out = c.step_with_feedforward(&m, &far);
+    assert_eq!(out.fault, Some(Fault { code: FaultCode::ReferenceOutOfRange, joint: 1 }));
+    assert_eq!(out.torque_nm, [-0.5, 0.2]);
+    // Latched, as for step.
+    assert!(c.step_with_feedforward(&m, &ok).fault.is_some());
+    c.reset();
+    let nan_torque = FeedforwardOutput { torque_nm: [f32::NAN, 0.0], ..ok };
+    assert_eq!(
+        c.step_with_feedforward(&m, &nan_torque).fault,
+        Some(Fault { code: FaultCode::ReferenceNonFinite, joint: 0 })
+    );
 }
 
 #[test]
