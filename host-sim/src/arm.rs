@@ -15,7 +15,8 @@ pub struct Inertial {
 }
 
 /// Where a rotor's stator sits (Section 3.2).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum RotorMounting {
     /// Stator `i` fixed to link `i−1` (the base for `i = 1`): the rotor moves with that link and
     /// spins about joint `i`'s axis, giving the strictly upper triangular gyroscopic `M_12`

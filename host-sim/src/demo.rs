@@ -1,5 +1,6 @@
-//! The shipped demo: each demo scenario run with the rigid-joint baseline, FF7 and FF8, the
-//! `f32` controller at its scenario rate, on the full plant built from the arm's URDF.
+//! The shipped demo: each demo scenario run with the rigid-joint baseline, the cascaded drive
+//! loop, FF1 (where it applies), FF7 and FF8, the `f32` controller at its scenario rate, on the
+//! full plant built from the arm's URDF; then the speed sweep for the certified speed limits.
 
 use crate::scenario::{FeedforwardName, RunOutput, Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
@@ -33,24 +34,41 @@ pub fn run_variant(
     speed_scale: f64,
     progress: impl FnMut(f64),
 ) -> Result<RunOutput, ScenarioError> {
-    run_variant_with(scenario, feedforward, speed_scale, false, progress)
+    run_variant_with(scenario, feedforward, &Variant { speed_scale, ..Variant::default() }, progress)
 }
 
-/// [`run_variant`], optionally with the SDP certificate.
+/// How a run departs from its scenario file.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variant {
+    /// Trajectory speed scale (2 = twice as fast: `γ_d ×2`, `γ_dd ×4`).
+    pub speed_scale: f64,
+    /// Gravity scale, plant and controller model alike (`γ_R` of FF7 scales with it).
+    pub gravity_scale: f64,
+    /// Also search the SDP certificate.
+    pub sdp: bool,
+}
+
+impl Default for Variant {
+    fn default() -> Self {
+        Self { speed_scale: 1.0, gravity_scale: 1.0, sdp: false }
+    }
+}
+
+/// [`run_variant`] with every [`Variant`] knob.
 pub fn run_variant_with(
     scenario: &str,
     feedforward: FeedforwardName,
-    speed_scale: f64,
-    sdp: bool,
+    variant: &Variant,
     progress: impl FnMut(f64),
 ) -> Result<RunOutput, ScenarioError> {
     let path = if scenario_path(scenario).exists() { scenario_path(scenario) } else { PathBuf::from(scenario) };
     let mut s = Scenario::from_file(&path)?;
     s.controller.feedforward = feedforward;
-    s.trajectory.scale_speed(speed_scale);
-    s.certificate.sdp = sdp;
+    s.trajectory.scale_speed(variant.speed_scale);
+    s.certificate.sdp = variant.sdp;
     let base = path.parent().unwrap_or(Path::new("."));
-    let arm = s.load_arm(base)?;
+    let mut arm = s.load_arm(base)?;
+    arm.gravity_m_per_s2 = arm.gravity_m_per_s2.map(|g| g * variant.gravity_scale);
     s.run(&arm, &path, progress)
 }
 
@@ -79,17 +97,50 @@ pub fn table(rows: &[DemoRow]) -> String {
 }
 
 /// The certificate table of the demo rows: one line per coordinate system, plus what the
-/// certificate assumes.
-pub fn certificate_table(rows: &[DemoRow]) -> String {
+/// certificate assumes; with a sweep, each line also gets its method's certified speed limit.
+pub fn certificate_table(rows: &[DemoRow], sweep: Option<&[crate::sweep::SweepRow]>) -> String {
+    use crate::sweep::{Method, certified_speed_limits};
+    let limits = sweep.map(|s| (certified_speed_limits(s, Method::Paper), certified_speed_limits(s, Method::Sdp)));
+    let limit_of = |all: &[(String, String, Option<f64>)], scenario: &str, ff: &str| {
+        all.iter()
+            .find(|(s, c, _)| s == scenario && c == ff)
+            .map_or("-".to_string(), |(_, _, l)| l.map_or("none".into(), |v| format!("×{v}")))
+    };
     let mut out = crate::certificate::report::header();
     for r in rows {
         match (&r.run.certificate, &r.run.certificate_note) {
-            (Some(c), _) => out += &crate::certificate::report::lines(&r.scenario, c),
+            (Some(c), _) => {
+                let ff = r.feedforward.label();
+                let shown = match &limits {
+                    Some((paper, sdp)) => crate::certificate::report::SpeedLimits {
+                        paper: limit_of(paper, &r.scenario, ff),
+                        sdp: limit_of(sdp, &r.scenario, ff),
+                    },
+                    None => crate::certificate::report::SpeedLimits::unknown(),
+                };
+                out += &crate::certificate::report::lines_with_limits(&r.scenario, c, &shown)
+            }
             (None, note) => {
-                out += &format!("{:<9} {:?}: {}\n", r.scenario, r.feedforward, note.as_deref().unwrap_or("-"))
+                out += &format!("{:<9} {:<6} {}\n", r.scenario, r.feedforward.label(), note.as_deref().unwrap_or("-"))
             }
         }
     }
     out += crate::certificate::report::ASSUMPTIONS;
     out
+}
+
+/// Whether FF1 applies to a shipped scenario's arm (no gyroscopic coupling, no link Coulomb
+/// friction).
+pub fn exact_inverse_applies(scenario: &str) -> Result<bool, ScenarioError> {
+    let path = if scenario_path(scenario).exists() { scenario_path(scenario) } else { PathBuf::from(scenario) };
+    let mut s = Scenario::from_file(&path)?;
+    s.duration_s = Some(0.0);
+    s.controller.feedforward = FeedforwardName::Ff1;
+    s.certificate.enabled = false;
+    let arm = s.load_arm(path.parent().unwrap_or(Path::new(".")))?;
+    match s.run(&arm, &path, |_| {}) {
+        Ok(_) => Ok(true),
+        Err(ScenarioError::ExactInverse(_)) => Ok(false),
+        Err(e) => Err(e),
+    }
 }

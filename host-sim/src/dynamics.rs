@@ -196,32 +196,38 @@ impl Dynamics {
 
     /// Recursive Newton–Euler inverse dynamics `τ = M q̈ + C q̇ (+ g if `with_gravity`)`.
     pub fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], with_gravity: bool) -> Vec<f64> {
+        self.inverse_dynamics_generic(q, qd, qdd, with_gravity)
+    }
+
+    /// [`Self::inverse_dynamics`] in any liftable scalar: with hyper-dual time jets of `q, q̇, q̈`
+    /// it yields `τ`, `τ̇` and `τ̈` along a trajectory (the exact inverse FF1).
+    pub fn inverse_dynamics_generic<T: Lift<f64>>(&self, q: &[T], qd: &[T], qdd: &[T], with_gravity: bool) -> Vec<T> {
         let n = self.bodies.len();
-        let up = self.up_transforms::<f64>(q);
+        let up = self.up_transforms::<T>(q);
         let g = self.gravity_m_per_s2;
         // Gravity as a fictitious base acceleration −g.
-        let a_base: V6<f64> = if with_gravity { [0.0, 0.0, 0.0, -g[0], -g[1], -g[2]] } else { [0.0; 6] };
-        let mut v: Vec<V6<f64>> = vec![[0.0; 6]; n];
-        let mut a: Vec<V6<f64>> = vec![[0.0; 6]; n];
-        let mut f: Vec<V6<f64>> = vec![[0.0; 6]; n];
+        let a_base: V6<T> = if with_gravity { [0.0, 0.0, 0.0, -g[0], -g[1], -g[2]] } else { [0.0; 6] }.map(T::lift);
+        let mut v: Vec<V6<T>> = vec![[T::ZERO; 6]; n];
+        let mut a: Vec<V6<T>> = vec![[T::ZERO; 6]; n];
+        let mut f: Vec<V6<T>> = vec![[T::ZERO; 6]; n];
         for i in 0..n {
-            let s = Self::motion_subspace::<f64>(&self.bodies[i].axis);
+            let s = Self::motion_subspace::<T>(&self.bodies[i].axis);
             let (vp, ap) = match self.bodies[i].parent {
                 Some(p) => (up[i].motion(&v[p]), up[i].motion(&a[p])),
-                None => ([0.0; 6], up[i].motion(&a_base)),
+                None => ([T::ZERO; 6], up[i].motion(&a_base)),
             };
             v[i] = core::array::from_fn(|k| vp[k] + s[k] * qd[i]);
             let vxs = spatial::cross_motion(&v[i], &s);
             a[i] = core::array::from_fn(|k| ap[k] + s[k] * qdd[i] + vxs[k] * qd[i]);
-            let inertia = &self.bodies[i].inertia;
-            let ia = spatial::mul6(inertia, &a[i]);
-            let iv = spatial::mul6(inertia, &v[i]);
+            let inertia: M6<T> = spatial::lift6(&self.bodies[i].inertia);
+            let ia = spatial::mul6(&inertia, &a[i]);
+            let iv = spatial::mul6(&inertia, &v[i]);
             let vxiv = spatial::cross_force(&v[i], &iv);
             f[i] = core::array::from_fn(|k| ia[k] + vxiv[k]);
         }
-        let mut tau = vec![0.0; n];
+        let mut tau = vec![T::ZERO; n];
         for i in (0..n).rev() {
-            let s = Self::motion_subspace::<f64>(&self.bodies[i].axis);
+            let s = Self::motion_subspace::<T>(&self.bodies[i].axis);
             tau[i] = dot6(&s, &f[i]);
             if let Some(p) = self.bodies[i].parent {
                 let back = up[i].force_back(&f[i]);

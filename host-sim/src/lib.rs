@@ -28,6 +28,7 @@ pub mod certificate;
 pub mod closed_loop;
 pub mod demo;
 pub mod dynamics;
+pub mod exact_inverse;
 pub mod export;
 pub mod fixed_point;
 pub mod integrate;

@@ -38,7 +38,7 @@ fn err(file: &Path, message: impl Into<String>) -> LoadError {
 struct DrivesFile {
     /// "preceding-link" (default) or "inertial".
     #[serde(default)]
-    mounting: MountingName,
+    mounting: RotorMounting,
     /// Gravity in the base frame, m/s² (default `[0, 0, -9.81]`).
     #[serde(default = "default_gravity")]
     gravity_m_per_s2: [f64; 3],
@@ -47,14 +47,6 @@ struct DrivesFile {
 
 fn default_gravity() -> [f64; 3] {
     [0.0, 0.0, -9.81]
-}
-
-#[derive(Debug, Default, Deserialize, Clone, Copy)]
-#[serde(rename_all = "kebab-case")]
-enum MountingName {
-    #[default]
-    PrecedingLink,
-    Inertial,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
@@ -270,15 +262,8 @@ pub fn load_arm(urdf_path: &Path, drives_path: &Path) -> Result<Arm, LoadError> 
         check_drive(&name, &drive, drives_path)?;
         joints.push(Joint { name, origin_xyz_m: xyz, origin_rpy_rad: rpy, axis, link, drive });
     }
-    let arm = Arm {
-        name: robot.name.clone(),
-        gravity_m_per_s2: drives.gravity_m_per_s2,
-        mounting: match drives.mounting {
-            MountingName::PrecedingLink => RotorMounting::PrecedingLink,
-            MountingName::Inertial => RotorMounting::Inertial,
-        },
-        joints,
-    };
+    let arm =
+        Arm { name: robot.name.clone(), gravity_m_per_s2: drives.gravity_m_per_s2, mounting: drives.mounting, joints };
     check_model(&arm, drives_path)?;
     Ok(arm)
 }

@@ -14,6 +14,11 @@ use fw_core::{ArmModel, ConfigError};
 /// Lipschitz; `tanh(v)·v ≥ 0` keeps the friction dissipative.
 pub const COULOMB_SMOOTHING_RAD_PER_S: f64 = 1e-3;
 
+/// The smoothed Coulomb friction `F_c tanh(v / v_s)`, N·m, of level `coulomb_nm` at velocity `v`.
+pub fn coulomb_friction_nm(velocity_rad_per_s: f64, coulomb_nm: f64) -> f64 {
+    coulomb_nm * (velocity_rad_per_s / COULOMB_SMOOTHING_RAD_PER_S).tanh()
+}
+
 /// Plant state `x = [θ_l; θ_m; θ̇_l; θ̇_m]` (length `4m`).
 pub type PlantState = Vec<f64>;
 
@@ -99,7 +104,6 @@ impl<const M: usize> Plant<M> {
         let g = self.model.gravity().torques(&ql);
         let k = self.model.spring_torques_nm(&ql, &qm);
         let n = self.model.gear_ratio();
-        let smooth = |v: f64, c: f64| c * (v / COULOMB_SMOOTHING_RAD_PER_S).tanh();
         let mut gravity = vec![0.0; 2 * M];
         let mut spring = vec![0.0; 2 * M];
         let mut friction = vec![0.0; 2 * M];
@@ -108,8 +112,9 @@ impl<const M: usize> Plant<M> {
             gravity[i] = g[i];
             spring[i] = n[i] * k[i];
             spring[M + i] = -k[i];
-            friction[i] = d.link_viscous_nm_s_per_rad * qd[i] + smooth(qd[i], d.link_coulomb_nm);
-            friction[M + i] = d.motor_viscous_nm_s_per_rad * qd[M + i] + smooth(qd[M + i], d.motor_coulomb_nm);
+            friction[i] = d.link_viscous_nm_s_per_rad * qd[i] + coulomb_friction_nm(qd[i], d.link_coulomb_nm);
+            friction[M + i] =
+                d.motor_viscous_nm_s_per_rad * qd[M + i] + coulomb_friction_nm(qd[M + i], d.motor_coulomb_nm);
         }
         Forces { mass_matrix: self.dynamics.mass_matrix(q), bias: self.dynamics.bias(q, qd), gravity, spring, friction }
     }

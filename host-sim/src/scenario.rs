@@ -17,6 +17,9 @@ use std::path::{Path, PathBuf};
 pub struct Scenario {
     /// Shipped arm name or a directory with `arm.urdf` and `drives.toml` (relative to the file).
     pub arm: String,
+    /// Override the arm's rotor mounting: `"inertial"` is Spong's model without gyroscopic
+    /// coupling (`M_12 = 0`, Section 3.2.4), where the exact inverse FF1 applies.
+    pub rotor_mounting: Option<crate::arm::RotorMounting>,
     /// Run length, s (default: the trajectory plus 0.5 s).
     pub duration_s: Option<f64>,
     /// The controller.
@@ -67,6 +70,9 @@ pub enum FeedforwardName {
     /// Not fw-core: the cascaded P → PI motor loop with gravity feedforward of today's drive
     /// firmware ([`crate::baseline`]), tuned from the same `K_p`, `K_v`.
     Cascaded,
+    /// Not fw-core: FF1, the exact inverse for arms without gyroscopic coupling
+    /// ([`crate::exact_inverse`]), around fw-core's feedback — the sweep's reference.
+    Ff1,
 }
 
 impl FeedforwardName {
@@ -77,7 +83,13 @@ impl FeedforwardName {
             Self::Ff7 => "FF7",
             Self::Ff8 => "FF8",
             Self::Cascaded => "cascaded",
+            Self::Ff1 => "FF1",
         }
+    }
+
+    /// Host-side controllers with no firmware and no Section 8 certificate.
+    pub fn host_only(self) -> bool {
+        matches!(self, Self::Cascaded | Self::Ff1)
     }
 }
 
@@ -209,6 +221,8 @@ pub enum ScenarioError {
     Plant(PlantError),
     /// fw-core rejected the controller configuration.
     Controller(ConfigError),
+    /// FF1 cannot be built for this arm.
+    ExactInverse(crate::exact_inverse::ExactInverseError),
     /// The run failed.
     Run(RunError),
     /// A certified run crossed its envelope (a bug in the certificate).
@@ -231,6 +245,7 @@ impl std::fmt::Display for ScenarioError {
             ScenarioError::Arm(e) => write!(f, "{e}"),
             ScenarioError::Plant(e) => write!(f, "{e}"),
             ScenarioError::Controller(e) => write!(f, "controller configuration: {e}"),
+            ScenarioError::ExactInverse(e) => write!(f, "{e}"),
             ScenarioError::Run(e) => write!(f, "run: {e}"),
             ScenarioError::Certificate(e) => write!(f, "{e}"),
             ScenarioError::Qemu { time_s, error, stderr } => {
@@ -297,7 +312,11 @@ impl Scenario {
         } else {
             base_dir.join(&self.arm).display().to_string()
         };
-        load::load_named(&spec).map_err(ScenarioError::Arm)
+        let mut arm = load::load_named(&spec).map_err(ScenarioError::Arm)?;
+        if let Some(mounting) = self.rotor_mounting {
+            arm.mounting = mounting;
+        }
+        Ok(arm)
     }
 
     /// Controller configuration, trajectory, timing and sensors for an `M`-joint arm.
@@ -379,7 +398,7 @@ impl Scenario {
         let config = Config {
             model,
             feedforward: match c.feedforward {
-                FeedforwardName::Rigid | FeedforwardName::Cascaded => FeedforwardSpec::RigidNone,
+                FeedforwardName::Rigid | FeedforwardName::Cascaded | FeedforwardName::Ff1 => FeedforwardSpec::RigidNone,
                 FeedforwardName::Ff7 => FeedforwardSpec::Ff7,
                 FeedforwardName::Ff8 => FeedforwardSpec::Ff8 { r: None },
             },
@@ -449,25 +468,25 @@ impl Scenario {
     ) -> Result<RunOutput, ScenarioError> {
         let (config, trajectory, timing, sensors) = self.build::<M>(arm, file)?;
         let plant = Plant::<M>::new(arm).map_err(ScenarioError::Plant)?;
-        let cascaded = self.controller.feedforward == FeedforwardName::Cascaded;
-        if cascaded && *site != ControllerSite::InProcess {
+        let name = self.controller.feedforward;
+        if name.host_only() && *site != ControllerSite::InProcess {
             return Err(ScenarioError::File {
                 file: file.to_path_buf(),
-                message: "the cascaded baseline is not fw-core and has no firmware: run it in process".into(),
+                message: format!("{} is host-side, not fw-core, and has no firmware: run it in process", name.label()),
             });
         }
         let (trace, summary) = match (site, self.controller.scalar) {
             (ControllerSite::InProcess, ScalarName::F32) => {
-                run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, cascaded, progress)?
+                run_with::<f32, M>(&plant, &config, &trajectory, &timing, &sensors, name, progress)?
             }
             (ControllerSite::InProcess, ScalarName::F64) => {
-                run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, cascaded, progress)?
+                run_with::<f64, M>(&plant, &config, &trajectory, &timing, &sensors, name, progress)?
             }
             (ControllerSite::InProcess, ScalarName::I32F32) => {
-                run_with::<Q32, M>(&plant, &config, &trajectory, &timing, &sensors, cascaded, progress)?
+                run_with::<Q32, M>(&plant, &config, &trajectory, &timing, &sensors, name, progress)?
             }
             (ControllerSite::InProcess, ScalarName::I16F16) => {
-                run_with::<Q16, M>(&plant, &config, &trajectory, &timing, &sensors, cascaded, progress)?
+                run_with::<Q16, M>(&plant, &config, &trajectory, &timing, &sensors, name, progress)?
             }
             (ControllerSite::Qemu { .. }, ScalarName::F64 | ScalarName::I32F32 | ScalarName::I16F16) => {
                 return Err(ScenarioError::File {
@@ -481,8 +500,10 @@ impl Scenario {
                 run_on_qemu::<M>(&options, &plant, &config, &trajectory, &timing, &sensors, progress)?
             }
         };
-        let (certificate, certificate_note) = if cascaded {
+        let (certificate, certificate_note) = if name == FeedforwardName::Cascaded {
             (None, Some("the cascaded baseline is not the paper's controller: no certificate".into()))
+        } else if name == FeedforwardName::Ff1 {
+            (None, Some("FF1 is the exact-inverse reference (e = 0 but for sampling): no certificate computed".into()))
         } else if self.certificate.enabled {
             let mut options = crate::certificate::Options::for_joints(M);
             if let Some(p) = self.certificate.points_per_joint {
@@ -579,18 +600,23 @@ fn run_on_qemu<const M: usize>(
     Ok(done)
 }
 
-/// Run fw-core's controller in scalar `S`, or the cascaded baseline built from the same config.
+/// Run fw-core's controller in scalar `S`, or a host-side controller (the cascaded baseline, FF1)
+/// built from the same config.
 fn run_with<S: Real, const M: usize>(
     plant: &Plant<M>,
     config: &Config<M>,
     trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
-    cascaded: bool,
+    name: FeedforwardName,
     progress: impl FnMut(f64),
 ) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
-    let run = if cascaded {
+    let run = if name == FeedforwardName::Cascaded {
         let mut c = crate::baseline::Cascaded::<S, M>::from_config(config).map_err(ScenarioError::Controller)?;
+        closed_loop::run(plant, &mut c, trajectory, timing, sensors, progress)
+    } else if name == FeedforwardName::Ff1 {
+        let mut c = crate::exact_inverse::ExactInverse::<S, M>::new(plant, config, trajectory)
+            .map_err(ScenarioError::ExactInverse)?;
         closed_loop::run(plant, &mut c, trajectory, timing, sensors, progress)
     } else {
         let mut c: Controller<S, M> = config.validate().map_err(ScenarioError::Controller)?;

@@ -1,10 +1,10 @@
-//! `host-sim sweep`: scenarios × trajectory speed scales × controllers, each run with its
-//! certificate, in parallel (rayon), shardable (`--shard K/N`, point `i` belongs to shard
+//! `host-sim sweep`: scenarios × controllers × trajectory speed scales (× gravity scales), each
+//! run with its certificates (the paper's; the SDP one with `--sdp`), in parallel (rayon), shardable (`--shard K/N`, point `i` belongs to shard
 //! `i mod N + 1`) so a batch scheduler's job array can spread a big sweep, then merged
 //! (`host-sim sweep-merge`) into one CSV, plots and the certified speed limits.
 
 use crate::demo;
-use crate::scenario::FeedforwardName;
+use crate::scenario::{FeedforwardName, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -17,15 +17,24 @@ pub struct SweepPoint {
     pub controller: FeedforwardName,
     /// Trajectory speed scale.
     pub speed_scale: f64,
+    /// Gravity scale (plant and model): `γ_R` of FF7 is proportional to it.
+    pub gravity_scale: f64,
 }
 
-/// Every point, in a fixed order (scenario, controller, speed).
-pub fn points(scenarios: &[String], controllers: &[FeedforwardName], speeds: &[f64]) -> Vec<SweepPoint> {
+/// Every point, in a fixed order (scenario, controller, gravity, speed).
+pub fn points(
+    scenarios: &[String],
+    controllers: &[FeedforwardName],
+    speeds: &[f64],
+    gravity_scales: &[f64],
+) -> Vec<SweepPoint> {
     let mut out = Vec::new();
     for s in scenarios {
         for &c in controllers {
-            for &v in speeds {
-                out.push(SweepPoint { scenario: s.clone(), controller: c, speed_scale: v });
+            for &g in gravity_scales {
+                for &v in speeds {
+                    out.push(SweepPoint { scenario: s.clone(), controller: c, speed_scale: v, gravity_scale: g });
+                }
             }
         }
     }
@@ -75,6 +84,8 @@ pub struct SweepRow {
     pub controller: String,
     /// Speed scale.
     pub speed_scale: f64,
+    /// Gravity scale.
+    pub gravity_scale: f64,
     /// Largest link error over joints and time, rad.
     pub max_link_error_rad: f64,
     /// Largest per-joint RMS link error, rad.
@@ -98,26 +109,55 @@ pub struct SweepRow {
     pub paper_worst_decades: Option<f64>,
     /// The a-posteriori bound (paper route, V̇_2 along the run), rad.
     pub a_posteriori_bound_rad: Option<f64>,
+    /// The SDP certificate was found, verified, *and* its hypotheses held along this run (empty:
+    /// not searched).
+    pub sdp_certified: Option<bool>,
+    /// Its ultimate bound on `‖Δθ_l‖`, rad.
+    pub sdp_bound_rad: Option<f64>,
+    /// Its decay rate `σ`, 1/s.
+    pub sdp_sigma_per_s: Option<f64>,
     /// Seconds for the run and its certificate.
     pub elapsed_s: f64,
 }
 
-/// Run every point (in parallel), calling `progress` after each.
-pub fn run(points: &[SweepPoint], progress: impl Fn() + Sync) -> Result<Vec<SweepRow>, String> {
+/// What a sweep produced: a row per point run, and the points that do not apply (FF1 on an arm
+/// with gyroscopic coupling), each with the reason.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SweepResult {
+    /// Rows.
+    pub rows: Vec<SweepRow>,
+    /// Points left out, and why.
+    pub skipped: Vec<String>,
+}
+
+/// Run every point (in parallel), calling `progress` after each; `sdp` also searches the SDP
+/// certificate at every point.
+pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Result<SweepResult, String> {
     use rayon::prelude::*;
-    points
+    let results: Vec<Result<Result<SweepRow, String>, String>> = points
         .par_iter()
         .map(|p| {
             let start = std::time::Instant::now();
-            let run = demo::run_variant(&p.scenario, p.controller, p.speed_scale, |_| {})
-                .map_err(|e| format!("{} {} ×{}: {e}", p.scenario, p.controller.label(), p.speed_scale))?;
+            let what = format!("{} {} ×{} g×{}", p.scenario, p.controller.label(), p.speed_scale, p.gravity_scale);
+            let variant = demo::Variant { speed_scale: p.speed_scale, gravity_scale: p.gravity_scale, sdp };
+            let run = match demo::run_variant_with(&p.scenario, p.controller, &variant, |_| {}) {
+                Ok(run) => run,
+                Err(ScenarioError::ExactInverse(e)) => {
+                    progress();
+                    return Ok(Err(format!("{what}: {e}")));
+                }
+                Err(e) => return Err(format!("{what}: {e}")),
+            };
             let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
             let best = run.certificate.as_ref().and_then(|c| c.best());
+            let sdp_outcome = run.certificate.as_ref().and_then(|c| c.sdp.as_ref());
+            let sdp_found = sdp_outcome.and_then(|o| o.certificate.as_ref().zip(o.check.as_ref()));
             let row = SweepRow {
                 scenario: p.scenario.clone(),
                 arm: run.arm.clone(),
                 controller: p.controller.label().into(),
                 speed_scale: p.speed_scale,
+                gravity_scale: p.gravity_scale,
                 max_link_error_rad: max(&run.summary.max_link_error_rad),
                 rms_link_error_rad: max(&run.summary.rms_link_error_rad),
                 final_link_error_rad: max(&run.summary.final_link_error_rad),
@@ -133,18 +173,39 @@ pub fn run(points: &[SweepPoint], progress: impl Fn() + Sync) -> Result<Vec<Swee
                     .and_then(|b| b.variant.certificate.worst_condition().map(|w| w.name.to_string())),
                 paper_worst_decades: best.and_then(|b| b.variant.certificate.worst_condition().map(|w| w.decades())),
                 a_posteriori_bound_rad: best.map(|b| b.check.a_posteriori_link_error_bound_rad),
+                sdp_certified: sdp_outcome.map(|_| sdp_found.is_some_and(|(_, k)| k.hypotheses_hold)),
+                sdp_bound_rad: sdp_found.map(|(c, _)| c.ultimate_link_error_bound_rad),
+                sdp_sigma_per_s: sdp_found.map(|(c, _)| c.sigma_per_s),
                 elapsed_s: start.elapsed().as_secs_f64(),
             };
             progress();
-            Ok(row)
+            Ok(Ok(row))
         })
-        .collect()
+        .collect();
+    let mut out = SweepResult::default();
+    for r in results {
+        match r? {
+            Ok(row) => out.rows.push(row),
+            Err(skipped) => out.skipped.push(skipped),
+        }
+    }
+    Ok(out)
 }
 
 fn sort(rows: &mut [SweepRow]) {
     rows.sort_by(|a, b| {
-        (&a.scenario, &a.controller).cmp(&(&b.scenario, &b.controller)).then(a.speed_scale.total_cmp(&b.speed_scale))
+        (&a.scenario, &a.controller)
+            .cmp(&(&b.scenario, &b.controller))
+            .then(a.gravity_scale.total_cmp(&b.gravity_scale))
+            .then(a.speed_scale.total_cmp(&b.speed_scale))
     });
+}
+
+fn same_point(a: &SweepRow, b: &SweepRow) -> bool {
+    a.scenario == b.scenario
+        && a.controller == b.controller
+        && a.speed_scale == b.speed_scale
+        && a.gravity_scale == b.gravity_scale
 }
 
 /// Write rows as CSV (sorted), atomically.
@@ -173,26 +234,52 @@ pub fn merge(files: &[impl AsRef<Path>]) -> Result<Vec<SweepRow>, String> {
     }
     sort(&mut rows);
     for w in rows.windows(2) {
-        if w[0].scenario == w[1].scenario && w[0].controller == w[1].controller && w[0].speed_scale == w[1].speed_scale
-        {
+        if same_point(&w[0], &w[1]) {
             return Err(format!(
-                "point {} {} ×{} appears in two shards",
-                w[0].scenario, w[0].controller, w[0].speed_scale
+                "point {} {} ×{} g×{} appears in two shards",
+                w[0].scenario, w[0].controller, w[0].speed_scale, w[0].gravity_scale
             ));
         }
     }
     Ok(rows)
 }
 
+/// Which certificate a speed limit is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// The paper's Section 8 certificate (best coordinates).
+    Paper,
+    /// The SDP certificate.
+    Sdp,
+}
+
+impl Method {
+    /// Label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Sdp => "SDP",
+        }
+    }
+
+    fn certified(self, r: &SweepRow) -> Option<bool> {
+        match self {
+            Self::Paper => r.paper_certified,
+            Self::Sdp => r.sdp_certified,
+        }
+    }
+}
+
 /// The largest swept speed scale up to which every point of (scenario, controller) is certified
-/// (`None`: not certified even at the slowest). Controllers without a certificate are left out.
-pub fn certified_speed_limits(rows: &[SweepRow]) -> Vec<(String, String, Option<f64>)> {
-    let mut sorted = rows.to_vec();
+/// by `method` at gravity scale 1 (`None`: not certified even at the slowest). Controllers without
+/// that certificate are left out.
+pub fn certified_speed_limits(rows: &[SweepRow], method: Method) -> Vec<(String, String, Option<f64>)> {
+    let mut sorted: Vec<SweepRow> = rows.iter().filter(|r| r.gravity_scale == 1.0).cloned().collect();
     sort(&mut sorted);
     let mut out: Vec<(String, String, Option<f64>)> = Vec::new();
     let mut stopped = false;
     for r in &sorted {
-        let Some(certified) = r.paper_certified else { continue };
+        let Some(certified) = method.certified(r) else { continue };
         let same = out.last().is_some_and(|(s, c, _)| *s == r.scenario && *c == r.controller);
         if !same {
             out.push((r.scenario.clone(), r.controller.clone(), None));
@@ -218,7 +305,7 @@ pub fn write_plots(rows: &[SweepRow], dir: &Path) -> Result<(), String> {
     let mut scenarios: Vec<&str> = rows.iter().map(|r| r.scenario.as_str()).collect();
     scenarios.dedup();
     for scenario in scenarios {
-        let mine: Vec<&SweepRow> = rows.iter().filter(|r| r.scenario == scenario).collect();
+        let mine: Vec<&SweepRow> = rows.iter().filter(|r| r.scenario == scenario && r.gravity_scale == 1.0).collect();
         let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
         let mut controllers: Vec<&str> = mine.iter().map(|r| r.controller.as_str()).collect();
         controllers.sort();
@@ -235,6 +322,7 @@ pub fn write_plots(rows: &[SweepRow], dir: &Path) -> Result<(), String> {
             series.push((format!("{c} measured max |e|"), pts(&|r| Some(r.max_link_error_rad))));
             series.push((format!("{c} paper bound"), pts(&|r| r.paper_bound_rad)));
             series.push((format!("{c} a-posteriori bound"), pts(&|r| r.a_posteriori_bound_rad)));
+            series.push((format!("{c} SDP bound"), pts(&|r| r.sdp_bound_rad)));
         }
         series.retain(|(_, p)| !p.is_empty());
         let (mut xlo, mut xhi, mut ylo, mut yhi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
@@ -281,21 +369,46 @@ pub fn write_plots(rows: &[SweepRow], dir: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Markdown: the certified speed limits and the error ratio of the cascaded baseline to FF7/FF8.
+/// Markdown: the certified speed limit per scenario, controller and method, and the max-error
+/// ratios of the cascaded baseline and of FF7/FF8 to the exact inverse FF1 (where it applies).
 pub fn summary_markdown(rows: &[SweepRow]) -> String {
-    let mut out = String::from("| scenario | controller | certified speed limit (paper) |\n|---|---|---|\n");
-    for (s, c, l) in certified_speed_limits(rows) {
-        out += &format!("| {s} | {c} | {} |\n", l.map_or("none in the sweep".into(), |v| format!("×{v}")));
-    }
-    out += "\n| scenario | speed | max error cascaded / FF7 | cascaded / FF8 |\n|---|---|---|---|\n";
-    let find = |s: &str, c: &str, v: f64| {
-        rows.iter().find(|r| r.scenario == s && r.controller == c && r.speed_scale == v).map(|r| r.max_link_error_rad)
+    let mut out = String::from(
+        "| scenario | controller | certified speed limit, paper | certified speed limit, SDP |\n|---|---|---|---|\n",
+    );
+    let paper = certified_speed_limits(rows, Method::Paper);
+    let sdp = certified_speed_limits(rows, Method::Sdp);
+    let show = |l: Option<&Option<f64>>| match l {
+        None => "not searched".to_string(),
+        Some(None) => "none in the sweep".to_string(),
+        Some(Some(v)) => format!("×{v}"),
     };
-    for r in rows.iter().filter(|r| r.controller == "cascaded") {
-        let ratio = |c: &str| {
-            find(&r.scenario, c, r.speed_scale).map_or("–".into(), |e| format!("{:.2}", r.max_link_error_rad / e))
+    for (s, c, l) in &paper {
+        let other = sdp.iter().find(|(s2, c2, _)| s2 == s && c2 == c).map(|(_, _, l)| l);
+        out += &format!("| {s} | {c} | {} | {} |\n", show(Some(l)), show(other));
+    }
+    let find = |s: &str, c: &str, v: f64| {
+        rows.iter()
+            .find(|r| r.scenario == s && r.controller == c && r.speed_scale == v && r.gravity_scale == 1.0)
+            .map(|r| r.max_link_error_rad)
+    };
+    out += "\n| scenario | speed | max error cascaded / FF7 | cascaded / FF8 | FF7 / FF1 | FF8 / FF1 | FF1 max error rad |\n|---|---|---|---|---|---|---|\n";
+    let mut keys: Vec<(&str, f64)> =
+        rows.iter().filter(|r| r.gravity_scale == 1.0).map(|r| (r.scenario.as_str(), r.speed_scale)).collect();
+    keys.sort_by(|a, b| a.0.cmp(b.0).then(a.1.total_cmp(&b.1)));
+    keys.dedup();
+    for (scenario, speed) in keys {
+        let ratio = |a: &str, b: &str| match (find(scenario, a, speed), find(scenario, b, speed)) {
+            (Some(x), Some(y)) if y > 0.0 => format!("{:.3}", x / y),
+            _ => "–".into(),
         };
-        out += &format!("| {} | ×{} | {} | {} |\n", r.scenario, r.speed_scale, ratio("FF7"), ratio("FF8"));
+        let ff1 = find(scenario, "FF1", speed).map_or("–".into(), |e| format!("{e:.2e}"));
+        out += &format!(
+            "| {scenario} | ×{speed} | {} | {} | {} | {} | {ff1} |\n",
+            ratio("cascaded", "FF7"),
+            ratio("cascaded", "FF8"),
+            ratio("FF7", "FF1"),
+            ratio("FF8", "FF1")
+        );
     }
     out
 }
@@ -316,8 +429,9 @@ pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
 
 /// The paper's Tables 1–2 from measurements, one table per scenario: the stability type observed,
 /// how the error scales with speed (`γ_d ∝ s`, `γ_dd ∝ s²`, so an exponent near 2 says the
-/// omitted `M θ̈_d` dominates, near 1 that velocity terms do), the paper's prediction, and
-/// whether the paper's certificate holds anywhere in the sweep.
+/// omitted `M θ̈_d` dominates, near 1 that velocity terms do) and with gravity (`γ_R ∝` gravity
+/// for FF7), the paper's prediction, and whether the paper's certificate holds anywhere in the
+/// sweep. Speed fits use the gravity-1 runs; gravity fits the speed-1 runs.
 pub fn tables_markdown(rows: &[SweepRow]) -> String {
     let mut out = String::new();
     let mut scenarios: Vec<&str> = rows.iter().map(|r| r.scenario.as_str()).collect();
@@ -325,7 +439,7 @@ pub fn tables_markdown(rows: &[SweepRow]) -> String {
     scenarios.dedup();
     for scenario in scenarios {
         out += &format!(
-            "\n### {scenario}\n\n| controller | paper (Table 1): stability | observed (unsaturated runs) | max error ∝ speed^k | final error ∝ speed^k | torque saturates from | paper certificate |\n|---|---|---|---|---|---|---|\n"
+            "\n### {scenario}\n\n| controller | paper (Table 1): stability | observed (unsaturated runs) | max error ∝ speed^k | final error ∝ speed^k | max error ∝ gravity^k (γ_R) | torque saturates from | paper certificate |\n|---|---|---|---|---|---|---|---|\n"
         );
         let mut controllers: Vec<&str> =
             rows.iter().filter(|r| r.scenario == scenario).map(|r| r.controller.as_str()).collect();
@@ -334,24 +448,30 @@ pub fn tables_markdown(rows: &[SweepRow]) -> String {
         for c in controllers {
             let all: Vec<&SweepRow> = rows.iter().filter(|r| r.scenario == scenario && r.controller == c).collect();
             // The paper's analysis is of the unsaturated loop: fit and classify on those runs.
-            let mine: Vec<&SweepRow> = all.iter().copied().filter(|r| !r.saturated).collect();
-            let saturates_from =
-                all.iter().filter(|r| r.saturated).map(|r| r.speed_scale).fold(f64::INFINITY, f64::min);
-            let bounded = mine.iter().all(|r| r.max_link_error_rad.is_finite() && r.max_link_error_rad < 1.0);
-            let converges = mine.iter().all(|r| r.final_link_error_rad < 1e-5);
+            let unsaturated: Vec<&SweepRow> = all.iter().copied().filter(|r| !r.saturated).collect();
+            let mine: Vec<&SweepRow> = unsaturated.iter().copied().filter(|r| r.gravity_scale == 1.0).collect();
+            let by_gravity: Vec<&SweepRow> = unsaturated.iter().copied().filter(|r| r.speed_scale == 1.0).collect();
+            let saturates_from = all
+                .iter()
+                .filter(|r| r.saturated && r.gravity_scale == 1.0)
+                .map(|r| r.speed_scale)
+                .fold(f64::INFINITY, f64::min);
+            let bounded = unsaturated.iter().all(|r| r.max_link_error_rad.is_finite() && r.max_link_error_rad < 1.0);
+            let converges = unsaturated.iter().all(|r| r.final_link_error_rad < 1e-5);
             let observed = match (bounded, converges) {
                 (true, true) => "bounded in motion (Lagrange), → 0 at rest",
                 (true, false) => "bounded, non-zero error at rest",
                 _ => "large error (> 1 rad)",
             };
             let paper = match c {
+                "FF1" => "asymptotic (exact inverse)",
                 "FF7" => "Lagrange; small enough (γ_d, γ_R)",
                 "FF8" => "Lagrange; small enough (γ_d)",
                 "rigid" => "(not in the paper: u_ff = 0)",
                 _ => "(not in the paper)",
             };
-            let slope = |f: &dyn Fn(&SweepRow) -> f64| {
-                log_log_slope(&mine.iter().map(|r| (r.speed_scale, f(r))).collect::<Vec<_>>())
+            let fit = |set: &[&SweepRow], x: &dyn Fn(&SweepRow) -> f64, y: &dyn Fn(&SweepRow) -> f64| {
+                log_log_slope(&set.iter().map(|r| (x(r), y(r))).collect::<Vec<_>>())
                     .map_or("–".into(), |k| format!("{k:.2}"))
             };
             let certified = mine.iter().filter_map(|r| r.paper_certified).collect::<Vec<_>>();
@@ -362,9 +482,10 @@ pub fn tables_markdown(rows: &[SweepRow]) -> String {
             };
             let sat = if saturates_from.is_finite() { format!("×{saturates_from}") } else { "–".into() };
             out += &format!(
-                "| {c} | {paper} | {observed} | {} | {} | {sat} | {cert} |\n",
-                slope(&|r| r.max_link_error_rad),
-                slope(&|r| r.final_link_error_rad)
+                "| {c} | {paper} | {observed} | {} | {} | {} | {sat} | {cert} |\n",
+                fit(&mine, &|r| r.speed_scale, &|r| r.max_link_error_rad),
+                fit(&mine, &|r| r.speed_scale, &|r| r.final_link_error_rad),
+                fit(&by_gravity, &|r| r.gravity_scale, &|r| r.max_link_error_rad),
             );
         }
     }
@@ -384,8 +505,13 @@ mod tests {
 
     #[test]
     fn shards_partition_the_points() {
-        let p = points(&["a".into(), "b".into()], &[FeedforwardName::Ff7, FeedforwardName::Ff8], &[0.5, 1.0, 2.0]);
-        assert_eq!(p.len(), 12);
+        let p = points(
+            &["a".into(), "b".into()],
+            &[FeedforwardName::Ff7, FeedforwardName::Ff8],
+            &[0.5, 1.0, 2.0],
+            &[1.0, 2.0],
+        );
+        assert_eq!(p.len(), 24);
         let mut seen = Vec::new();
         for k in 1..=5 {
             let shard: Shard = format!("{k}/5").parse().unwrap();
@@ -404,6 +530,7 @@ mod tests {
             arm: scenario.into(),
             controller: controller.into(),
             speed_scale: speed,
+            gravity_scale: 1.0,
             max_link_error_rad: 1e-3 * speed,
             rms_link_error_rad: 0.0,
             final_link_error_rad: 0.0,
@@ -415,6 +542,9 @@ mod tests {
             paper_worst_condition: None,
             paper_worst_decades: None,
             a_posteriori_bound_rad: None,
+            sdp_certified: None,
+            sdp_bound_rad: None,
+            sdp_sigma_per_s: None,
             elapsed_s: 0.0,
         }
     }
@@ -428,26 +558,50 @@ mod tests {
             row("s", "FF8", 4.0, Some(true)), // certified again past a failure: not counted
             row("s", "FF7", 0.5, Some(false)),
             row("s", "cascaded", 0.5, None),
+            // Another gravity scale is not part of the speed limit.
+            SweepRow { gravity_scale: 2.0, ..row("s", "FF8", 2.0, Some(true)) },
+            SweepRow { sdp_certified: Some(true), ..row("s", "rigid", 1.0, Some(false)) },
         ];
-        let limits = certified_speed_limits(&rows);
-        assert_eq!(limits, vec![("s".into(), "FF7".into(), None), ("s".into(), "FF8".into(), Some(1.0))]);
+        let limits = certified_speed_limits(&rows, Method::Paper);
+        assert_eq!(
+            limits,
+            vec![
+                ("s".into(), "FF7".into(), None),
+                ("s".into(), "FF8".into(), Some(1.0)),
+                ("s".into(), "rigid".into(), None)
+            ]
+        );
+        assert_eq!(certified_speed_limits(&rows, Method::Sdp), vec![("s".into(), "rigid".into(), Some(1.0))]);
     }
 
     #[test]
     fn shard_files_merge_and_duplicates_are_rejected() {
         let dir = std::env::temp_dir().join(format!("host-sim-sweep-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let points = points(&["spong1".into()], &[FeedforwardName::Ff8, FeedforwardName::Cascaded], &[0.5]);
+        let points = points(
+            &["spong1".into(), "planar2".into()],
+            &[FeedforwardName::Ff8, FeedforwardName::Cascaded, FeedforwardName::Ff1],
+            &[0.5],
+            &[1.0],
+        );
         let a = Shard { index: 1, count: 2 }.select(points.clone());
         let b = Shard { index: 2, count: 2 }.select(points);
         let (fa, fb) = (dir.join("a.csv"), dir.join("b.csv"));
-        write_csv(&run(&a, || {}).unwrap(), &fa).unwrap();
-        write_csv(&run(&b, || {}).unwrap(), &fb).unwrap();
+        let (ra, rb) = (run(&a, false, || {}).unwrap(), run(&b, false, || {}).unwrap());
+        // FF1 does not apply to planar2 (its elbow rotor rides on link 1): skipped, with the reason.
+        let skipped: Vec<&String> = ra.skipped.iter().chain(rb.skipped.iter()).collect();
+        assert_eq!(skipped.len(), 1, "{skipped:?}");
+        assert!(skipped[0].contains("planar2 FF1") && skipped[0].contains("M_12"), "{}", skipped[0]);
+        write_csv(&ra.rows, &fa).unwrap();
+        write_csv(&rb.rows, &fb).unwrap();
         let merged = merge(&[&fa, &fb]).unwrap();
-        assert_eq!(merged.len(), 2);
-        let ff8 = merged.iter().find(|r| r.controller == "FF8").unwrap();
+        assert_eq!(merged.len(), 5);
+        let ff1 = merged.iter().find(|r| r.controller == "FF1").unwrap();
+        let ff8 = merged.iter().find(|r| r.controller == "FF8" && r.scenario == "spong1").unwrap();
+        assert!(ff1.max_link_error_rad < ff8.max_link_error_rad / 10.0, "{ff1:?} vs {ff8:?}");
+        assert!(summary_markdown(&merged).contains("| spong1 | ×0.5 |"));
         assert_eq!(ff8.paper_certified, Some(true), "{ff8:?}");
-        assert!(merged.iter().find(|r| r.controller == "cascaded").unwrap().paper_certified.is_none());
+        assert!(merged.iter().filter(|r| r.controller == "cascaded").all(|r| r.paper_certified.is_none()));
         assert!(merge(&[&fa, &fa]).unwrap_err().contains("two shards"));
         write_plots(&merged, &dir).unwrap();
         assert!(dir.join("sweep-spong1.svg").exists());

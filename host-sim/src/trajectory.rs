@@ -3,13 +3,29 @@
 /// Septic smooth step `s(τ) = 35τ⁴ − 84τ⁵ + 70τ⁶ − 20τ⁷` on `τ ∈ [0, 1]`: zero velocity,
 /// acceleration and jerk at both ends (C³ when held at the ends). Returns `(s, ds/dτ, d²s/dτ²)`.
 pub fn smooth_step(tau: f64) -> (f64, f64, f64) {
-    let t = tau.clamp(0.0, 1.0);
+    let [s, ds, dds, _, _] = smooth_step_derivatives(tau);
+    (s, ds, dds)
+}
+
+/// `s` and its first four derivatives in `τ` (held outside `[0, 1]`: the snap jumps at the ends,
+/// which an exact inverse of a flexible joint feels as a torque step).
+pub fn smooth_step_derivatives(tau: f64) -> [f64; 5] {
+    if tau <= 0.0 {
+        return [0.0; 5];
+    }
+    if tau >= 1.0 {
+        return [1.0, 0.0, 0.0, 0.0, 0.0];
+    }
+    let t = tau;
     let t2 = t * t;
     let t3 = t2 * t;
-    let s = t3 * t * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t)));
-    let ds = t3 * (140.0 + t * (-420.0 + t * (420.0 - 140.0 * t)));
-    let dds = t2 * (420.0 + t * (-1680.0 + t * (2100.0 - 840.0 * t)));
-    (s, ds, dds)
+    [
+        t3 * t * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t))),
+        t3 * (140.0 + t * (-420.0 + t * (420.0 - 140.0 * t))),
+        t2 * (420.0 + t * (-1680.0 + t * (2100.0 - 840.0 * t))),
+        t * (840.0 + t * (-5040.0 + t * (8400.0 - 4200.0 * t))),
+        840.0 + t * (-10080.0 + t * (25200.0 - 16800.0 * t)),
+    ]
 }
 
 /// A sequence of rest-to-rest moves through `waypoints_rad`, each taking `move_s` and followed by
@@ -24,6 +40,14 @@ pub struct PointToPoint<const M: usize> {
     pub hold_s: f64,
     /// Time scaling: 2 runs the path twice as fast.
     pub speed_scale: f64,
+}
+
+/// The reference and its first four time derivatives, `[θ, θ̇, θ̈, θ⃛, θ⁽⁴⁾]` (rad, rad/s, …,
+/// rad/s⁴), for an exact inverse (FF1) that differentiates the rigid inverse dynamics twice.
+pub type Derivatives<const M: usize> = [[f64; M]; 5];
+
+fn sample_of<const M: usize>(d: &Derivatives<M>) -> Sample<M> {
+    Sample { angle_rad: d[0], velocity_rad_per_s: d[1], acceleration_rad_per_s2: d[2] }
 }
 
 /// A sample of the reference: angle, velocity, acceleration.
@@ -45,26 +69,34 @@ impl<const M: usize> PointToPoint<M> {
 
     /// The reference at time `t_s` (held at the ends outside `[0, duration]`).
     pub fn sample(&self, t_s: f64) -> Sample<M> {
+        sample_of(&self.derivatives(t_s))
+    }
+
+    /// The reference and four derivatives at `t_s`.
+    pub fn derivatives(&self, t_s: f64) -> Derivatives<M> {
         let move_s = self.move_s / self.speed_scale;
         let period = (self.move_s + self.hold_s) / self.speed_scale;
         let moves = self.waypoints_rad.len().saturating_sub(1);
-        let hold =
-            |q: [f64; M]| Sample { angle_rad: q, velocity_rad_per_s: [0.0; M], acceleration_rad_per_s2: [0.0; M] };
+        let mut out = [[0.0; M]; 5];
         let Some(first) = self.waypoints_rad.first() else {
-            return hold([0.0; M]);
+            return out;
         };
         if moves == 0 || t_s <= 0.0 {
-            return hold(*first);
+            out[0] = *first;
+            return out;
         }
         let k = ((t_s / period) as usize).min(moves - 1);
         let local = t_s - k as f64 * period;
         let (a, b) = (self.waypoints_rad[k], self.waypoints_rad[k + 1]);
-        let (s, ds, dds) = smooth_step(local / move_s);
-        Sample {
-            angle_rad: core::array::from_fn(|i| a[i] + (b[i] - a[i]) * s),
-            velocity_rad_per_s: core::array::from_fn(|i| (b[i] - a[i]) * ds / move_s),
-            acceleration_rad_per_s2: core::array::from_fn(|i| (b[i] - a[i]) * dds / (move_s * move_s)),
+        let s = smooth_step_derivatives(local / move_s);
+        let mut time_scale = 1.0;
+        for (order, row) in out.iter_mut().enumerate() {
+            *row = core::array::from_fn(|i| {
+                if order == 0 { a[i] + (b[i] - a[i]) * s[0] } else { (b[i] - a[i]) * s[order] * time_scale }
+            });
+            time_scale /= move_s;
         }
+        out
     }
 }
 
@@ -125,19 +157,24 @@ pub struct Sinusoid<const M: usize> {
 impl<const M: usize> Sinusoid<M> {
     /// The reference at `t_s`.
     pub fn sample(&self, t_s: f64) -> Sample<M> {
+        sample_of(&self.derivatives(t_s))
+    }
+
+    /// The reference and four derivatives at `t_s`.
+    pub fn derivatives(&self, t_s: f64) -> Derivatives<M> {
         let t = t_s.max(0.0);
-        let w = |i: usize| std::f64::consts::TAU * self.frequency_hz[i] * self.speed_scale;
-        Sample {
-            angle_rad: core::array::from_fn(|i| {
-                self.center_rad[i] + self.amplitude_rad[i] * (w(i) * t + self.phase_rad[i]).sin()
-            }),
-            velocity_rad_per_s: core::array::from_fn(|i| {
-                self.amplitude_rad[i] * w(i) * (w(i) * t + self.phase_rad[i]).cos()
-            }),
-            acceleration_rad_per_s2: core::array::from_fn(|i| {
-                -self.amplitude_rad[i] * w(i) * w(i) * (w(i) * t + self.phase_rad[i]).sin()
-            }),
+        let mut out = [[0.0; M]; 5];
+        for i in 0..M {
+            let w = std::f64::consts::TAU * self.frequency_hz[i] * self.speed_scale;
+            let (s, c) = (w * t + self.phase_rad[i]).sin_cos();
+            let a = self.amplitude_rad[i];
+            out[0][i] = self.center_rad[i] + a * s;
+            out[1][i] = a * w * c;
+            out[2][i] = -a * w * w * s;
+            out[3][i] = -a * w * w * w * c;
+            out[4][i] = a * w * w * w * w * s;
         }
+        out
     }
 }
 
@@ -156,6 +193,13 @@ impl<const M: usize> Trajectory<M> {
         match self {
             Trajectory::PointToPoint(p) => p.sample(t_s),
             Trajectory::Sinusoid(s) => s.sample(t_s),
+        }
+    }
+    /// The reference and four derivatives at `t_s`.
+    pub fn derivatives(&self, t_s: f64) -> Derivatives<M> {
+        match self {
+            Trajectory::PointToPoint(p) => p.derivatives(t_s),
+            Trajectory::Sinusoid(s) => s.derivatives(t_s),
         }
     }
     /// Natural length, s.
@@ -190,5 +234,37 @@ mod sinusoid_tests {
             ((p.velocity_rad_per_s[0] - m.velocity_rad_per_s[0]) / (2.0 * h) - c.acceleration_rad_per_s2[0]).abs()
                 < 1e-6
         );
+    }
+
+    #[test]
+    fn every_derivative_order_is_the_rate_of_the_one_before() {
+        let p2p = Trajectory::PointToPoint(PointToPoint {
+            waypoints_rad: vec![[0.0, 0.3], [1.0, -0.4], [0.2, 0.1]],
+            move_s: 1.2,
+            hold_s: 0.3,
+            speed_scale: 1.7,
+        });
+        let sine = Trajectory::Sinusoid(Sinusoid {
+            center_rad: [0.1, 0.0],
+            amplitude_rad: [0.5, 0.2],
+            frequency_hz: [0.7, 1.3],
+            phase_rad: [0.3, -1.0],
+            speed_scale: 1.5,
+            duration_s: 3.0,
+        });
+        let h = 1e-6;
+        for traj in [p2p, sine] {
+            for t in [0.13, 0.41, 0.62, 1.0, 1.23] {
+                let (p, m, c) = (traj.derivatives(t + h), traj.derivatives(t - h), traj.derivatives(t));
+                for order in 0..4 {
+                    for i in 0..2 {
+                        let fd = (p[order][i] - m[order][i]) / (2.0 * h);
+                        let tol = 1e-5 * (1.0 + c[order + 1][i].abs());
+                        assert!((fd - c[order + 1][i]).abs() < tol, "t {t} order {order}: {fd} vs {}", c[order + 1][i]);
+                    }
+                }
+                assert_eq!(traj.sample(t).acceleration_rad_per_s2, c[2]);
+            }
+        }
     }
 }

@@ -22,14 +22,21 @@ enum Command {
     /// `sweep-merge`).
     Sweep {
         /// Scenario (shipped name or file); repeat for several.
-        #[arg(long = "scenario", default_values_t = ["spong1".to_string(), "planar2".to_string()])]
+        #[arg(long = "scenario", default_values_t = DEFAULT_SWEEP_SCENARIOS.map(String::from))]
         scenarios: Vec<String>,
         /// Speed scales, comma-separated.
-        #[arg(long, value_delimiter = ',', default_values_t = [0.25, 0.5, 1.0, 2.0, 4.0])]
+        #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_SWEEP_SPEEDS)]
         speeds: Vec<f64>,
-        /// Controllers, comma-separated: rigid, cascaded, ff7, ff8.
-        #[arg(long, value_delimiter = ',', default_values_t = ["rigid".to_string(), "cascaded".to_string(), "ff7".to_string(), "ff8".to_string()])]
+        /// Gravity scales, comma-separated (plant and model; `γ_R` of FF7 scales with it).
+        #[arg(long, value_delimiter = ',', default_values_t = [1.0])]
+        gravity: Vec<f64>,
+        /// Controllers, comma-separated: rigid, cascaded, ff1, ff7, ff8 (ff1 is skipped, with the
+        /// reason, on arms with gyroscopic coupling).
+        #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_SWEEP_CONTROLLERS.map(String::from))]
         controllers: Vec<String>,
+        /// Also search the SDP certificate at every point (planar arms; minutes per planar2 point).
+        #[arg(long)]
+        sdp: bool,
         /// This job's shard, K/N.
         #[arg(long, default_value = "1/1")]
         shard: host_sim::sweep::Shard,
@@ -56,9 +63,13 @@ enum Command {
         /// Only these scenarios (default: spong1, planar2, puma6).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
-        /// Also search the matrix-weighted SDP certificate (planar arms; adds up to minutes).
+        /// Also search the matrix-weighted SDP certificate (planar arms; adds up to minutes, and
+        /// to the sweep, minutes per planar2 point).
         #[arg(long)]
         sdp: bool,
+        /// Skip the speed sweep (certified speed limits, sweep plots).
+        #[arg(long)]
+        no_sweep: bool,
     },
     /// Print M(q), C(q, q̇), C q̇, g, k and D at a state as JSON, for checking a model.
     Dynamics {
@@ -154,6 +165,46 @@ fn bar(len: u64, label: String) -> ProgressBar {
     pb
 }
 
+const DEFAULT_SWEEP_SCENARIOS: [&str; 3] = ["spong1", "planar2", "planar2-spong"];
+const DEFAULT_SWEEP_SPEEDS: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
+const DEFAULT_SWEEP_CONTROLLERS: [&str; 5] = ["rigid", "cascaded", "ff1", "ff7", "ff8"];
+
+fn parse_controller(name: &str) -> Result<FeedforwardName, String> {
+    match name {
+        "rigid" => Ok(FeedforwardName::Rigid),
+        "cascaded" => Ok(FeedforwardName::Cascaded),
+        "ff1" => Ok(FeedforwardName::Ff1),
+        "ff7" => Ok(FeedforwardName::Ff7),
+        "ff8" => Ok(FeedforwardName::Ff8),
+        other => Err(format!("unknown controller '{other}' (rigid, cascaded, ff1, ff7, ff8)")),
+    }
+}
+
+/// Run a sweep's points with a progress bar, write this shard's CSV, and for the whole sweep
+/// also merge it (plots, summary). Returns the rows.
+fn run_sweep(
+    points: Vec<host_sim::sweep::SweepPoint>,
+    shard: host_sim::sweep::Shard,
+    sdp: bool,
+    out: &Path,
+) -> Result<Vec<host_sim::sweep::SweepRow>, Box<dyn std::error::Error>> {
+    let points = shard.select(points);
+    let pb = bar(points.len() as u64, format!("sweep {}/{}", shard.index, shard.count));
+    let result = host_sim::sweep::run(&points, sdp, || pb.inc(1))?;
+    pb.finish_and_clear();
+    for s in &result.skipped {
+        eprintln!("skipped {s}");
+    }
+    std::fs::create_dir_all(out)?;
+    let file = out.join(format!("sweep-{}-of-{}.csv", shard.index, shard.count));
+    host_sim::sweep::write_csv(&result.rows, &file)?;
+    println!("{} points -> {}", result.rows.len(), file.display());
+    if shard == host_sim::sweep::Shard::ALL {
+        merge_sweep(out, &[file])?;
+    }
+    Ok(result.rows)
+}
+
 fn merge_sweep(out: &Path, files: &[PathBuf]) -> Result<(), Box<dyn std::error::Error>> {
     let rows = host_sim::sweep::merge(files)?;
     std::fs::create_dir_all(out)?;
@@ -170,41 +221,37 @@ fn merge_sweep(out: &Path, files: &[PathBuf]) -> Result<(), Box<dyn std::error::
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<(), Box<dyn std::error::Error>> = match cli.command {
-        Command::Sweep { scenarios, speeds, controllers, shard, out } => (|| {
+        Command::Sweep { scenarios, speeds, gravity, controllers, sdp, shard, out } => (|| {
             let controllers = controllers
                 .iter()
-                .map(|c| match c.as_str() {
-                    "rigid" => Ok(FeedforwardName::Rigid),
-                    "cascaded" => Ok(FeedforwardName::Cascaded),
-                    "ff7" => Ok(FeedforwardName::Ff7),
-                    "ff8" => Ok(FeedforwardName::Ff8),
-                    other => Err(format!("--controllers: unknown '{other}' (rigid, cascaded, ff7, ff8)")),
-                })
+                .map(|c| parse_controller(c).map_err(|e| format!("--controllers: {e}")))
                 .collect::<Result<Vec<_>, _>>()?;
-            let points = shard.select(host_sim::sweep::points(&scenarios, &controllers, &speeds));
-            let pb = bar(points.len() as u64, format!("sweep {}/{}", shard.index, shard.count));
-            let rows = host_sim::sweep::run(&points, || pb.inc(1))?;
-            pb.finish_and_clear();
-            std::fs::create_dir_all(&out)?;
-            let file = out.join(format!("sweep-{}-of-{}.csv", shard.index, shard.count));
-            host_sim::sweep::write_csv(&rows, &file)?;
-            println!("{} points -> {}", rows.len(), file.display());
-            if shard == host_sim::sweep::Shard::ALL {
-                merge_sweep(&out, &[file])?;
-            }
+            run_sweep(host_sim::sweep::points(&scenarios, &controllers, &speeds, &gravity), shard, sdp, &out)?;
             Ok(())
         })(),
         Command::SweepMerge { out, files } => merge_sweep(&out, &files),
-        Command::Demo { speed, out, only, sdp } => (|| {
+        Command::Demo { speed, out, only, sdp, no_sweep } => (|| {
             let names: Vec<String> =
                 if only.is_empty() { demo::DEMO_SCENARIOS.iter().map(|s| s.to_string()).collect() } else { only };
             let mut rows = Vec::new();
             for name in &names {
-                for ff in
-                    [FeedforwardName::Rigid, FeedforwardName::Cascaded, FeedforwardName::Ff7, FeedforwardName::Ff8]
-                {
+                for ff in [
+                    FeedforwardName::Rigid,
+                    FeedforwardName::Cascaded,
+                    FeedforwardName::Ff1,
+                    FeedforwardName::Ff7,
+                    FeedforwardName::Ff8,
+                ] {
+                    if ff == FeedforwardName::Ff1 && !demo::exact_inverse_applies(name)? {
+                        continue;
+                    }
                     let pb = bar(1000, format!("{name} {ff:?}"));
-                    let run = demo::run_variant_with(name, ff, speed, sdp, |f| pb.set_position((f * 1000.0) as u64))?;
+                    let run = demo::run_variant_with(
+                        name,
+                        ff,
+                        &demo::Variant { speed_scale: speed, sdp, ..Default::default() },
+                        |f| pb.set_position((f * 1000.0) as u64),
+                    )?;
                     pb.finish_and_clear();
                     if let Some(dir) = &out {
                         host_sim::output::write_run(&run, &dir.join(format!("{name}-{ff:?}").to_lowercase()))?;
@@ -212,10 +259,23 @@ fn main() -> ExitCode {
                     rows.push(DemoRow { scenario: name.clone(), feedforward: ff, run });
                 }
             }
-            println!("fw-core f32 controller on the full elastic-joint plant, speed x{speed}");
+            let sweep = if no_sweep {
+                None
+            } else {
+                let dir = out.clone().unwrap_or_else(|| PathBuf::from("host-sim-demo")).join("sweep");
+                let scenarios = DEFAULT_SWEEP_SCENARIOS.map(String::from);
+                let controllers =
+                    DEFAULT_SWEEP_CONTROLLERS.map(parse_controller).into_iter().collect::<Result<Vec<_>, _>>()?;
+                let points = host_sim::sweep::points(&scenarios, &controllers, &DEFAULT_SWEEP_SPEEDS, &[1.0]);
+                println!("\nSpeed sweep ({} points; plots, CSV and summary.md in {})", points.len(), dir.display());
+                Some(run_sweep(points, host_sim::sweep::Shard::ALL, sdp, &dir)?)
+            };
+            println!("\nfw-core f32 controller on the full elastic-joint plant, speed x{speed}");
             print!("{}", demo::table(&rows));
-            println!("\nSection 8 certificate per run");
-            print!("{}", demo::certificate_table(&rows));
+            println!(
+                "\nSection 8 certificate per run (speed limit: the largest swept speed scale certified by that method)"
+            );
+            print!("{}", demo::certificate_table(&rows, sweep.as_deref()));
             Ok(())
         })(),
         Command::Dynamics { arm, state } => (|| {

@@ -2,15 +2,36 @@
 
 use super::RunCertificate;
 
+/// Certified speed limits to show beside a run's certificate lines (from a sweep).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SpeedLimits {
+    /// The paper's certificate (any coordinates), e.g. `×2`, `none`.
+    pub paper: String,
+    /// The SDP certificate.
+    pub sdp: String,
+}
+
+impl SpeedLimits {
+    /// No sweep was run.
+    pub fn unknown() -> Self {
+        Self { paper: "-".into(), sdp: "-".into() }
+    }
+}
+
 /// One table line per coordinate system of `certificate` for run `label`.
 pub fn lines(arm: &str, certificate: &RunCertificate) -> String {
+    lines_with_limits(arm, certificate, &SpeedLimits::unknown())
+}
+
+/// [`lines`] with the certified speed limit per method in the last column.
+pub fn lines_with_limits(arm: &str, certificate: &RunCertificate, limits: &SpeedLimits) -> String {
     let mut out = String::new();
     if let Some(sdp) = &certificate.sdp {
         match (&sdp.certificate, &sdp.check) {
             (Some(c), Some(k)) => {
                 let verdict = format!("yes ({} vertex LMIs, {:.1} s)", c.vertices, c.solve_time_s);
                 out += &format!(
-                    "{:<9} {:<6} {:<14} {:>10.3e} {:>10} {:>12.4e} {:>12.4e} {:>10.3e} {:>12}  {}\n",
+                    "{:<9} {:<6} {:<14} {:>10.3e} {:>10} {:>12.4e} {:>12.4e} {:>10.3e} {:>12} {:>7}  {}\n",
                     arm,
                     certificate.feedforward.label(),
                     "SDP matrix V",
@@ -20,12 +41,13 @@ pub fn lines(arm: &str, certificate: &RunCertificate) -> String {
                     k.measured_ultimate_link_error_rad,
                     k.conservatism_ratio,
                     "-",
+                    limits.sdp,
                     verdict,
                 );
             }
             _ => {
                 out += &format!(
-                    "{:<9} {:<6} {:<14} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12}  no: {}\n",
+                    "{:<9} {:<6} {:<14} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12} {:>7}  no: {}\n",
                     arm,
                     certificate.feedforward.label(),
                     "SDP matrix V",
@@ -35,6 +57,7 @@ pub fn lines(arm: &str, certificate: &RunCertificate) -> String {
                     "-",
                     "-",
                     "-",
+                    limits.sdp,
                     sdp.note.as_deref().unwrap_or("-")
                 );
             }
@@ -56,7 +79,7 @@ pub fn lines(arm: &str, certificate: &RunCertificate) -> String {
             })
         };
         out += &format!(
-            "{:<9} {:<6} {:<14} {:>10.3e} {:>10.3e} {:>12.4e} {:>12.4e} {:>10.3e} {:>12.4e}  {}\n",
+            "{:<9} {:<6} {:<14} {:>10.3e} {:>10.3e} {:>12.4e} {:>12.4e} {:>10.3e} {:>12.4e} {:>7}  {}\n",
             arm,
             certificate.feedforward.label(),
             c.coordinates,
@@ -66,6 +89,7 @@ pub fn lines(arm: &str, certificate: &RunCertificate) -> String {
             k.measured_ultimate_link_error_rad,
             k.conservatism_ratio,
             k.a_posteriori_link_error_bound_rad,
+            limits.paper,
             verdict,
         );
     }
@@ -75,8 +99,18 @@ pub fn lines(arm: &str, certificate: &RunCertificate) -> String {
 /// Header of [`lines`].
 pub fn header() -> String {
     format!(
-        "{:<9} {:<6} {:<14} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12}  {}\n",
-        "arm", "ff", "coordinates", "σ_2 1/s", "ρ_2", "bound rad", "measured rad", "ratio", "a-post. rad", "certified?"
+        "{:<9} {:<6} {:<14} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12} {:>7}  {}\n",
+        "arm",
+        "ff",
+        "coordinates",
+        "σ_2 1/s",
+        "ρ_2",
+        "bound rad",
+        "measured rad",
+        "ratio",
+        "a-post. rad",
+        "limit",
+        "certified?"
     )
 }
 
@@ -86,7 +120,9 @@ Paper certificate (Prop. 8.1 + 8.1/8.3.1 bounds, FF4 canonical, Christoffel C): 
 a posteriori for FF8 (its θ_md depends on the measured θ_l). Assumes the continuous-time loop (hypotheses
 checked at the 10 kHz ticks), exact parameters, static K_v, no saturation, configuration suprema sampled on
 a grid with a Lipschitz margin. `bound` and `measured`: ultimate ‖Δθ_l‖ (second half of the run); ratio =
-bound/measured. `a-post.`: the paper's \"less conservative\" route, V̇_2 evaluated along this run — an
+bound/measured. `limit`: the certified speed limit of that method (paper: any coordinates) from the
+sweep — the largest swept speed scale up to which every run is certified with its hypotheses holding.
+`a-post.`: the paper's \"less conservative\" route, V̇_2 evaluated along this run — an
 a-posteriori check of this run, not a guarantee. `SDP matrix V` (with --sdp): V = ½ΔθᵀQΔθ + ΔθᵀΠᵀMΔθ̇ +
 ½μΔθ̇ᵀMΔθ̇ from a semidefinite program over the vertices of the planar arms' trigonometric parameter box,
 verified exactly afterwards (a guarantee under the same loop assumptions; planar arms, linear springs).
