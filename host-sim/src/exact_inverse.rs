@@ -225,51 +225,99 @@ mod tests {
     use crate::load::load_named;
     use crate::scenario::Scenario;
 
-    fn spong1() -> (Plant<1>, Config<1>, Trajectory<1>, Timing) {
-        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spong1.toml");
+    fn shipped<const M: usize>(name: &str) -> (Plant<M>, Config<M>, Trajectory<M>, Timing) {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/{name}.toml"));
         let scenario = Scenario::from_file(&file).unwrap();
-        let arm = load_named("spong1").unwrap();
-        let (config, trajectory, timing, _) = scenario.build::<1>(&arm, &file).unwrap();
+        let arm = scenario.load_arm(file.parent().unwrap()).unwrap();
+        let (config, trajectory, timing, _) = scenario.build::<M>(&arm, &file).unwrap();
         (Plant::new(&arm).unwrap(), config, trajectory, timing)
+    }
+
+    fn spong1() -> (Plant<1>, Config<1>, Trajectory<1>, Timing) {
+        shipped("spong1")
     }
 
     /// The defining identity, checked by the plant's own forward dynamics (full `M`, Cholesky):
     /// at the desired state with `u_ff`, the plant's accelerations are `θ̈_ld` and `θ̈_md`.
-    #[test]
-    fn the_plant_driven_by_ff1_at_the_desired_state_follows_the_desired_accelerations() {
-        let (plant, config, trajectory, _) = spong1();
-        let mut ff1 = ExactInverse::<f64, 1>::new(&plant, &config, &trajectory).unwrap();
-        let mut worst: f64 = 0.0;
-        let mut scale: f64 = 0.0;
-        for k in 1..60 {
+    fn check_plant_follows_the_desired_accelerations<const M: usize>(name: &str) {
+        let (plant, config, trajectory, _) = shipped::<M>(name);
+        let mut ff1 = ExactInverse::<f64, M>::new(&plant, &config, &trajectory).unwrap();
+        let (mut worst, mut scale): (f64, f64) = (0.0, 0.0);
+        let n = *plant.model().gear_ratio();
+        for k in 1..90 {
             let t = k as f64 * 0.05;
             let d = trajectory.derivatives(t);
             let (ff, motor_acceleration) = ff1.feedforward_at(t);
-            let x = [d[0][0], ff.motor_angle_desired_rad[0], d[1][0], ff.motor_velocity_desired_rad_per_s[0]];
-            let mut dx = [0.0; 4];
+            let mut x = vec![0.0; 4 * M];
+            for i in 0..M {
+                x[i] = d[0][i];
+                x[M + i] = ff.motor_angle_desired_rad[i];
+                x[2 * M + i] = d[1][i];
+                x[3 * M + i] = ff.motor_velocity_desired_rad_per_s[i];
+            }
+            let mut dx = vec![0.0; 4 * M];
             plant.derivative(&x, &ff.torque_nm, &mut dx);
-            worst = worst.max((dx[2] - d[2][0]).abs()).max((dx[3] - motor_acceleration[0]).abs() / 100.0);
-            scale = scale.max(d[2][0].abs());
+            for i in 0..M {
+                worst = worst.max((dx[2 * M + i] - d[2][i]).abs());
+                worst = worst.max((dx[3 * M + i] - motor_acceleration[i]).abs() / n[i]);
+                scale = scale.max(d[2][i].abs());
+            }
         }
-        assert!(scale > 1.0, "the trajectory should accelerate");
-        assert!(worst < 1e-6 * scale, "residual {worst:e} (scale {scale})");
+        assert!(scale > 1.0, "{name}: the trajectory should accelerate");
+        assert!(worst < 1e-6 * scale, "{name}: residual {worst:e} (scale {scale})");
     }
 
-    /// `θ̇_md` and `θ̈_md` from the jets are the rates of `θ_md` and `θ̇_md` (central differences).
     #[test]
-    fn motor_reference_rates_are_the_derivatives_of_the_motor_reference() {
+    fn the_plant_driven_by_ff1_at_the_desired_state_follows_the_desired_accelerations() {
+        check_plant_follows_the_desired_accelerations::<1>("spong1");
+        // Two coupled links (Coriolis, gravity coupling) in Spong's model.
+        check_plant_follows_the_desired_accelerations::<2>("planar2-spong");
+    }
+
+    /// The deflection `δ_d = N θ_ld − θ_md` (small beside `N θ_ld`, so checked on its own): the
+    /// jets' `δ̇_d` and `δ̈_d` are the rates of `δ_d` and `δ̇_d` (central differences).
+    #[test]
+    fn deflection_rates_are_the_derivatives_of_the_deflection() {
         let (plant, config, trajectory, _) = spong1();
-        let mut ff1 = ExactInverse::<f64, 1>::new(&plant, &config, &trajectory).unwrap();
+        check_deflection_rates(&plant, &config, &trajectory);
+        // A hardening spring (a third of the torque in the cubic term at the run's deflection):
+        // δ̈ then carries the curvature term −k_1'' δ̇² / k_1'.
+        let mut arm = load_named("spong1").unwrap();
+        arm.joints[0].drive.spring = fw_core::SpringSpec::CubicHardening {
+            stiffness_link_side_nm_per_rad: 1.5e4,
+            cubic_link_side_nm_per_rad3: 5e9,
+        };
+        let cubic = Plant::<1>::new(&arm).unwrap();
+        check_deflection_rates(&cubic, &config, &trajectory);
+    }
+
+    fn check_deflection_rates(plant: &Plant<1>, config: &Config<1>, trajectory: &Trajectory<1>) {
+        let mut ff1 = ExactInverse::<f64, 1>::new(plant, config, trajectory).unwrap();
+        let n = plant.model().gear_ratio()[0];
+        let mut deflection = |t: f64| {
+            let d = trajectory.derivatives(t);
+            let (ff, acc) = ff1.feedforward_at(t);
+            [
+                n * d[0][0] - ff.motor_angle_desired_rad[0],
+                n * d[1][0] - ff.motor_velocity_desired_rad_per_s[0],
+                n * d[2][0] - acc[0],
+            ]
+        };
         let h = 1e-5;
-        for t in [0.3, 0.55, 0.9, 1.7] {
-            let (p, _) = ff1.feedforward_at(t + h);
-            let (m, _) = ff1.feedforward_at(t - h);
-            let (c, acc) = ff1.feedforward_at(t);
-            let fd_v = (p.motor_angle_desired_rad[0] - m.motor_angle_desired_rad[0]) / (2.0 * h);
-            let fd_a = (p.motor_velocity_desired_rad_per_s[0] - m.motor_velocity_desired_rad_per_s[0]) / (2.0 * h);
-            assert!((fd_v - c.motor_velocity_desired_rad_per_s[0]).abs() < 1e-5 * (1.0 + fd_v.abs()), "t {t}");
-            assert!((fd_a - acc[0]).abs() < 1e-4 * (1.0 + fd_a.abs()), "t {t}: {fd_a} vs {}", acc[0]);
+        let mut largest: f64 = 0.0;
+        for t in [0.1, 0.3, 0.55, 0.9, 1.7] {
+            let (p, m, c) = (deflection(t + h), deflection(t - h), deflection(t));
+            for order in 0..2 {
+                let fd = (p[order] - m[order]) / (2.0 * h);
+                assert!(
+                    (fd - c[order + 1]).abs() < 1e-5 * (1.0 + c[order + 1].abs()),
+                    "t {t} order {order}: {fd} vs {}",
+                    c[order + 1]
+                );
+            }
+            largest = largest.max(c[2].abs());
         }
+        assert!(largest > 1.0, "the deflection should accelerate: {largest}");
     }
 
     /// In closed loop FF1 leaves only the sampling (zero-order hold) error: far below FF7's, and
