@@ -456,6 +456,12 @@ fn test() -> Result<(), String> {
     c.current_dir(nofpu_dir()).args(["clippy", "--release", "--target", "thumbv7m-none-eabi", "--target-dir"]);
     c.arg(root().join("target")).args(["--", "-D", "warnings"]);
     run("clippy, boards/qemu-nofpu", c)?;
+    // The boards' clippy runs do not lint path dependencies: lint board-common's semihosting
+    // module (the QEMU PIL firmware's `main`, built only for the target) here.
+    let mut c = cargo();
+    c.args(["clippy", "--release", "-p", "board-common", "--features", "semihosting"]);
+    c.args(["--target", "thumbv7em-none-eabihf", "--", "-D", "warnings"]);
+    run("clippy, board-common with semihosting, thumbv7em-none-eabihf", c)?;
     let board = root().join("boards/b-g431b-esc1");
     let mut c = cargo();
     c.current_dir(&board).args(["clippy", "--release", "--target-dir"]).arg(root().join("target"));

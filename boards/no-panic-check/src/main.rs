@@ -1,8 +1,9 @@
 //! Link-time proof that `fw-core`'s `Config::validate` and `Controller::step` keep no panic path
 //! after optimization, for the shipped shapes (`f32` and the fixed-point `Q32`; 1, 2, 6 joints;
 //! rigid, FF7 and FF8; every spring law), nor do the start-up decoders (arm-model and
-//! configuration blobs) and the lock-step link's frame reader, frame encoder and record codecs
-//! that the closed-loop firmware runs on untrusted bytes.
+//! configuration blobs), the lock-step link's frame reader, frame encoder and record codecs that
+//! the closed-loop firmware runs on untrusted bytes, and the PIL replay loop (`f32` and `Q32`) of
+//! the QEMU firmware.
 //!
 //! The panic handler calls a function that is declared but defined nowhere. If the optimizer
 //! cannot remove every panic (bounds check, overflow, `unwrap`, assertion) reachable from the
@@ -103,20 +104,25 @@ fn exercise<S: Real, const M: usize>(step: StepFn<S, M>) {
     }
 }
 
-/// The closed-loop firmware's link: frames read from an untrusted byte source, tick and output
-/// records, rejections.
-fn exercise_link<const M: usize>() {
-    use board_common::link::{self, Kind, Rejection};
-    use board_common::pil;
-    let source = black_box([0xA5u8; 64]);
+/// An untrusted byte source: `read_exact` over bytes the optimizer cannot see.
+fn untrusted_source(fill: u8) -> impl FnMut(&mut [u8]) -> Result<(), ()> {
+    let source = black_box([fill; 64]);
     let mut at = 0usize;
-    let mut read_exact = |buf: &mut [u8]| -> Result<(), ()> {
+    move |buf: &mut [u8]| {
         for b in buf {
             *b = *source.get(at % 64).ok_or(())?;
             at = black_box(at.wrapping_add(1));
         }
         Ok(())
-    };
+    }
+}
+
+/// The closed-loop firmware's link: frames read from an untrusted byte source, tick and output
+/// records, rejections.
+fn exercise_link<const M: usize>() {
+    use board_common::link::{self, Kind, Rejection};
+    use board_common::pil;
+    let mut read_exact = untrusted_source(0xA5);
     let mut payload = [0u8; link::MAX_PAYLOAD];
     if let Ok(Ok(frame)) = link::read_frame(&mut read_exact, &mut payload) {
         let bytes = payload.get(..frame.len).unwrap_or(&[]);
@@ -143,6 +149,18 @@ fn exercise_link<const M: usize>() {
     let _ = black_box(link::encode_frame(Kind::Rejected, &rejection.encode(), &mut frame));
 }
 
+/// The PIL firmware's replay loop (every joint count it carries) on an untrusted stream, writing
+/// to a sink that stands in for the output file.
+fn exercise_replay<S: board_common::pil::ReplayScalar>() {
+    let create_output = || {
+        Ok(|record: &[u8]| {
+            black_box(record);
+            Ok(())
+        })
+    };
+    let _ = black_box(board_common::pil::replay::<S, _, _>(untrusted_source(b'P'), create_output));
+}
+
 /// Entry point (never run: this binary exists to be linked).
 #[unsafe(no_mangle)]
 pub extern "C" fn _start() -> ! {
@@ -155,6 +173,8 @@ pub extern "C" fn _start() -> ! {
     exercise_link::<1>();
     exercise_link::<2>();
     exercise_link::<6>();
+    exercise_replay::<f32>();
+    exercise_replay::<Q32>();
     loop {
         core::hint::spin_loop();
     }

@@ -1,12 +1,13 @@
 //! Support shared by the QEMU firmware binaries: instruction-count markers, stack painting, the
-//! controller configurations measured, and the byte links of the lock-step closed loop.
+//! drive-shaped application, and the byte links of the lock-step closed loop.
 //!
 //! The unsafe code here is the firmware's, not fw-core's: reading and writing the stack region
 //! for the high-water mark, exporting unmangled marker symbols, and the UART's registers.
 #![no_std]
 
+use board_common::measure::config;
 use core::sync::atomic::{AtomicU32, Ordering};
-use fw_core::{ArmModelSpec, Config, Controller, FeedforwardSpec, Limits, VelocityFeedbackSpec};
+use fw_core::{ArmModelSpec, Controller, FeedforwardSpec};
 
 static MARK_A: AtomicU32 = AtomicU32::new(0);
 static MARK_B: AtomicU32 = AtomicU32::new(0);
@@ -64,27 +65,6 @@ pub fn stack_high_water_bytes() -> usize {
         p += 4;
     }
     top - p
-}
-
-/// The configuration measured for an arm: its exported model, `ff`, PD gains of the demo
-/// scenarios' order, static `K_v` (a lead/lag would add ~10 instructions per joint), 10 kHz.
-pub fn config<const M: usize>(model: ArmModelSpec<M>, ff: FeedforwardSpec<M>) -> Config<M> {
-    let n = model.gear_ratio;
-    Config {
-        model,
-        feedforward: ff,
-        position_gain_nm_per_rad: [1.0; M],
-        velocity_feedback: [VelocityFeedbackSpec::Static { gain_nm_s_per_rad: 0.01 }; M],
-        sample_period_s: 1e-4,
-        limits: Limits {
-            torque_limit_nm: [3.0; M],
-            link_angle_limit_rad: [6.3; M],
-            link_velocity_limit_rad_per_s: [20.0; M],
-            motor_angle_limit_rad: core::array::from_fn(|i| n[i] * 7.3),
-            motor_velocity_limit_rad_per_s: core::array::from_fn(|i| n[i] * 40.0),
-        },
-        plant_link_damping_nm_s_per_rad: None,
-    }
 }
 
 /// Deterministic, varied in-range inputs for tick `k` (a slow motion with a small tracking error).

@@ -1,10 +1,10 @@
-//! Support for the FPU-less QEMU firmware: instruction-count markers, the measured controller
-//! configuration and deterministic inputs, generic over the scalar so the fixed-point step and
-//! the soft-float `f32` step are measured on the same ticks.
+//! Support for the FPU-less QEMU firmware: instruction-count markers and deterministic inputs,
+//! generic over the scalar so the fixed-point step and the soft-float `f32` step are measured on
+//! the same ticks (of `board_common::measure`'s configuration).
 #![no_std]
 
 use core::sync::atomic::{AtomicU32, Ordering};
-use fw_core::{ArmModelSpec, Config, FeedforwardSpec, Limits, Measurement, Real, Reference, VelocityFeedbackSpec};
+use fw_core::{Measurement, Real, Reference};
 
 static MARK_A: AtomicU32 = AtomicU32::new(0);
 static MARK_B: AtomicU32 = AtomicU32::new(0);
@@ -22,27 +22,6 @@ pub extern "C" fn region_start() {
 #[inline(never)]
 pub extern "C" fn region_end() {
     MARK_B.store(MARK_B.load(Ordering::Relaxed).wrapping_add(3), Ordering::Relaxed);
-}
-
-/// The configuration measured for an arm, the same as `boards/qemu-m4f` measures in `f32`: its
-/// exported model, `ff`, `K_p = 1`, static `K_v = 0.01`, 10 kHz.
-pub fn config<const M: usize>(model: ArmModelSpec<M>, ff: FeedforwardSpec<M>) -> Config<M> {
-    let n = model.gear_ratio;
-    Config {
-        model,
-        feedforward: ff,
-        position_gain_nm_per_rad: [1.0; M],
-        velocity_feedback: [VelocityFeedbackSpec::Static { gain_nm_s_per_rad: 0.01 }; M],
-        sample_period_s: 1e-4,
-        limits: Limits {
-            torque_limit_nm: [3.0; M],
-            link_angle_limit_rad: [6.3; M],
-            link_velocity_limit_rad_per_s: [20.0; M],
-            motor_angle_limit_rad: core::array::from_fn(|i| n[i] * 7.3),
-            motor_velocity_limit_rad_per_s: core::array::from_fn(|i| n[i] * 40.0),
-        },
-        plant_link_damping_nm_s_per_rad: None,
-    }
 }
 
 /// Deterministic, varied in-range inputs for tick `k` (a slow motion with a small tracking

@@ -6,10 +6,11 @@
 #![no_main]
 
 use board_common::arms;
+use board_common::measure::config;
 use core::hint::black_box;
 use cortex_m_rt::entry;
 use fw_core::{ArmModelSpec, Controller, FeedforwardSpec};
-use qemu_m4f::{config, inputs, region_end, region_start};
+use qemu_m4f::{inputs, region_end, region_start};
 use semihosting::println;
 
 fn measure<const M: usize>(name: &str, model: ArmModelSpec<M>) {

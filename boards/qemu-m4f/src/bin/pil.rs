@@ -1,65 +1,15 @@
 //! Processor-in-the-loop replay: reads `pil_in.bin` (board_common::pil format) from the host
 //! through semihosting, validates the configuration on the target, runs fw-core's f32 `step` on
-//! every recorded tick and writes every output to `pil_out.bin`. Exit status 0 on success.
+//! every recorded tick and writes every output to `pil_out.bin`. Exit status 0 on success. The
+//! loop is board-common's, shared with the FPU-less build.
 #![no_std]
 #![no_main]
 
-use board_common::pil;
 use cortex_m_rt::entry;
-use fw_core::Controller;
-use semihosting::fs::File;
-use semihosting::io::{Read, Write};
-use semihosting::println;
 // Links the shared panic handler.
 use qemu_m4f as _;
 
-fn fail(what: &str) -> ! {
-    println!("pil: {what}");
-    semihosting::process::exit(2)
-}
-
-fn replay<const M: usize>(input: &mut File, header: &[u8]) -> ! {
-    let (config, ticks, _) = pil::decode_header::<M>(header).unwrap_or_else(|_| fail("bad header"));
-    let mut c: Controller<f32, M> = config.validate().unwrap_or_else(|_| fail("configuration rejected"));
-    let mut out = File::create(c"pil_out.bin").unwrap_or_else(|_| fail("cannot create pil_out.bin"));
-    let mut tick = [0u8; 6 * 7 * 4];
-    let mut obuf = [0u8; 4 * 7 * 4 + 4];
-    for _ in 0..ticks {
-        let t = &mut tick[..pil::tick_len(M)];
-        input.read_exact(t).unwrap_or_else(|_| fail("stream truncated"));
-        let (m, r) = pil::decode_tick::<M>(t).unwrap_or_else(|_| fail("bad tick"));
-        let o = c.step(&m, &r);
-        let ob = &mut obuf[..pil::output_len(M)];
-        pil::encode_output(&o, ob);
-        out.write_all(ob).unwrap_or_else(|_| fail("write failed"));
-    }
-    println!("pil: {ticks} ticks, M = {M}");
-    semihosting::process::exit(0)
-}
-
 #[entry]
 fn main() -> ! {
-    let mut input = File::open(c"pil_in.bin").unwrap_or_else(|_| fail("cannot open pil_in.bin"));
-    let mut header = [0u8; pil::header_len(7)];
-    let prefix = pil::JOINT_COUNT_PREFIX_BYTES;
-    input.read_exact(&mut header[..prefix]).unwrap_or_else(|_| fail("short header"));
-    let m = pil::joint_count(&header).unwrap_or_else(|_| fail("not a PIL stream"));
-    let rest = |h: &mut [u8], input: &mut File, len: usize| {
-        input.read_exact(&mut h[prefix..len]).unwrap_or_else(|_| fail("short header"));
-    };
-    match m {
-        1 => {
-            rest(&mut header, &mut input, pil::header_len(1));
-            replay::<1>(&mut input, &header[..pil::header_len(1)])
-        }
-        2 => {
-            rest(&mut header, &mut input, pil::header_len(2));
-            replay::<2>(&mut input, &header[..pil::header_len(2)])
-        }
-        6 => {
-            rest(&mut header, &mut input, pil::header_len(6));
-            replay::<6>(&mut input, &header[..pil::header_len(6)])
-        }
-        _ => fail("joint count not built into this firmware (1, 2, 6)"),
-    }
+    board_common::semihosting::pil_main::<f32>(c"pil_out.bin")
 }

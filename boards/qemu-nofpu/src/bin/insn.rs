@@ -8,10 +8,11 @@
 #![no_main]
 
 use board_common::arms;
+use board_common::measure::config;
 use core::hint::black_box;
 use cortex_m_rt::entry;
 use fw_core::{ArmModelSpec, Controller, FeedforwardSpec, Q16, Q32, Real};
-use qemu_nofpu::{config, inputs, region_end, region_start};
+use qemu_nofpu::{inputs, region_end, region_start};
 use semihosting::println;
 
 fn measure<S: Real, const M: usize>(scalar: &str, name: &str, model: ArmModelSpec<M>) {
