@@ -1,4 +1,5 @@
-//! Link-time proof that `fw-core`'s `Config::validate` and `Controller::step` keep no panic path
+//! Link-time proof that `fw-core`'s `Config::validate`, `Controller::step` and
+//! `Controller::step_with_feedforward` keep no panic path
 //! after optimization, for the shipped shapes (`f32` and the fixed-point `Q32`; 1, 2, 6 joints;
 //! rigid, FF7 and FF8; every spring law), nor do the start-up decoders (arm-model and
 //! configuration blobs), the lock-step link's frame reader, frame encoder and record codecs that
@@ -95,6 +96,15 @@ fn exercise<S: Real, const M: usize>(step: StepFn<S, M>) {
                 let m = black_box(Measurement::<S, M>::default());
                 let r = black_box(Reference::<S, M>::default());
                 black_box(step(&mut controller, &m, &r));
+                controller.reset();
+                // The drive side of the deployment split: the feedforward arrives from outside.
+                let ff = black_box(fw_core::feedforward::FeedforwardOutput::<S, M> {
+                    motor_angle_desired_rad: [S::ZERO; M],
+                    motor_velocity_desired_rad_per_s: [S::ZERO; M],
+                    torque_nm: [S::ZERO; M],
+                    inexact_mask: 0,
+                });
+                black_box(controller.step_with_feedforward(&m, &ff));
                 controller.reset();
             }
             Err(e) => {
