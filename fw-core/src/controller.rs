@@ -220,6 +220,19 @@ impl<S: Real, const M: usize> Controller<S, M> {
         self.state = State { filter: [S::ZERO; M], deflection_guess_rad: [S::ZERO; M], fault: None };
     }
 
+    /// The motor encoder's angle and velocity, which every tick reads.
+    fn check_motor_measurement(&self, m: &Measurement<S, M>) -> Result<(), Fault> {
+        let l = &self.limits;
+        use FaultCode::*;
+        check_range(&m.motor_angle_rad, &l.motor_angle_limit_rad, MeasurementNonFinite, MeasurementOutOfRange)?;
+        check_range(
+            &m.motor_velocity_rad_per_s,
+            &l.motor_velocity_limit_rad_per_s,
+            MeasurementNonFinite,
+            MeasurementOutOfRange,
+        )
+    }
+
     /// Validate the inputs of a tick.
     fn check_inputs(&self, m: &Measurement<S, M>, r: &Reference<S, M>) -> Result<(), Fault> {
         let l = &self.limits;
@@ -231,13 +244,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
             ReferenceNonFinite,
             ReferenceOutOfRange,
         )?;
-        check_range(&m.motor_angle_rad, &l.motor_angle_limit_rad, MeasurementNonFinite, MeasurementOutOfRange)?;
-        check_range(
-            &m.motor_velocity_rad_per_s,
-            &l.motor_velocity_limit_rad_per_s,
-            MeasurementNonFinite,
-            MeasurementOutOfRange,
-        )?;
+        self.check_motor_measurement(m)?;
         if self.needs_link_sensors() {
             check_range(&m.link_angle_rad, &l.link_angle_limit_rad, MeasurementNonFinite, MeasurementOutOfRange)?;
             check_range(
@@ -342,13 +349,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
     fn check_external_feedforward(&self, m: &Measurement<S, M>, ff: &FeedforwardOutput<S, M>) -> Result<(), Fault> {
         let l = &self.limits;
         use FaultCode::*;
-        check_range(&m.motor_angle_rad, &l.motor_angle_limit_rad, MeasurementNonFinite, MeasurementOutOfRange)?;
-        check_range(
-            &m.motor_velocity_rad_per_s,
-            &l.motor_velocity_limit_rad_per_s,
-            MeasurementNonFinite,
-            MeasurementOutOfRange,
-        )?;
+        self.check_motor_measurement(m)?;
         check_range(&ff.motor_angle_desired_rad, &l.motor_angle_limit_rad, ReferenceNonFinite, ReferenceOutOfRange)?;
         check_range(
             &ff.motor_velocity_desired_rad_per_s,
