@@ -120,7 +120,7 @@ pub struct TraceRow<const M: usize> {
 }
 
 /// Per-joint tracking figures of a run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Summary {
     /// max |θ_l − θ_ld| per joint, rad
     pub max_link_error_rad: Vec<f64>,

@@ -92,6 +92,10 @@ pub struct SweepRow {
     pub rms_link_error_rad: f64,
     /// Largest final link error, rad.
     pub final_link_error_rad: f64,
+    /// Decay rate of `‖Δθ_l‖` once the reference is at rest (least-squares slope of `−ln‖Δθ_l‖`
+    /// over the final hold), 1/s; empty if the error does not decay there (rest error, or the
+    /// hold is too short).
+    pub settling_rate_per_s: Option<f64>,
     /// Ultimate link error (second half), rad; empty without a certificate.
     pub measured_ultimate_link_error_rad: Option<f64>,
     /// Some joint hit its torque limit during the run.
@@ -161,6 +165,7 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
                 max_link_error_rad: max(&run.summary.max_link_error_rad),
                 rms_link_error_rad: max(&run.summary.rms_link_error_rad),
                 final_link_error_rad: max(&run.summary.final_link_error_rad),
+                settling_rate_per_s: settling_rate_per_s(&run),
                 measured_ultimate_link_error_rad: best.map(|b| b.check.measured_ultimate_link_error_rad),
                 saturated: run.summary.saturation_time_s.iter().any(|t| *t > 0.0),
                 paper_certified: run
@@ -190,6 +195,37 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
         }
     }
     Ok(out)
+}
+
+/// The measured convergence rate at rest: over the final stretch where the reference no longer
+/// moves, the least-squares slope of `−ln‖Δθ_l(t)‖`, fitted while the error is above a thousandth
+/// of its value when the reference stopped. `None` if that stretch is shorter than 50 ms or the
+/// error does not fall by 10× over it (a rest error: the rigid and cascaded loops).
+pub fn settling_rate_per_s(run: &crate::scenario::RunOutput) -> Option<f64> {
+    let m = run.joint_names.len();
+    let col = |name: &str| run.columns.iter().position(|c| c.starts_with(name));
+    let (desired, actual) = (col("link_angle_desired_rad.")?, col("link_angle_rad.")?);
+    let rows = &run.trace;
+    let last = rows.last()?;
+    let at_rest = |r: &Vec<f64>| (0..m).all(|i| r[desired + i] == last[desired + i]);
+    let start = rows.iter().rposition(|r| !at_rest(r)).map_or(0, |k| k + 1);
+    let error = |r: &Vec<f64>| (0..m).map(|i| (r[actual + i] - r[desired + i]).powi(2)).sum::<f64>().sqrt();
+    let rest = &rows[start..];
+    let (first, final_row) = (rest.first()?, rest.last()?);
+    if final_row[0] - first[0] < 0.05 || error(final_row) > 0.1 * error(first) {
+        return None;
+    }
+    let floor = 1e-3 * error(first);
+    let points: Vec<(f64, f64)> =
+        rest.iter().filter(|r| error(r) > floor && error(r) > 0.0).map(|r| (r[0], error(r).ln())).collect();
+    let n = points.len() as f64;
+    if n < 10.0 {
+        return None;
+    }
+    let (mt, me) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
+    let stt: f64 = points.iter().map(|p| (p.0 - mt).powi(2)).sum();
+    let ste: f64 = points.iter().map(|p| (p.0 - mt) * (p.1 - me)).sum();
+    (stt > 0.0).then(|| -ste / stt)
 }
 
 fn sort(rows: &mut [SweepRow]) {
@@ -439,7 +475,7 @@ pub fn tables_markdown(rows: &[SweepRow]) -> String {
     scenarios.dedup();
     for scenario in scenarios {
         out += &format!(
-            "\n### {scenario}\n\n| controller | paper (Table 1): stability | observed (unsaturated runs) | max error ∝ speed^k | final error ∝ speed^k | max error ∝ gravity^k (γ_R) | torque saturates from | paper certificate |\n|---|---|---|---|---|---|---|---|\n"
+            "\n### {scenario}\n\n| controller | paper (Table 1): stability | observed (unsaturated runs) | max error ∝ speed^k | final error ∝ speed^k | max error ∝ gravity^k (γ_R) | rate at rest 1/s, speed ×1 | rate ∝ speed^k | rate ∝ gravity^k | torque saturates from | paper certificate |\n|---|---|---|---|---|---|---|---|---|---|---|\n"
         );
         let mut controllers: Vec<&str> =
             rows.iter().filter(|r| r.scenario == scenario).map(|r| r.controller.as_str()).collect();
@@ -464,7 +500,7 @@ pub fn tables_markdown(rows: &[SweepRow]) -> String {
                 _ => "large error (> 1 rad)",
             };
             let paper = match c {
-                "FF1" => "asymptotic (exact inverse)",
+                "FF1" => "local exponential",
                 "FF7" => "Lagrange; small enough (γ_d, γ_R)",
                 "FF8" => "Lagrange; small enough (γ_d)",
                 "rigid" => "(not in the paper: u_ff = 0)",
@@ -481,11 +517,22 @@ pub fn tables_markdown(rows: &[SweepRow]) -> String {
                 format!("{}/{} speeds", certified.iter().filter(|c| **c).count(), certified.len())
             };
             let sat = if saturates_from.is_finite() { format!("×{saturates_from}") } else { "–".into() };
+            fn rated<'r>(set: &[&'r SweepRow]) -> Vec<&'r SweepRow> {
+                set.iter().copied().filter(|r| r.settling_rate_per_s.is_some_and(|v| v > 0.0)).collect()
+            }
+            let rate = |r: &SweepRow| r.settling_rate_per_s.unwrap_or(f64::NAN);
+            let nominal = mine
+                .iter()
+                .find(|r| r.speed_scale == 1.0)
+                .and_then(|r| r.settling_rate_per_s)
+                .map_or("–".into(), |v| format!("{v:.1}"));
             out += &format!(
-                "| {c} | {paper} | {observed} | {} | {} | {} | {sat} | {cert} |\n",
+                "| {c} | {paper} | {observed} | {} | {} | {} | {nominal} | {} | {} | {sat} | {cert} |\n",
                 fit(&mine, &|r| r.speed_scale, &|r| r.max_link_error_rad),
                 fit(&mine, &|r| r.speed_scale, &|r| r.final_link_error_rad),
                 fit(&by_gravity, &|r| r.gravity_scale, &|r| r.max_link_error_rad),
+                fit(&rated(&mine), &|r| r.speed_scale, &rate),
+                fit(&rated(&by_gravity), &|r| r.gravity_scale, &rate),
             );
         }
     }
@@ -501,6 +548,35 @@ mod tests {
         let pts: Vec<(f64, f64)> = [0.25, 0.5, 1.0, 2.0].iter().map(|&x| (x, 3e-3 * x * x)).collect();
         assert!((log_log_slope(&pts).unwrap() - 2.0).abs() < 1e-12);
         assert!(log_log_slope(&pts[..1]).is_none());
+    }
+
+    fn synthetic_run(error: impl Fn(f64) -> f64) -> crate::scenario::RunOutput {
+        // One joint: the reference moves until t = 1 s, then rests at 0.5 rad for 1 s.
+        let trace = (0..2000)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                let desired = if t < 1.0 { 0.5 * t } else { 0.5 };
+                vec![t, desired, desired + error(t)]
+            })
+            .collect();
+        crate::scenario::RunOutput {
+            arm: "a".into(),
+            joint_names: vec!["j".into()],
+            trace,
+            columns: vec!["time_s".into(), "link_angle_desired_rad.j".into(), "link_angle_rad.j".into()],
+            summary: crate::closed_loop::Summary::default(),
+            certificate: None,
+            certificate_note: None,
+        }
+    }
+
+    #[test]
+    fn settling_rate_is_the_decay_rate_at_rest_and_none_for_a_rest_error() {
+        let decaying = synthetic_run(|t| if t < 1.0 { 1e-3 } else { 1e-3 * (-7.0 * (t - 1.0)).exp() });
+        let rate = settling_rate_per_s(&decaying).unwrap();
+        assert!((rate - 7.0).abs() < 1e-6, "{rate}");
+        // A rest error (the rigid loop's spring deflection) does not decay.
+        assert_eq!(settling_rate_per_s(&synthetic_run(|_| 2e-3)), None);
     }
 
     #[test]
@@ -534,6 +610,7 @@ mod tests {
             max_link_error_rad: 1e-3 * speed,
             rms_link_error_rad: 0.0,
             final_link_error_rad: 0.0,
+            settling_rate_per_s: None,
             measured_ultimate_link_error_rad: None,
             saturated: false,
             paper_certified: certified,
