@@ -197,10 +197,16 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
     Ok(out)
 }
 
-/// The measured convergence rate at rest: over the final stretch where the reference no longer
-/// moves, the least-squares slope of `−ln‖Δθ_l(t)‖`, fitted while the error is above a thousandth
-/// of its value when the reference stopped. `None` if that stretch is shorter than 50 ms or the
-/// error does not fall by 10× over it (a rest error: the rigid and cascaded loops).
+/// Length of the window, from the moment the reference stops, over which the rate at rest is
+/// fitted: the same at every speed scale, so the rates compare (the final hold is at least the
+/// scenario's extra 0.5 s).
+pub const SETTLING_WINDOW_S: f64 = 0.5;
+
+/// The measured convergence rate at rest: over the first [`SETTLING_WINDOW_S`] after the
+/// reference stops for good, the least-squares slope of `−ln‖Δθ_l(t)‖`, fitted while the error is
+/// above a thousandth of its value when the reference stopped. `None` if that stretch is shorter
+/// than 50 ms or the error does not fall by 10× over it (a rest error: the rigid and cascaded
+/// loops).
 pub fn settling_rate_per_s(run: &crate::scenario::RunOutput) -> Option<f64> {
     let m = run.joint_names.len();
     let col = |name: &str| run.columns.iter().position(|c| c.starts_with(name));
@@ -210,7 +216,9 @@ pub fn settling_rate_per_s(run: &crate::scenario::RunOutput) -> Option<f64> {
     let at_rest = |r: &Vec<f64>| (0..m).all(|i| r[desired + i] == last[desired + i]);
     let start = rows.iter().rposition(|r| !at_rest(r)).map_or(0, |k| k + 1);
     let error = |r: &Vec<f64>| (0..m).map(|i| (r[actual + i] - r[desired + i]).powi(2)).sum::<f64>().sqrt();
-    let rest = &rows[start..];
+    let t_stop = rows.get(start)?[0];
+    let end = rows[start..].iter().position(|r| r[0] > t_stop + SETTLING_WINDOW_S).map_or(rows.len(), |k| start + k);
+    let rest = &rows[start..end];
     let (first, final_row) = (rest.first()?, rest.last()?);
     if final_row[0] - first[0] < 0.05 || error(final_row) > 0.1 * error(first) {
         return None;
@@ -575,6 +583,14 @@ mod tests {
         let decaying = synthetic_run(|t| if t < 1.0 { 1e-3 } else { 1e-3 * (-7.0 * (t - 1.0)).exp() });
         let rate = settling_rate_per_s(&decaying).unwrap();
         assert!((rate - 7.0).abs() < 1e-6, "{rate}");
+        // Only the first SETTLING_WINDOW_S counts: a slower tail after it does not change the rate.
+        let two_rates = synthetic_run(|t| match t {
+            t if t < 1.0 => 1e-3,
+            t if t < 1.5 => 1e-3 * (-7.0 * (t - 1.0)).exp(),
+            t => 1e-3 * (-3.5f64).exp() * (-1.0 * (t - 1.5)).exp(),
+        });
+        let rate = settling_rate_per_s(&two_rates).unwrap();
+        assert!((rate - 7.0).abs() < 0.05, "{rate}");
         // A rest error (the rigid loop's spring deflection) does not decay.
         assert_eq!(settling_rate_per_s(&synthetic_run(|_| 2e-3)), None);
     }
