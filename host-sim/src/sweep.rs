@@ -587,7 +587,7 @@ mod tests {
         let two_rates = synthetic_run(|t| match t {
             t if t < 1.0 => 1e-3,
             t if t < 1.5 => 1e-3 * (-7.0 * (t - 1.0)).exp(),
-            t => 1e-3 * (-3.5f64).exp() * (-1.0 * (t - 1.5)).exp(),
+            t => 1e-3 * (-3.5f64).exp() * (-(t - 1.5)).exp(),
         });
         let rate = settling_rate_per_s(&two_rates).unwrap();
         assert!((rate - 7.0).abs() < 0.05, "{rate}");
