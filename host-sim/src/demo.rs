@@ -128,19 +128,3 @@ pub fn certificate_table(rows: &[DemoRow], sweep: Option<&[crate::sweep::SweepRo
     out += crate::certificate::report::ASSUMPTIONS;
     out
 }
-
-/// Whether FF1 applies to a shipped scenario's arm (no gyroscopic coupling, no link Coulomb
-/// friction).
-pub fn exact_inverse_applies(scenario: &str) -> Result<bool, ScenarioError> {
-    let path = if scenario_path(scenario).exists() { scenario_path(scenario) } else { PathBuf::from(scenario) };
-    let mut s = Scenario::from_file(&path)?;
-    s.duration_s = Some(0.0);
-    s.controller.feedforward = FeedforwardName::Ff1;
-    s.certificate.enabled = false;
-    let arm = s.load_arm(path.parent().unwrap_or(Path::new(".")))?;
-    match s.run(&arm, &path, |_| {}) {
-        Ok(_) => Ok(true),
-        Err(ScenarioError::ExactInverse(_)) => Ok(false),
-        Err(e) => Err(e),
-    }
-}

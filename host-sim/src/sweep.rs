@@ -226,14 +226,10 @@ pub fn settling_rate_per_s(run: &crate::scenario::RunOutput) -> Option<f64> {
     let floor = 1e-3 * error(first);
     let points: Vec<(f64, f64)> =
         rest.iter().filter(|r| error(r) > floor && error(r) > 0.0).map(|r| (r[0], error(r).ln())).collect();
-    let n = points.len() as f64;
-    if n < 10.0 {
+    if points.len() < 10 {
         return None;
     }
-    let (mt, me) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
-    let stt: f64 = points.iter().map(|p| (p.0 - mt).powi(2)).sum();
-    let ste: f64 = points.iter().map(|p| (p.0 - mt) * (p.1 - me)).sum();
-    (stt > 0.0).then(|| -ste / stt)
+    least_squares_slope(&points).map(|slope| -slope)
 }
 
 fn sort(rows: &mut [SweepRow]) {
@@ -461,6 +457,11 @@ pub fn summary_markdown(rows: &[SweepRow]) -> String {
 pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
     let pts: Vec<(f64, f64)> =
         points.iter().filter(|(x, y)| *x > 0.0 && *y > 0.0).map(|(x, y)| (x.ln(), y.ln())).collect();
+    least_squares_slope(&pts)
+}
+
+/// Least-squares slope of `y` against `x` (`None` for fewer than two points or constant `x`).
+fn least_squares_slope(pts: &[(f64, f64)]) -> Option<f64> {
     if pts.len() < 2 {
         return None;
     }

@@ -242,17 +242,22 @@ fn main() -> ExitCode {
                     FeedforwardName::Ff7,
                     FeedforwardName::Ff8,
                 ] {
-                    if ff == FeedforwardName::Ff1 && !demo::exact_inverse_applies(name)? {
-                        continue;
-                    }
                     let pb = bar(1000, format!("{name} {ff:?}"));
                     let run = demo::run_variant_with(
                         name,
                         ff,
                         &demo::Variant { speed_scale: speed, sdp, ..Default::default() },
                         |f| pb.set_position((f * 1000.0) as u64),
-                    )?;
+                    );
                     pb.finish_and_clear();
+                    // FF1 is built before the first tick: where it does not apply, say so and go on.
+                    let run = match run {
+                        Err(host_sim::scenario::ScenarioError::ExactInverse(e)) => {
+                            eprintln!("{name}: no FF1 row: {e}");
+                            continue;
+                        }
+                        other => other?,
+                    };
                     if let Some(dir) = &out {
                         host_sim::output::write_run(&run, &dir.join(format!("{name}-{ff:?}").to_lowercase()))?;
                     }
