@@ -323,7 +323,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
         self.feedback(measurement, &ff)
     }
 
-    /// The drive side of the deployment split (DESIGN.md): the feedforward `(θ_md, θ̇_md, u_ff)`
+    /// The drive side of the deployment split (docs/DESIGN.md): the feedforward `(θ_md, θ̇_md, u_ff)`
     /// comes from elsewhere — a central computer running the arm model at a lower rate, or a
     /// host-side exact inverse — and this tick applies only the strictly passive motor-state
     /// feedback `u = sat(u_ff − K_p (θ_m − θ_md) − C_v(θ̇_m − θ̇_md))` with this controller's

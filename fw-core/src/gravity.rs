@@ -4,7 +4,7 @@
 //! joint `i` sits at `origin` (translation, then roll/pitch/yaw `R = R_z(yaw) R_y(pitch) R_x(roll)`)
 //! in the frame of link `i−1` (the base for `i = 0`), rotates about `axis` given in its own frame,
 //! and carries link `i` whose centre of mass is `link_com_m` in that frame. Rotor `i` is a mass on
-//! joint `i`'s axis at its origin, carried by link `i−1` (DESIGN.md: its stator is fixed to link
+//! joint `i`'s axis at its origin, carried by link `i−1` (docs/DESIGN.md: its stator is fixed to link
 //! `i−1`); a balanced rotor adds no motor-side gravity, so `g_m = 0`.
 //!
 //! Validation rotates every joint frame so that its axis is the local `z`; the per-tick

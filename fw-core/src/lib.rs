@@ -16,7 +16,7 @@
 //! coefficient is computed there, so [`Controller::step`] is mat-vec and scalar work only, never
 //! fails, never panics, and never reads a clock.
 //!
-//! Conventions (see DESIGN.md): `θ = [θ_l; θ_m]`, motor-side deflection `δ = N θ_l − θ_m`,
+//! Conventions (see docs/DESIGN.md): `θ = [θ_l; θ_m]`, motor-side deflection `δ = N θ_l − θ_m`,
 //! motor-side spring torque `k_1(δ)`, `r_1 = g_l(θ_l) + N k_1`, `r_2 = −k_1` (3.11), motor
 //! torque `u` in N·m on the motor side.
 //!

@@ -1,6 +1,6 @@
 //! Joint spring laws, motor side.
 //!
-//! Conventions (DESIGN.md): motor-side deflection `δ = N θ_l − θ_m`, motor-side spring torque
+//! Conventions (docs/DESIGN.md): motor-side deflection `δ = N θ_l − θ_m`, motor-side spring torque
 //! `k_1(δ)`, so `r_1 = g_l(θ_l) + N k_1(δ)` and `r_2 = −k_1(δ)` (3.11). Catalogs give link-side
 //! data: link-side deflection `φ = δ / N`, link-side torque `τ_l = N k_1`. Hence
 //! `k_1(δ) = τ_l(δ / N) / N`, and a link-side stiffness `K_l` becomes `K_m = K_l / N²`.

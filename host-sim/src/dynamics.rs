@@ -3,7 +3,7 @@
 //! as a cross-check, gravity) by recursive Newton–Euler, and the Christoffel-form `C(q, q̇)` of
 //! (3.4)ff from the exact derivatives `∂M/∂q_i` (dual numbers through the same CRBA).
 //!
-//! Coordinates `q = [θ_l; θ_m]` (DESIGN.md). Body `i < m` is link `i`; body `m + i` is rotor
+//! Coordinates `q = [θ_l; θ_m]` (docs/DESIGN.md). Body `i < m` is link `i`; body `m + i` is rotor
 //! `i`, a body spinning about joint `i`'s axis at joint `i`'s origin, parented to link `i−1`
 //! ([`RotorMounting::PrecedingLink`]) or, for [`RotorMounting::Inertial`], to the base with only
 //! its axial inertia (its mass and transverse inertia are then rigidly added to link `i−1`).
