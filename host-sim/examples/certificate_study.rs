@@ -1,5 +1,5 @@
 //! Prints the certificate table of the demo scenarios (exploration aid).
-use host_sim::certificate::report;
+use certificate::report;
 use host_sim::demo::run_variant;
 use host_sim::scenario::FeedforwardName;
 

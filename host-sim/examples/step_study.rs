@@ -4,11 +4,11 @@
 //! rtol 1e-10, over the first 0.5 s. Prints the largest link- and motor-angle differences.
 //! `cargo run --release -p host-sim --example step_study`
 
-use host_sim::closed_loop::{self, Integrator, Timing};
 use host_sim::demo;
-use host_sim::load::load_named;
-use host_sim::plant::Plant;
 use host_sim::scenario::{FeedforwardName, Scenario};
+use plant::closed_loop::{self, Integrator, Timing};
+use plant::load::load_named;
+use plant::plant::Plant;
 
 fn study<const M: usize>(name: &str) {
     let path = demo::scenario_path(name);

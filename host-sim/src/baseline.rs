@@ -10,10 +10,10 @@
 //! gravity feedforward), plus the integrator a drive would add, its zero a quarter of the position
 //! loop's bandwidth: `K_i / K_vel = K_pos / 4`, i.e. `K_i = K_p / 4`.
 
-use crate::closed_loop::Stepper;
 use fw_core::{
     ArmModel, Config, ConfigError, JointMask, Limits, Measurement, Output, Real, Reference, VelocityFeedbackSpec,
 };
+use plant::closed_loop::Stepper;
 use std::convert::Infallible;
 
 /// Gains of one joint's cascaded loop (motor side).
@@ -125,8 +125,8 @@ impl<S: Real, const M: usize> Stepper<M> for Cascaded<S, M> {
 mod tests {
     use super::*;
     use crate::demo;
-    use crate::load::load_named;
     use crate::scenario::{FeedforwardName, Scenario};
+    use plant::load::load_named;
 
     fn spong1_config() -> Config<1> {
         let arm = load_named("spong1").unwrap();

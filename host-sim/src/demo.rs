@@ -106,25 +106,25 @@ pub fn certificate_table(rows: &[DemoRow], sweep: Option<&[crate::sweep::SweepRo
             .find(|(s, c, _)| s == scenario && c == ff)
             .map_or("-".to_string(), |(_, _, l)| l.map_or("none".into(), |v| format!("×{v}")))
     };
-    let mut out = crate::certificate::report::header();
+    let mut out = certificate::report::header();
     for r in rows {
         match (&r.run.certificate, &r.run.certificate_note) {
             (Some(c), _) => {
                 let ff = r.feedforward.label();
                 let shown = match &limits {
-                    Some((paper, sdp)) => crate::certificate::report::SpeedLimits {
+                    Some((paper, sdp)) => certificate::report::SpeedLimits {
                         paper: limit_of(paper, &r.scenario, ff),
                         sdp: limit_of(sdp, &r.scenario, ff),
                     },
-                    None => crate::certificate::report::SpeedLimits::unknown(),
+                    None => certificate::report::SpeedLimits::unknown(),
                 };
-                out += &crate::certificate::report::lines_with_limits(&r.scenario, c, &shown)
+                out += &certificate::report::lines_with_limits(&r.scenario, c, &shown)
             }
             (None, note) => {
                 out += &format!("{:<9} {:<6} {}\n", r.scenario, r.feedforward.label(), note.as_deref().unwrap_or("-"))
             }
         }
     }
-    out += crate::certificate::report::ASSUMPTIONS;
+    out += certificate::report::ASSUMPTIONS;
     out
 }

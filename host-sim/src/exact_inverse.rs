@@ -15,15 +15,15 @@
 //! feedback around it is fw-core's own ([`Controller::step_with_feedforward`], the drive side of
 //! the deployment split), so FF1, FF7 and FF8 differ only in the feedforward.
 
-use crate::closed_loop::Stepper;
-use crate::plant::{Plant, coulomb_friction_nm};
-use crate::trajectory::Trajectory;
 use fw_core::feedforward::FeedforwardOutput;
 use fw_core::scalar::Lift;
 use fw_core::{
     Config, ConfigError, Controller, Dual, FeedforwardSpec, GravityModel, Measurement, Output, Real, Reference,
     SpringLaw,
 };
+use plant::closed_loop::Stepper;
+use plant::plant::{Plant, coulomb_friction_nm};
+use plant::trajectory::Trajectory;
 use std::convert::Infallible;
 
 /// A second-order time jet: `re.re = f`, `re.du = du.re = ḟ`, `du.du = f̈`.
@@ -221,9 +221,9 @@ impl<S: Real, const M: usize> Stepper<M> for ExactInverse<'_, S, M> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::closed_loop::{self, Integrator, Sensors, Timing};
-    use crate::load::load_named;
     use crate::scenario::Scenario;
+    use plant::closed_loop::{self, Integrator, Sensors, Timing};
+    use plant::load::load_named;
 
     fn shipped<const M: usize>(name: &str) -> (Plant<M>, Config<M>, Trajectory<M>, Timing) {
         let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/{name}.toml"));

@@ -2,26 +2,10 @@
 //! versioned binary blob (so firmware and simulation use the same numbers), and the plant's
 //! generalized forces at a state as JSON (for checking a model).
 
-use crate::arm::Arm;
-use crate::plant::Plant;
 use fw_core::{ArmModelSpec, SpringSpec};
-
-/// Call `$f::<M>($args)` for the arm's joint count `M` (1..=7), or evaluate `$none` otherwise.
-#[macro_export]
-macro_rules! with_joint_count {
-    ($m:expr, $none:expr, $f:ident ( $($args:expr),* )) => {
-        match $m {
-            1 => $f::<1>($($args),*),
-            2 => $f::<2>($($args),*),
-            3 => $f::<3>($($args),*),
-            4 => $f::<4>($($args),*),
-            5 => $f::<5>($($args),*),
-            6 => $f::<6>($($args),*),
-            7 => $f::<7>($($args),*),
-            _ => $none,
-        }
-    };
-}
+use plant::arm::Arm;
+use plant::plant::Plant;
+use plant::with_joint_count;
 
 fn unsupported(arm: &Arm) -> String {
     format!("arm '{}' has {} joints: fw-core supports 1 to 7", arm.name, arm.joint_count())
@@ -145,7 +129,7 @@ pub fn dynamics_json(arm: &Arm, state: &[f64]) -> Result<serde_json::Value, Stri
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::load::load_named;
+    use plant::load::load_named;
 
     #[test]
     fn exported_blob_decodes_to_the_model_the_plant_uses() {

@@ -10,12 +10,12 @@
 //! No Lagrange-stability certificate exists yet in host-sim (issue 6), so "under the same
 //! certificate" cannot be checked; the closed-loop error difference is what stands in for it.
 
-use crate::closed_loop::{self, Sensors, TraceRow};
 use crate::demo::scenario_path;
-use crate::load::load_named;
-use crate::plant::Plant;
 use crate::scenario::{FeedforwardName, Scenario};
 use fw_core::{Config, Controller, Measurement, Q16, Q32, Real, Reference};
+use plant::closed_loop::{self, Sensors, TraceRow};
+use plant::load::load_named;
+use plant::plant::Plant;
 use rand::{RngExt, SeedableRng};
 
 /// Max and RMS of a difference over all ticks and joints.
@@ -268,7 +268,7 @@ pub fn case(
     }
     let arm = load_named(scenario).map_err(|e| e.to_string())?;
     let n = arm.joint_count();
-    crate::with_joint_count!(
+    plant::with_joint_count!(
         n,
         Err(format!("{scenario}: {n} joints: 1 to 7 supported")),
         go(scenario, feedforward, scalar, duration_s, random_ticks)

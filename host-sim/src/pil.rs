@@ -5,13 +5,13 @@
 //! `expected_q32.bin` holds the fixed-point (`Q32`) controller's outputs on the same ticks, for
 //! the FPU-less firmware (`boards/qemu-nofpu`).
 
-use crate::closed_loop;
 use crate::demo::scenario_path;
-use crate::load::load_named;
 use crate::output::write_atomic;
-use crate::plant::Plant;
 use crate::scenario::{FeedforwardName, Scenario};
 use board_common::pil;
+use plant::closed_loop;
+use plant::load::load_named;
+use plant::plant::Plant;
 use std::path::Path;
 
 /// The cases: shipped scenario × feedforward (1, 2 and 6 joints; FF7 and FF8).

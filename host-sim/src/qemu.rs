@@ -11,10 +11,10 @@
 //! QEMU runs under `timeout` (a backstop if this process dies), and every reply has a deadline:
 //! a hung or dead firmware is an error, never a hang.
 
-use crate::closed_loop::Stepper;
 use board_common::link::{self, Kind, LinkError, Rejection};
 use board_common::pil::{self, PilError};
 use fw_core::{Config, Measurement, Output, Reference};
+use plant::closed_loop::Stepper;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

@@ -1,13 +1,13 @@
 //! Scenarios: arm, controller, trajectory, duration, rates, sensors and integrator in one TOML
 //! file, and running one end to end.
 
-use crate::arm::Arm;
-use crate::closed_loop::{self, Integrator, RunError, Sensors, Summary, Timing, TraceRow};
-use crate::load::{self, LoadError};
-use crate::plant::{Plant, PlantError};
 use crate::qemu::{Link, QemuController, QemuError, QemuOptions};
-use crate::trajectory::{PointToPoint, Sinusoid, Trajectory};
 use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Q16, Q32, Real, VelocityFeedbackSpec};
+use plant::arm::Arm;
+use plant::closed_loop::{self, Integrator, RunError, Sensors, Summary, Timing, TraceRow};
+use plant::load::{self, LoadError};
+use plant::plant::{Plant, PlantError};
+use plant::trajectory::{PointToPoint, Sinusoid, Trajectory};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -19,7 +19,7 @@ pub struct Scenario {
     pub arm: String,
     /// Override the arm's rotor mounting: `"inertial"` is Spong's model without gyroscopic
     /// coupling (`M_12 = 0`, Section 3.2.4), where the exact inverse FF1 applies.
-    pub rotor_mounting: Option<crate::arm::RotorMounting>,
+    pub rotor_mounting: Option<plant::arm::RotorMounting>,
     /// Run length, s (default: the trajectory plus 0.5 s).
     pub duration_s: Option<f64>,
     /// The controller.
@@ -226,7 +226,7 @@ pub enum ScenarioError {
     /// The run failed.
     Run(RunError),
     /// A certified run crossed its envelope (a bug in the certificate).
-    Certificate(crate::certificate::CertifyError),
+    Certificate(certificate::CertifyError),
     /// The firmware in QEMU failed (including a configuration the target rejected).
     Qemu {
         /// Simulated time of the failing tick (`None`: while starting or stopping).
@@ -292,7 +292,7 @@ pub struct RunOutput {
     /// Figures.
     pub summary: Summary,
     /// The Section 8 certificates and their checks (when enabled and applicable).
-    pub certificate: Option<crate::certificate::RunCertificate>,
+    pub certificate: Option<certificate::RunCertificate>,
     /// Why there is no certificate, when there is none.
     pub certificate_note: Option<String>,
 }
@@ -452,7 +452,7 @@ impl Scenario {
             s.run_m::<M>(arm, file, site, progress)
         }
         let n = arm.joint_count();
-        crate::with_joint_count!(
+        plant::with_joint_count!(
             n,
             Err(ScenarioError::File { file: file.to_path_buf(), message: format!("{n} joints: 1 to 7 supported") }),
             go(self, arm, file, site, progress)
@@ -505,7 +505,7 @@ impl Scenario {
         } else if name == FeedforwardName::Ff1 {
             (None, Some("FF1 is the exact-inverse reference (e = 0 but for sampling): no certificate computed".into()))
         } else if self.certificate.enabled {
-            let mut options = crate::certificate::Options::for_joints(M);
+            let mut options = certificate::Options::for_joints(M);
             if let Some(p) = self.certificate.points_per_joint {
                 options.points_per_joint = p.max(1);
             }
@@ -513,12 +513,9 @@ impl Scenario {
                 options.scaling_search_rounds = 0;
             }
             options.sdp = self.certificate.sdp;
-            match crate::certificate::certify_run(&plant, &config, &trace, &options) {
+            match certificate::certify_run(&plant, &config, &trace, &options) {
                 Ok(c) => (Some(c), None),
-                Err(
-                    e @ (crate::certificate::CertifyError::Envelope(_)
-                    | crate::certificate::CertifyError::SdpEnvelope(_)),
-                ) => {
+                Err(e @ (certificate::CertifyError::Envelope(_) | certificate::CertifyError::SdpEnvelope(_))) => {
                     return Err(ScenarioError::Certificate(e));
                 }
                 Err(e) => (None, Some(e.to_string())),

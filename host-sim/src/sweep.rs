@@ -573,7 +573,7 @@ mod tests {
             joint_names: vec!["j".into()],
             trace,
             columns: vec!["time_s".into(), "link_angle_desired_rad.j".into(), "link_angle_rad.j".into()],
-            summary: crate::closed_loop::Summary::default(),
+            summary: plant::closed_loop::Summary::default(),
             certificate: None,
             certificate_note: None,
         }

@@ -1,10 +1,10 @@
 //! fw-core's controller in closed loop with host-sim's full plant, built from the shipped URDFs.
 
-use host_sim::closed_loop::{self, Integrator, Sensors, Timing};
 use host_sim::demo;
-use host_sim::load::load_named;
-use host_sim::plant::Plant;
 use host_sim::scenario::{FeedforwardName, Scenario};
+use plant::closed_loop::{self, Integrator, Sensors, Timing};
+use plant::load::load_named;
+use plant::plant::Plant;
 
 fn max(v: &[f64]) -> f64 {
     v.iter().copied().fold(0.0, f64::max)

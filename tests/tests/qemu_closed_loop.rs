@@ -11,13 +11,13 @@
 use board_common::link::{self, Kind, LinkError, Rejection};
 use board_common::pil;
 use fw_core::{BlobError, Config, ConfigError, Controller, FeedforwardSpec, Field, PdBlock, RMatrix};
-use host_sim::closed_loop::{self, Sensors, Stepper, Timing};
 use host_sim::demo::scenario_path;
-use host_sim::load::load_named;
-use host_sim::plant::Plant;
 use host_sim::qemu::{Link, QemuController, QemuError, QemuExit, QemuOptions};
 use host_sim::scenario::{ControllerSite, FeedforwardName, ScalarName, Scenario, ScenarioError};
-use host_sim::trajectory::Trajectory;
+use plant::closed_loop::{self, Sensors, Stepper, Timing};
+use plant::load::load_named;
+use plant::plant::Plant;
+use plant::trajectory::Trajectory;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 

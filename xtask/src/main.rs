@@ -69,7 +69,7 @@ fn have(cmd: &str) -> bool {
 }
 
 /// host-sim's SDP certificate links the system OpenBLAS (BLAS and LAPACK for Clarabel's PSD
-/// cones, see `host-sim/system-blas`): Debian's `libopenblas-dev`.
+/// cones, see `host-sim/certificate/system-blas`): Debian's `libopenblas-dev`.
 fn ensure_host_libraries() -> Result<(), String> {
     let found = [
         "/usr/lib/x86_64-linux-gnu/libopenblas.so",

@@ -284,14 +284,14 @@ fn main() -> ExitCode {
             Ok(())
         })(),
         Command::Dynamics { arm, state } => (|| {
-            let arm = host_sim::load::load_named(&arm)?;
+            let arm = plant::load::load_named(&arm)?;
             let state = if state.is_empty() { vec![0.0; 4 * arm.joint_count()] } else { state };
             let v = host_sim::export::dynamics_json(&arm, &state)?;
             println!("{}", serde_json::to_string_pretty(&v)?);
             Ok(())
         })(),
         Command::Export { arm, format, out } => (|| {
-            let arm = host_sim::load::load_named(&arm)?;
+            let arm = plant::load::load_named(&arm)?;
             let bytes = match format.as_str() {
                 "rust" => host_sim::export::rust_source(&arm)?.into_bytes(),
                 "blob" => host_sim::export::blob(&arm)?,

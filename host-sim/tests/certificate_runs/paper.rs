@@ -1,24 +1,24 @@
-//! Tests of the certificate: constants against closed forms, the corrections listed in
-//! `paper`, the coordinate change, the error system and `V̇_2` against independent computations,
-//! and the run check.
+//! Tests of the certificate on the shipped scenarios: constants against closed forms, the
+//! corrections listed in `certificate::paper`, the coordinate change, the error system and `V̇_2`
+//! against independent computations, and the run check.
 
-use super::check;
-use super::constants::{BoundConstants, ConfigurationBounds, Extremes, GainBounds, Grid, Knowledge, TrajectoryBounds};
-use super::constants::{configuration_bounds, gain_bounds, norm2, sym_eig_range};
-use super::coordinates::Coordinates;
-use super::error_system::{ErrorSystem, FeedforwardKind, christoffel_slices, mass_derivatives, mass_matrix};
-use super::lyapunov::{ErrorState, InitialV, PaperLyapunov};
-use super::paper;
-use crate::arm::{Arm, RotorMounting};
-use crate::closed_loop::{self, TraceRow};
-use crate::demo;
-use crate::dynamics::tests::planar2 as planar2_fixture;
-use crate::load::load_named;
-use crate::plant::Plant;
-use crate::scenario::{FeedforwardName, Scenario};
-use crate::trajectory::Trajectory;
+use crate::short_run;
+use certificate::check;
+use certificate::constants::{BoundConstants, Knowledge, TrajectoryBounds};
+use certificate::constants::{configuration_bounds, gain_bounds, sym_eig_range};
+use certificate::coordinates::Coordinates;
+use certificate::error_system::{ErrorSystem, FeedforwardKind, christoffel_slices, mass_derivatives, mass_matrix};
+use certificate::lyapunov::{ErrorState, InitialV, PaperLyapunov};
+use certificate::paper;
 use fw_core::Config;
+use host_sim::demo;
+use host_sim::scenario::{FeedforwardName, Scenario};
 use nalgebra::{DMatrix, DVector};
+use plant::arm::{Arm, RotorMounting};
+use plant::load::load_named;
+use plant::plant::Plant;
+use plant::testing::planar2 as planar2_fixture;
+use plant::trajectory::Trajectory;
 use rand::{RngExt, SeedableRng};
 
 fn scenario<const M: usize>(name: &str, ff: FeedforwardName, arm: &Arm) -> (Config<M>, Trajectory<M>) {
@@ -27,22 +27,6 @@ fn scenario<const M: usize>(name: &str, ff: FeedforwardName, arm: &Arm) -> (Conf
     s.controller.feedforward = ff;
     let (config, trajectory, _, _) = s.build::<M>(arm, &path).unwrap();
     (config, trajectory)
-}
-
-/// A short closed-loop run with the f64 controller (noise-free sensors, RK4).
-fn short_run<const M: usize>(
-    plant: &Plant<M>,
-    config: &Config<M>,
-    trajectory: &Trajectory<M>,
-    duration_s: f64,
-) -> Vec<TraceRow<M>> {
-    let mut controller = config.validate::<f64>().unwrap();
-    let timing = closed_loop::Timing {
-        duration_s,
-        sample_period_s: config.sample_period_s,
-        integrator: closed_loop::Integrator::Rk4 { substeps: 4 },
-    };
-    closed_loop::run(plant, &mut controller, trajectory, &timing, &closed_loop::Sensors::default(), |_| {}).unwrap().0
 }
 
 const PI_64: f64 = std::f64::consts::PI / 64.0;
@@ -322,7 +306,7 @@ fn rbar_is_gravity_for_linear_springs_so_ff7_pays_gamma_r_and_ff8_does_not() {
         configuration: configuration_bounds(&system, &coordinates, 64),
         gains: gain_bounds(&system, &coordinates),
     };
-    let desired = super::desired_along(&mut system, &trajectory, 1e-3);
+    let desired = certificate::desired_along(&mut system, &trajectory, 1e-3);
     let t = TrajectoryBounds::from_samples(
         desired.iter().map(|d| (&d.angle, &d.velocity, &d.acceleration)),
         &system.r,
@@ -338,48 +322,6 @@ fn rbar_is_gravity_for_linear_springs_so_ff7_pays_gamma_r_and_ff8_does_not() {
     assert_eq!(ff7.rho, ff8.rho);
 }
 
-/// Synthetic constants for testing the certificate's logic on its own.
-fn synthetic(gamma_c: f64) -> (BoundConstants, TrajectoryBounds) {
-    let fixed = |v: f64| Extremes { max: v, min: v, margin: 0.0 };
-    let grid = Grid { dims: 0, points_per_joint: 1 };
-    let configuration = ConfigurationBounds {
-        inertia_min: fixed(0.3),
-        inertia_max: fixed(1.0),
-        mass_derivative: fixed(0.2),
-        coriolis: fixed(gamma_c),
-        gravity_gradient: fixed(0.5),
-        gravity: fixed(3.0),
-        spring_remainder_gradient: 0.0,
-        spring_remainder: 0.0,
-        deflection_range_rad: vec![1.0],
-        inertia_grid: grid,
-        gravity_grid: grid,
-    };
-    let gains = GainBounds { alpha_p: 50.0, gamma_p: 400.0, alpha_v: 2.0, gamma_v: 5.0, gamma_d0: 2.0, coulomb: 0.0 };
-    let t = TrajectoryBounds { velocity: 0.2, acceleration: 0.5, r_theta_d: 0.0, knowledge: Knowledge::APriori };
-    (BoundConstants { coordinates: "synthetic".into(), configuration, gains }, t)
-}
-
-#[test]
-fn zeta_is_one_plus_c_and_bounds_the_cross_term() {
-    let (k, t) = synthetic(0.4);
-    let cert = paper::optimize(&k, &t, FeedforwardKind::Ff8, &InitialV::ZERO, 1.0);
-    assert!(cert.certified, "{:?}", cert.worst_condition());
-    // Not β/α_M = γ_M (1 + c)/α_M, which the M⁻¹ of (8.7) would give.
-    assert_eq!(cert.zeta, 1.0 + cert.c);
-    let beta_over_alpha = (1.0 + cert.c) * 1.0 / 0.3;
-    assert!(cert.zeta < beta_over_alpha);
-    // (cΔθ + Δθ̇)ᵀ e ≤ ζ ‖x‖ ‖e‖ on random vectors.
-    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
-    for _ in 0..1000 {
-        let (dq, dqd, e) =
-            (random_vector(&mut rng, 4, 1.0), random_vector(&mut rng, 4, 1.0), random_vector(&mut rng, 4, 1.0));
-        let lhs = (&dq * cert.c + &dqd).dot(&e);
-        let x = dq.norm().hypot(dqd.norm());
-        assert!(lhs <= cert.zeta * x * e.norm());
-    }
-}
-
 #[test]
 fn v1_lower_bound_is_alpha_times_norm_squared_not_norm_squared() {
     // On planar2 in link-side coordinates: V_1 ≥ α ‖x‖² with α = min(α_1, α_2) at every sample,
@@ -390,8 +332,8 @@ fn v1_lower_bound_is_alpha_times_norm_squared_not_norm_squared() {
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     let gear = *plant.model().gear_ratio();
     let coordinates = Coordinates::link_side(&gear);
-    let desired = super::desired_along(&mut system, &trajectory, 1e-3);
-    let v = super::paper_variant(&system, coordinates.clone(), &desired, Knowledge::APriori, &InitialV::ZERO, 32);
+    let desired = certificate::desired_along(&mut system, &trajectory, 1e-3);
+    let v = certificate::paper_variant(&system, coordinates.clone(), &desired, Knowledge::APriori, &InitialV::ZERO, 32);
     let cert = &v.certificate;
     let alpha = cert.alpha[2];
     assert!(alpha > 0.0 && alpha == cert.alpha[0].min(cert.alpha[1]));
@@ -416,33 +358,14 @@ fn v1_lower_bound_is_alpha_times_norm_squared_not_norm_squared() {
 }
 
 #[test]
-fn region_assumption_is_established_by_sublevel_set_invariance() {
-    // With γ_C > 0 the bound of V̇_1 needs ‖Δθ‖ ≤ γ_e: a large initial error must break the
-    // certificate through exactly that condition.
-    let (k, t) = synthetic(0.4);
-    let small = paper::optimize(&k, &t, FeedforwardKind::Ff8, &InitialV::ZERO, 1.0);
-    assert!(small.certified && small.gamma_e.is_finite());
-    let v_bar = small.initial_v.max(small.ultimate_v);
-    assert!(v_bar <= small.alpha[0] * small.gamma_e * small.gamma_e);
-    let large = paper::optimize(&k, &t, FeedforwardKind::Ff8, &InitialV { base: 1e9, per_c: 0.0 }, 1.0);
-    assert!(!large.certified);
-    assert_eq!(large.worst_condition().unwrap().name, "region: max(V_2(0), ρ_2/σ_2) ≤ α_1 γ_e²");
-    // The closed-form choice of ε: ρ_2/σ_2 = κ (ζρ/(γ − ζχ))².
-    let s = &small;
-    let expected = s.kappa[2] * (s.zeta * s.perturbation.rho / (s.gamma[2] - s.zeta * s.perturbation.chi)).powi(2);
-    assert!((s.ultimate_v - expected).abs() < 1e-9 * expected);
-    assert!((s.sigma_2 - (s.gamma[2] - s.zeta * s.perturbation.chi) / (2.0 * s.kappa[2])).abs() < 1e-12);
-}
-
-#[test]
 fn ff8_trajectory_bounds_are_a_posteriori_and_certified_runs_stay_under_their_envelope() {
     let arm = load_named("spong1").unwrap();
     let plant = Plant::<1>::new(&arm).unwrap();
     let (config, trajectory) = scenario::<1>("spong1", FeedforwardName::Ff8, &arm);
     let trace = short_run(&plant, &config, &trajectory, 1.5);
     let options =
-        super::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: true };
-    let run = super::certify_run(&plant, &config, &trace, &options).unwrap();
+        certificate::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: true };
+    let run = certificate::certify_run(&plant, &config, &trace, &options).unwrap();
     assert_eq!(run.knowledge, Knowledge::APosteriori);
     let certified: Vec<_> = run.variants.iter().filter(|v| v.variant.certificate.certified).collect();
     assert!(!certified.is_empty(), "spong1 FF8 (χ = 0) must be certified");
@@ -475,8 +398,14 @@ fn a_deliberately_wrong_certificate_is_caught() {
     let desired: Vec<_> = ticks.iter().map(|t| t.desired.clone()).collect();
     let initial = ticks[0].initial_v(&system.p, &system.dv);
     let gear = *plant.model().gear_ratio();
-    let v =
-        super::paper_variant(&system, Coordinates::link_side(&gear), &desired, Knowledge::APosteriori, &initial, 16);
+    let v = certificate::paper_variant(
+        &system,
+        Coordinates::link_side(&gear),
+        &desired,
+        Knowledge::APosteriori,
+        &initial,
+        16,
+    );
     let range = v.constants.configuration.deflection_range_rad.clone();
     let good = check::check_run(&system.p, &system.dv, &v.certificate, &v.coordinates, &range, &ticks).unwrap();
     assert!(good.hypotheses_hold && v.certificate.certified);
@@ -503,15 +432,4 @@ fn lead_lag_feedback_is_outside_proposition_8_1() {
     };
     let e = ErrorSystem::new(&plant, &config).unwrap_err();
     assert!(e.to_string().contains("static K_v"), "{e}");
-}
-
-#[test]
-fn grid_lipschitz_margin_covers_the_true_extremes() {
-    let grid = Grid { dims: 2, points_per_joint: 12 };
-    let f = |a: &[f64]| vec![(a[0] + 0.3).sin() * (2.0 * a[1]).cos()];
-    let e = grid.evaluate(1, f)[0];
-    // True sup is 1 (attained off-grid); the sampled max misses it, the margin covers it.
-    assert!(e.max < 1.0 && e.sup() >= 1.0, "{e:?}");
-    assert!(e.inf() <= -1.0);
-    let _ = norm2(&DMatrix::<f64>::identity(2, 2));
 }

@@ -281,67 +281,9 @@ fn dot6<T: Real>(a: &V6<T>, b: &V6<T>) -> T {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-    use crate::arm::{Drive, Inertial, Joint};
-    use fw_core::SpringSpec;
-
-    pub(crate) fn drive(rotor_mass: f64, axial: f64, transverse: f64) -> Drive {
-        Drive {
-            gear_ratio: 100.0,
-            rotor_axial_inertia_kg_m2: axial,
-            rotor_transverse_inertia_kg_m2: transverse,
-            rotor_mass_kg: rotor_mass,
-            spring: SpringSpec::Linear { stiffness_link_side_nm_per_rad: 1e4 },
-            link_viscous_nm_s_per_rad: 0.0,
-            link_coulomb_nm: 0.0,
-            motor_viscous_nm_s_per_rad: 0.0,
-            motor_coulomb_nm: 0.0,
-            torque_limit_nm: 1.0,
-            motor_encoder_counts_per_rev: None,
-            link_encoder_counts_per_rev: None,
-        }
-    }
-
-    fn rod(mass: f64, com: f64, inertia_com: f64) -> Inertial {
-        // Inertia about the body y axis (the planar arm rotates about −y).
-        Inertial {
-            mass_kg: mass,
-            com_m: [com, 0.0, 0.0],
-            inertia_com_kg_m2: [[0.001, 0.0, 0.0], [0.0, inertia_com, 0.0], [0.0, 0.0, inertia_com]],
-        }
-    }
-
-    // m1, m2, l1, lc1, lc2, I1, I2, rotor 2 mass, J1, J2
-    const P: (f64, f64, f64, f64, f64, f64, f64, f64, f64, f64) =
-        (3.0, 2.0, 0.6, 0.25, 0.3, 0.05, 0.03, 0.8, 3e-5, 2e-5);
-
-    pub(crate) fn planar2(mounting: RotorMounting) -> Arm {
-        let (m1, m2, l1, lc1, lc2, i1, i2, mr2, j1, j2) = P;
-        Arm {
-            name: "planar2".into(),
-            gravity_m_per_s2: [0.0, 0.0, -9.81],
-            mounting,
-            joints: vec![
-                Joint {
-                    name: "j1".into(),
-                    origin_xyz_m: [0.0, 0.0, 0.3],
-                    origin_rpy_rad: [0.0; 3],
-                    axis: [0.0, -1.0, 0.0],
-                    link: rod(m1, lc1, i1),
-                    drive: drive(1.0, j1, 1e-4),
-                },
-                Joint {
-                    name: "j2".into(),
-                    origin_xyz_m: [l1, 0.0, 0.0],
-                    origin_rpy_rad: [0.0; 3],
-                    axis: [0.0, -1.0, 0.0],
-                    link: rod(m2, lc2, i2),
-                    drive: drive(mr2, j2, 1e-4),
-                },
-            ],
-        }
-    }
+    use crate::testing::{PLANAR2 as P, planar2, spatial3};
 
     #[test]
     fn planar_two_link_mass_matrix_closed_form() {
@@ -385,46 +327,6 @@ pub(crate) mod tests {
         let g2 = m2 * lc2 * 9.81 * f64::cos(q1 + q2);
         let g1 = (m1 * lc1 + (m2 + mr2) * l1) * 9.81 * f64::cos(q1) + g2;
         assert!((g[0] - g1).abs() < 1e-11 && (g[1] - g2).abs() < 1e-11 && g[2].abs() < 1e-12 && g[3].abs() < 1e-12);
-    }
-
-    /// A spatial 3-joint arm with a roll joint after a pitch joint, so `M_12` depends on `q`.
-    pub(crate) fn spatial3(mounting: RotorMounting) -> Arm {
-        let link = |m: f64, c: [f64; 3]| Inertial {
-            mass_kg: m,
-            com_m: c,
-            inertia_com_kg_m2: [[0.02, 0.001, 0.0], [0.001, 0.03, 0.002], [0.0, 0.002, 0.01]],
-        };
-        Arm {
-            name: "spatial3".into(),
-            gravity_m_per_s2: [0.0, 0.0, -9.81],
-            mounting,
-            joints: vec![
-                Joint {
-                    name: "yaw".into(),
-                    origin_xyz_m: [0.0, 0.0, 0.4],
-                    origin_rpy_rad: [0.0; 3],
-                    axis: [0.0, 0.0, 1.0],
-                    link: link(4.0, [0.0, 0.02, 0.1]),
-                    drive: drive(0.6, 4e-5, 2e-4),
-                },
-                Joint {
-                    name: "pitch".into(),
-                    origin_xyz_m: [0.0, 0.05, 0.2],
-                    origin_rpy_rad: [0.3, 0.0, 0.0],
-                    axis: [0.0, 1.0, 0.0],
-                    link: link(3.0, [0.2, 0.0, 0.01]),
-                    drive: drive(0.5, 3e-5, 1.5e-4),
-                },
-                Joint {
-                    name: "roll".into(),
-                    origin_xyz_m: [0.4, 0.0, 0.0],
-                    origin_rpy_rad: [0.0, 0.2, -0.1],
-                    axis: [1.0, 0.0, 0.0],
-                    link: link(1.5, [0.1, 0.03, 0.0]),
-                    drive: drive(0.3, 1e-5, 8e-5),
-                },
-            ],
-        }
     }
 
     fn state(n: usize, seed: f64) -> (Vec<f64>, Vec<f64>) {

@@ -15,9 +15,9 @@ use super::coordinates::Coordinates;
 use super::error_system::{Desired, ErrorSystem, mass_matrix};
 use super::lyapunov::{ErrorState, InitialV, PaperLyapunov};
 use super::paper::PaperCertificate;
-use crate::closed_loop::TraceRow;
-use crate::trajectory::Sample;
 use nalgebra::{DMatrix, DVector};
+use plant::closed_loop::TraceRow;
+use plant::trajectory::Sample;
 
 /// A certified run crossed its envelope while every hypothesis held.
 #[derive(Clone, Copy, Debug, PartialEq)]

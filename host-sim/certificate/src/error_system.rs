@@ -13,12 +13,12 @@
 //! paper leaves out; for FF8 the `r̄` terms cancel. [`ErrorSystem::perturbation`] evaluates `e`
 //! from the torque actually applied, so sampling, quantization and `f32` rounding are in it.
 
-use crate::plant::Plant;
-use crate::trajectory::Sample;
 use fw_core::{
     Config, Controller, Dual, FeedforwardSpec, Limits, Measurement, Output, Reference, VelocityFeedbackSpec,
 };
 use nalgebra::{DMatrix, DVector};
+use plant::plant::Plant;
+use plant::trajectory::Sample;
 
 /// Which feedforward the controller runs, as the certificate needs to know it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

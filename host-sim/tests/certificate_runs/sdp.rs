@@ -2,15 +2,19 @@
 //! LMIs against a finite difference along the exact motion, the exact verification against a
 //! perturbed candidate, and certificates on planar2 and spong1 checked along simulated runs.
 
-use super::*;
-use crate::certificate::check;
-use crate::closed_loop::{self, TraceRow};
-use crate::demo;
-use crate::load::load_named;
-use crate::plant::Plant;
-use crate::scenario::{FeedforwardName, Scenario};
-use crate::trajectory::Trajectory;
+use crate::short_run;
+use certificate::check;
+use certificate::coordinates::Coordinates;
+use certificate::error_system::{Desired, ErrorSystem, FeedforwardKind, mass_matrix};
+use certificate::sdp::*;
 use fw_core::Config;
+use host_sim::demo;
+use host_sim::scenario::{FeedforwardName, Scenario};
+use nalgebra::{DMatrix, DVector};
+use plant::load::load_named;
+use plant::plant::Plant;
+use plant::trajectory::Trajectory;
+use rand::{RngExt, SeedableRng};
 
 fn scenario<const M: usize>(name: &str, ff: FeedforwardName, speed: f64) -> (Plant<M>, Config<M>, Trajectory<M>) {
     let arm = load_named(name).unwrap();
@@ -21,22 +25,6 @@ fn scenario<const M: usize>(name: &str, ff: FeedforwardName, speed: f64) -> (Pla
     s.trajectory.scale_speed(speed);
     let (config, trajectory, _, _) = s.build::<M>(&arm, &path).unwrap();
     (plant, config, trajectory)
-}
-
-/// A closed-loop run with the f64 controller (noise-free sensors, RK4), as in `tests.rs`.
-fn short_run<const M: usize>(
-    plant: &Plant<M>,
-    config: &Config<M>,
-    trajectory: &Trajectory<M>,
-    duration_s: f64,
-) -> Vec<TraceRow<M>> {
-    let mut controller = config.validate::<f64>().unwrap();
-    let timing = closed_loop::Timing {
-        duration_s,
-        sample_period_s: config.sample_period_s,
-        integrator: closed_loop::Integrator::Rk4 { substeps: 4 },
-    };
-    closed_loop::run(plant, &mut controller, trajectory, &timing, &closed_loop::Sensors::default(), |_| {}).unwrap().0
 }
 
 fn initial_of(tick: &check::Tick) -> SdpInitial {
@@ -233,7 +221,7 @@ fn certify_and_check<const M: usize>(name: &str, ff: FeedforwardName, speed: f64
     let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
         ticks.iter().map(|t| t.desired.clone()).collect()
     } else {
-        crate::certificate::desired_along(&mut system, &trajectory, 1e-4)
+        certificate::desired_along(&mut system, &trajectory, 1e-4)
     };
     let initial = initial_of(&ticks[0]);
     let cert = certify(&system, &desired, &initial, &test_options()).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
@@ -324,7 +312,7 @@ fn spong1_is_certified_within_a_factor_5_and_a_shrunk_ultimate_level_is_caught()
     }
 }
 
-/// The report table (`cargo test -p host-sim --lib certificate::sdp::tests::study -- --ignored
+/// The report table (`cargo test -p host-sim --test certificate_runs sdp::study -- --ignored
 /// --nocapture`): whole scenario runs, default search.
 #[test]
 #[ignore = "minutes: the full σ/region search on whole scenario runs"]
@@ -337,7 +325,7 @@ fn study() {
         let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
             ticks.iter().map(|t| t.desired.clone()).collect()
         } else {
-            crate::certificate::desired_along(&mut system, &trajectory, 1e-4)
+            certificate::desired_along(&mut system, &trajectory, 1e-4)
         };
         match certify(&system, &desired, &initial_of(&ticks[0]), &SdpOptions::default()) {
             Ok(cert) => {
@@ -378,7 +366,7 @@ fn speed_scan() {
         let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         let ticks = check::ticks(&mut system, &trace, 1);
-        let desired = crate::certificate::desired_along(&mut system, &trajectory, 1e-4);
+        let desired = certificate::desired_along(&mut system, &trajectory, 1e-4);
         match certify(&system, &desired, &initial_of(&ticks[0]), &SdpOptions::default()) {
             Ok(cert) => {
                 let run = check_sdp_run(&system, &cert, &ticks).unwrap();

@@ -195,8 +195,8 @@ impl<const M: usize> System for Held<'_, M> {
 mod tests {
     use super::*;
     use crate::arm::RotorMounting;
-    use crate::dynamics::tests::{planar2, spatial3};
     use crate::integrate::{Dopri54, rk4_step};
+    use crate::testing::{planar2, spatial3};
 
     fn perturbed<const M: usize>(plant: &Plant<M>, ql: [f64; M]) -> PlantState {
         let mut x = plant.equilibrium(&ql);

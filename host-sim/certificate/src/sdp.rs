@@ -353,7 +353,8 @@ impl SdpCertificate {
     }
 }
 
-fn value_working(
+#[doc(hidden)] // pub for host-sim's tests/certificate_runs
+pub fn value_working(
     q: &DMatrix<f64>,
     pi: &DMatrix<f64>,
     mu: f64,
@@ -487,27 +488,30 @@ enum Group {
 
 /// The matrices of one vertex (working coordinates).
 #[derive(Clone, Debug)]
-struct Vertex {
-    mass: DMatrix<f64>,
-    coriolis_actual: DMatrix<f64>,
-    coriolis_desired: DMatrix<f64>,
-    gradient: DMatrix<f64>,
+#[doc(hidden)] // pub for host-sim's tests/certificate_runs
+pub struct Vertex {
+    pub mass: DMatrix<f64>,
+    pub coriolis_actual: DMatrix<f64>,
+    pub coriolis_desired: DMatrix<f64>,
+    pub gradient: DMatrix<f64>,
 }
 
 /// Everything fixed during one SDP.
-struct Problem {
-    n: usize,
-    p: DMatrix<f64>,
-    dv: DMatrix<f64>,
-    gradient_weight: f64,
-    vertices: Vec<Vertex>,
+#[derive(Debug)]
+#[doc(hidden)] // pub for host-sim's tests/certificate_runs
+pub struct Problem {
+    pub n: usize,
+    pub p: DMatrix<f64>,
+    pub dv: DMatrix<f64>,
+    pub gradient_weight: f64,
+    pub vertices: Vec<Vertex>,
     /// Distinct `M` vertices (for `H`).
-    mass_vertices: Vec<DMatrix<f64>>,
-    disturbance: DVector<f64>,
-    link: DMatrix<f64>,
-    region: Option<DMatrix<f64>>,
-    initial: (DMatrix<f64>, DVector<f64>, DVector<f64>),
-    scaling: Scaling,
+    pub mass_vertices: Vec<DMatrix<f64>>,
+    pub disturbance: DVector<f64>,
+    pub link: DMatrix<f64>,
+    pub region: Option<DMatrix<f64>>,
+    pub initial: (DMatrix<f64>, DVector<f64>, DVector<f64>),
+    pub scaling: Scaling,
 }
 
 /// Reference magnitudes that make the SDP's numbers `O(1)`: the quasi-static deflection
@@ -515,7 +519,8 @@ struct Problem {
 /// Only the conditioning depends on them: variables are scaled affinely and every cone constraint
 /// by a positive diagonal congruence and a positive scalar, which leave each constraint equivalent.
 #[derive(Clone, Debug)]
-struct Scaling {
+#[doc(hidden)] // pub for host-sim's tests/certificate_runs
+pub struct Scaling {
     x: DVector<f64>,
     v: DVector<f64>,
     w: DVector<f64>,
@@ -525,8 +530,7 @@ struct Scaling {
 
 impl Scaling {
     /// Unit scaling (tests).
-    #[cfg(test)]
-    fn unit(n: usize) -> Self {
+    pub fn unit(n: usize) -> Self {
         Self {
             x: DVector::from_element(n, 1.0),
             v: DVector::from_element(n, 1.0),
@@ -551,13 +555,14 @@ impl Scaling {
 
 /// Decision variables: `Q` (upper triangle), `Π` (all entries), `λ`, `ℓ`.
 #[derive(Clone, Debug)]
-struct Decision {
-    q: DMatrix<f64>,
-    pi: DMatrix<f64>,
+#[doc(hidden)] // pub for host-sim's tests/certificate_runs
+pub struct Decision {
+    pub q: DMatrix<f64>,
+    pub pi: DMatrix<f64>,
     /// Kinetic weight `μ > 0` (`V/μ` is in the paper's family; `μ` makes it scale-free).
-    mu: f64,
-    lambda: DVector<f64>,
-    level: f64,
+    pub mu: f64,
+    pub lambda: DVector<f64>,
+    pub level: f64,
 }
 
 impl Problem {
@@ -600,7 +605,7 @@ impl Problem {
     }
 
     /// `[[S + (σ/2)H, ½[Πᵀ; I]], [·, −Λ]]` at vertex `v`.
-    fn dissipation(&self, d: &Decision, v: &Vertex, sigma: f64, lambda_scale: f64) -> DMatrix<f64> {
+    pub fn dissipation(&self, d: &Decision, v: &Vertex, sigma: f64, lambda_scale: f64) -> DMatrix<f64> {
         let n = self.n;
         let sym = |a: &DMatrix<f64>| (a + a.transpose()) * 0.5;
         let pit = d.pi.transpose();
@@ -1370,7 +1375,3 @@ pub fn check_sdp_run<const M: usize>(
     out.conservatism_ratio = certificate.ultimate_link_error_bound_rad / out.measured_ultimate_link_error_rad;
     Ok(out)
 }
-
-#[cfg(test)]
-#[path = "sdp_tests.rs"]
-mod tests;

@@ -1,6 +1,6 @@
 //! Sampled-data closed loop: the plant integrated between controller ticks with the torque held
 //! (zero-order hold), the controller being fw-core's real `step` — in this process, or on the
-//! emulated MCU ([`crate::qemu`]) — sensors in between.
+//! emulated MCU (host-sim's `qemu` module) — sensors in between.
 
 use crate::integrate::{Dopri54, StepTooSmall, rk4_step};
 use crate::plant::{Held, Plant, PlantState};

@@ -311,8 +311,8 @@ fn check_model(arm: &Arm, file: &Path) -> Result<(), LoadError> {
     })
 }
 
-/// Directory of the arms shipped with host-sim (`arms/<name>/arm.urdf` + `drives.toml`).
-pub const SHIPPED_ARMS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/arms");
+/// Directory of the arms shipped with host-sim (`host-sim/arms/<name>/arm.urdf` + `drives.toml`).
+pub const SHIPPED_ARMS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../arms");
 
 /// Names of the shipped arms.
 pub const SHIPPED_ARMS: &[&str] = &["spong1", "planar2", "rrr3", "ypr3", "puma6"];

@@ -169,7 +169,7 @@ pub fn paper_variants<const M: usize>(
 /// Desired-state samples along a trajectory every `step_s` (FF7 and the rigid baseline: a priori).
 pub fn desired_along<const M: usize>(
     system: &mut ErrorSystem<'_, M>,
-    trajectory: &crate::trajectory::Trajectory<M>,
+    trajectory: &plant::trajectory::Trajectory<M>,
     step_s: f64,
 ) -> Vec<Desired> {
     let steps = (trajectory.duration_s() / step_s).ceil() as usize;
@@ -255,9 +255,9 @@ impl std::error::Error for CertifyError {}
 
 /// Certify a finished run in every coordinate system and check each along the trace.
 pub fn certify_run<const M: usize>(
-    plant: &crate::plant::Plant<M>,
+    plant: &plant::plant::Plant<M>,
     config: &fw_core::Config<M>,
-    trace: &[crate::closed_loop::TraceRow<M>],
+    trace: &[plant::closed_loop::TraceRow<M>],
     options: &Options,
 ) -> Result<RunCertificate, CertifyError> {
     let start = std::time::Instant::now();
