@@ -35,8 +35,7 @@
 //! | [`blob_len`]`(M)` | the arm model blob above |
 //! | 4 | CRC-32 of everything before it |
 
-use crate::config::Config;
-use crate::controller::Limits;
+use crate::config::{Config, Limits};
 use crate::feedback::VelocityFeedbackSpec;
 use crate::feedforward::{FeedforwardSpec, RMatrix};
 use crate::gravity::{GravitySpec, JointGravitySpec};

@@ -1,12 +1,13 @@
-//! Controller configuration, validated once into a [`Controller`].
+//! Controller configuration as the user writes it ([`Config`], [`Limits`]) and the facts its
+//! validation reports ([`ValidationReport`]). [`Config::validate`] (in [`crate::controller`],
+//! next to the [`crate::Controller`] it builds) checks it once.
 
-use crate::controller::{Controller, Limits};
-use crate::error::{ConfigError, Field, PdBlock};
 use crate::feedback::VelocityFeedbackSpec;
-use crate::feedforward::{self, Feedforward, FeedforwardSpec, RMatrix};
-use crate::linalg;
+use crate::feedforward::{FeedforwardSpec, RMatrix};
 use crate::model::{ArmModel, ArmModelSpec};
-use crate::scalar::{Real, SIN_COS_F32_ACCURATE_RANGE_RAD};
+use crate::scalar::Real;
+
+pub use crate::scalar::COEFFICIENT_MAX_RELATIVE_ROUNDING;
 
 /// Everything the controller needs, as the user writes it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,84 +54,43 @@ pub struct ValidationReport<const M: usize> {
     pub velocity_passivity_margin_nm_s_per_rad: [f64; M],
 }
 
-/// Largest relative rounding a coefficient (gain, stiffness, gear ratio and its inverse, filter
-/// coefficient, spring breakpoint) or a limit may suffer in the controller's scalar: its
-/// relative error becomes the relative error of a torque term or of a fault threshold. `f32`
-/// rounds by ≤ 6e-8; `I32F32` by ≤ 2.3e-10 / |value|, i.e. ≤ 1e-7 for every coefficient of the
-/// shipped arms; `I16F16` passes only coefficients ≥ 7.6e-4.
-pub const COEFFICIENT_MAX_RELATIVE_ROUNDING: f64 = 0.01;
-
-/// `value` converts to `S` without saturating or overflowing (absolute quantities: angles,
-/// lengths, masses, torques, worst-case signal magnitudes).
-pub(crate) fn fits<S: Real>(value: f64, field: Field, joint: usize) -> Result<(), ConfigError> {
-    if S::from_f64(value).is_finite() {
-        Ok(())
-    } else {
-        Err(ConfigError::OutOfScalarRange { field, joint: joint as u8 })
-    }
+/// Range limits, motor side for torques and motor quantities, SI. Configured in `f64`
+/// ([`crate::Config::limits`]), held by the controller in its scalar.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits<S, const M: usize> {
+    /// Saturation of the commanded motor torque `|u_i|`, N·m.
+    pub torque_limit_nm: [S; M],
+    /// Largest valid `|θ_l|` (measured and reference), rad; at most
+    /// [`crate::scalar::SIN_COS_F32_ACCURATE_RANGE_RAD`] (the fixed-point sine is accurate over
+    /// its whole range; the limit is the same for every scalar).
+    pub link_angle_limit_rad: [S; M],
+    /// Largest valid `|θ̇_l|`, rad/s.
+    pub link_velocity_limit_rad_per_s: [S; M],
+    /// Largest valid `|θ_m|`, rad (multi-turn, motor side). In `f32` the motor angle resolution
+    /// at this magnitude is about `limit · 6e-8` rad: choose the encoder zero accordingly. In
+    /// [`crate::Q32`] it is `2^-32` rad at any magnitude; the limit, and `N θ_l,max` plus the
+    /// gravity deflection (the desired motor angle), must fit `±2^31` rad — validation checks.
+    /// The link limit keeps the motor angle bounded: `θ_m = N θ_l` plus a twist.
+    pub motor_angle_limit_rad: [S; M],
+    /// Largest valid `|θ̇_m|`, rad/s.
+    pub motor_velocity_limit_rad_per_s: [S; M],
 }
 
-/// [`fits`], and a non-zero `value` rounds by at most [`COEFFICIENT_MAX_RELATIVE_ROUNDING`].
-pub(crate) fn coefficient<S: Real>(value: f64, field: Field, joint: usize) -> Result<(), ConfigError> {
-    fits::<S>(value, field, joint)?;
-    let rounded = S::from_f64(value).to_f64();
-    if value != 0.0 && libm::fabs(rounded - value) > COEFFICIENT_MAX_RELATIVE_ROUNDING * libm::fabs(value) {
-        return Err(ConfigError::BelowScalarResolution { field, joint: joint as u8 });
-    }
-    Ok(())
-}
-
-fn finite_at_least(value: f64, min_exclusive: Option<f64>, field: Field, joint: usize) -> Result<f64, ConfigError> {
-    let joint = joint as u8;
-    if !value.is_finite() {
-        return Err(ConfigError::NonFinite { field, joint });
-    }
-    match min_exclusive {
-        Some(min) if value <= min => Err(ConfigError::NotPositive { field, joint }),
-        None if value < 0.0 => Err(ConfigError::Negative { field, joint }),
-        _ => Ok(value),
+impl<const M: usize> Limits<f64, M> {
+    /// Convert to the controller's scalar.
+    pub fn cast<S: Real>(&self) -> Limits<S, M> {
+        let c = |a: &[f64; M]| a.map(S::from_f64);
+        Limits {
+            torque_limit_nm: c(&self.torque_limit_nm),
+            link_angle_limit_rad: c(&self.link_angle_limit_rad),
+            link_velocity_limit_rad_per_s: c(&self.link_velocity_limit_rad_per_s),
+            motor_angle_limit_rad: c(&self.motor_angle_limit_rad),
+            motor_velocity_limit_rad_per_s: c(&self.motor_velocity_limit_rad_per_s),
+        }
     }
 }
 
 impl<const M: usize> Config<M> {
-    /// Every limit and gain fits `S` and resolves to [`COEFFICIENT_MAX_RELATIVE_ROUNDING`], and
-    /// so do the worst-case magnitudes of the step's signals for inputs inside the limits:
-    /// `θ_md`, `θ̇_md` (`N θ_l,max`, `N θ̇_l,max`, plus the gravity deflection `ḡ/(N k_min)` and
-    /// its rate), the gravity torque bound `ḡ` and its rate `ḡ Σ θ̇_l,max`, the position-error
-    /// torque `K_p (θ_m,max + θ_md,max)` and the velocity-feedback output
-    /// `‖h‖₁ (θ̇_m,max + θ̇_md,max)`. Beyond these the arithmetic saturates, never wraps.
-    fn check_signal_ranges<S: Real>(
-        &self,
-        model: &ArmModel<f64, M>,
-        filters: &[crate::feedback::DiscreteFilter; M],
-    ) -> Result<(), ConfigError> {
-        let l = &self.limits;
-        let gravity_nm = model.gravity().torque_bound_nm();
-        let link_speed_sum: f64 = l.link_velocity_limit_rad_per_s.iter().sum();
-        fits::<S>(gravity_nm * (1.0 + link_speed_sum), Field::GravityVector, 0)?;
-        for i in 0..M {
-            coefficient::<S>(self.position_gain_nm_per_rad[i], Field::PositionGain, i)?;
-            coefficient::<S>(l.torque_limit_nm[i], Field::TorqueLimit, i)?;
-            coefficient::<S>(l.link_angle_limit_rad[i], Field::LinkAngleLimit, i)?;
-            coefficient::<S>(l.link_velocity_limit_rad_per_s[i], Field::LinkVelocityLimit, i)?;
-            coefficient::<S>(l.motor_angle_limit_rad[i], Field::MotorAngleLimit, i)?;
-            coefficient::<S>(l.motor_velocity_limit_rad_per_s[i], Field::MotorVelocityLimit, i)?;
-            let n = model.gear_ratio()[i];
-            let deflection = gravity_nm / (n * model.springs()[i].min_stiffness_nm_per_rad());
-            let motor_angle_desired = n * l.link_angle_limit_rad[i] + deflection;
-            let motor_velocity_desired = n * l.link_velocity_limit_rad_per_s[i] + deflection * link_speed_sum;
-            fits::<S>(motor_angle_desired, Field::LinkAngleLimit, i)?;
-            fits::<S>(motor_velocity_desired, Field::LinkVelocityLimit, i)?;
-            let position_error = l.motor_angle_limit_rad[i] + motor_angle_desired;
-            fits::<S>(position_error, Field::MotorAngleLimit, i)?;
-            fits::<S>(self.position_gain_nm_per_rad[i] * position_error, Field::PositionGain, i)?;
-            let velocity_error = l.motor_velocity_limit_rad_per_s[i] + motor_velocity_desired;
-            fits::<S>(velocity_error, Field::MotorVelocityLimit, i)?;
-            fits::<S>(filters[i].l1_gain_nm_s_per_rad() * velocity_error, Field::VelocityGain, i)?;
-        }
-        Ok(())
-    }
-
     /// The `R` that FF8 uses and that Assumption 6.1 is checked with: the user's, or the
     /// springs' linear part (also for FF7 and the rigid baseline, whose analysis uses it).
     pub fn r_matrix(&self, model: &ArmModel<f64, M>) -> RMatrix<M> {
@@ -138,86 +98,5 @@ impl<const M: usize> Config<M> {
             FeedforwardSpec::Ff8 { r: Some(r) } => r,
             _ => RMatrix::spring_linear_part(model),
         }
-    }
-
-    /// Validate everything once and build the controller in scalar `S`.
-    ///
-    /// Checks, in order: the model; gains; the sample period; each `C_v` (strictly passive and
-    /// stable after discretization); limits; that every number fits `S` and resolves to
-    /// [`COEFFICIENT_MAX_RELATIVE_ROUNDING`] (model, filters — whose rounded coefficients must
-    /// still be strictly passive —, gains, limits, and the worst-case signal magnitudes of
-    /// `check_signal_ranges`); `R` (finite, symmetric; for FF8 `R_12` invertible, its products
-    /// representable); Assumption 6.1 (`R + B K_p Bᵀ > 0`, with `K_p` rounded to `S`).
-    pub fn validate<S: Real>(&self) -> Result<Controller<S, M>, ConfigError> {
-        let model = self.model.validate()?;
-        for (i, &kp) in self.position_gain_nm_per_rad.iter().enumerate() {
-            finite_at_least(kp, None, Field::PositionGain, i)?;
-        }
-        let period = finite_at_least(self.sample_period_s, Some(0.0), Field::SamplePeriod, 0)?;
-        let mut filters = [crate::feedback::DiscreteFilter {
-            b0: 0.0,
-            b1: 0.0,
-            a1: 0.0,
-            passivity_margin_nm_s_per_rad: 0.0,
-            dc_gain_nm_s_per_rad: 0.0,
-        }; M];
-        for (i, (out, spec)) in filters.iter_mut().zip(self.velocity_feedback.iter()).enumerate() {
-            *out = spec.discretize(period, i)?;
-        }
-        let l = &self.limits;
-        for i in 0..M {
-            finite_at_least(l.torque_limit_nm[i], Some(0.0), Field::TorqueLimit, i)?;
-            finite_at_least(l.link_angle_limit_rad[i], Some(0.0), Field::LinkAngleLimit, i)?;
-            finite_at_least(l.link_velocity_limit_rad_per_s[i], Some(0.0), Field::LinkVelocityLimit, i)?;
-            finite_at_least(l.motor_angle_limit_rad[i], Some(0.0), Field::MotorAngleLimit, i)?;
-            finite_at_least(l.motor_velocity_limit_rad_per_s[i], Some(0.0), Field::MotorVelocityLimit, i)?;
-            if l.link_angle_limit_rad[i] > SIN_COS_F32_ACCURATE_RANGE_RAD {
-                return Err(ConfigError::LinkAngleLimitBeyondTrigRange { joint: i as u8 });
-            }
-        }
-        model.check_fits::<S>()?;
-        for i in 0..M {
-            filters[i].check_fits::<S>(i)?;
-        }
-        self.check_signal_ranges::<S>(&model, &filters)?;
-        let r = self.r_matrix(&model);
-        let feedforward = match self.feedforward {
-            FeedforwardSpec::RigidNone => Feedforward::RigidNone,
-            FeedforwardSpec::Ff7 => Feedforward::Ff7,
-            FeedforwardSpec::Ff8 { .. } => Feedforward::Ff8(feedforward::build_ff8::<S, M>(&model, &r)?),
-        };
-        // Assumption 6.1 on the symmetric R: [[R11, R12], [R12ᵀ, R22 + K_p]] > 0, with the K_p
-        // the step will use (rounded to S).
-        let kp_rounded = self.position_gain_nm_per_rad.map(|k| S::from_f64(k).to_f64());
-        let a22 = linalg::mat_sub(&r.r22, &linalg::diag(&kp_rounded.map(|k| -k)));
-        linalg::is_block_positive_definite(&r.r11, &r.r12, &a22).map_err(|motor_block| {
-            ConfigError::Assumption61Violated {
-                block: if motor_block { PdBlock::MotorBlock } else { PdBlock::SchurComplement },
-            }
-        })?;
-        let assumption_8_1 = match self.plant_link_damping_nm_s_per_rad {
-            None => Assumption81::Unknown,
-            Some(b) => {
-                for (i, &bi) in b.iter().enumerate() {
-                    finite_at_least(bi, None, Field::LinkDamping, i)?;
-                }
-                match b.iter().position(|&bi| bi <= 0.0) {
-                    Some(j) => Assumption81::FailsNoLinkDamping { joint: j as u8 },
-                    None => Assumption81::Holds,
-                }
-            }
-        };
-        let report = ValidationReport {
-            assumption_8_1,
-            velocity_passivity_margin_nm_s_per_rad: filters.map(|f| f.passivity_margin_nm_s_per_rad),
-        };
-        Ok(Controller::from_validated(
-            model.cast(),
-            feedforward,
-            self.position_gain_nm_per_rad.map(S::from_f64),
-            filters.map(|f| f.cast()),
-            l.cast(),
-            report,
-        ))
     }
 }

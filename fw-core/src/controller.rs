@@ -1,49 +1,16 @@
 //! The per-tick controller:
 //! `u = sat( u_ff − K_p (θ_m − θ_md) − C_v(θ̇_m − θ̇_md) )` — feedforward (Section 5) plus the
-//! strictly passive motor-state feedback of (6.1)–(6.8).
+//! strictly passive motor-state feedback of (6.1)–(6.8) — and [`Config::validate`], which
+//! builds it.
 
-use crate::config::ValidationReport;
-use crate::error::{Fault, FaultCode};
-use crate::feedback::VelocityFilter;
-use crate::feedforward::{self, Feedforward, FeedforwardOutput};
+use crate::config::{Assumption81, Config, Limits, ValidationReport};
+use crate::error::{ConfigError, Fault, FaultCode, Field, PdBlock};
+use crate::feedback::{DiscreteFilter, VelocityFilter};
+use crate::feedforward::{self, Feedforward, FeedforwardOutput, FeedforwardSpec};
+use crate::linalg;
 use crate::model::ArmModel;
-use crate::scalar::Real;
-
-/// Range limits, motor side for torques and motor quantities, SI. Configured in `f64`
-/// ([`crate::Config::limits`]), held by the controller in its scalar.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits<S, const M: usize> {
-    /// Saturation of the commanded motor torque `|u_i|`, N·m.
-    pub torque_limit_nm: [S; M],
-    /// Largest valid `|θ_l|` (measured and reference), rad; at most
-    /// [`crate::scalar::SIN_COS_F32_ACCURATE_RANGE_RAD`] (the fixed-point sine is accurate over
-    /// its whole range; the limit is the same for every scalar).
-    pub link_angle_limit_rad: [S; M],
-    /// Largest valid `|θ̇_l|`, rad/s.
-    pub link_velocity_limit_rad_per_s: [S; M],
-    /// Largest valid `|θ_m|`, rad (multi-turn, motor side). In `f32` the motor angle resolution
-    /// at this magnitude is about `limit · 6e-8` rad: choose the encoder zero accordingly. In
-    /// [`crate::Q32`] it is `2^-32` rad at any magnitude; the limit, and `N θ_l,max` plus the
-    /// gravity deflection (the desired motor angle), must fit `±2^31` rad — validation checks.
-    /// The link limit keeps the motor angle bounded: `θ_m = N θ_l` plus a twist.
-    pub motor_angle_limit_rad: [S; M],
-    /// Largest valid `|θ̇_m|`, rad/s.
-    pub motor_velocity_limit_rad_per_s: [S; M],
-}
-
-impl<const M: usize> Limits<f64, M> {
-    /// Convert to the controller's scalar.
-    pub fn cast<S: Real>(&self) -> Limits<S, M> {
-        let c = |a: &[f64; M]| a.map(S::from_f64);
-        Limits {
-            torque_limit_nm: c(&self.torque_limit_nm),
-            link_angle_limit_rad: c(&self.link_angle_limit_rad),
-            link_velocity_limit_rad_per_s: c(&self.link_velocity_limit_rad_per_s),
-            motor_angle_limit_rad: c(&self.motor_angle_limit_rad),
-            motor_velocity_limit_rad_per_s: c(&self.motor_velocity_limit_rad_per_s),
-        }
-    }
-}
+use crate::scalar::{Real, SIN_COS_F32_ACCURATE_RANGE_RAD};
+use crate::validate::{coefficient, fits, non_negative, positive};
 
 /// Sensor readings of one tick. Link-side fields are read only by FF8.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -135,6 +102,127 @@ pub struct Controller<S, const M: usize> {
     limits: Limits<S, M>,
     report: ValidationReport<M>,
     state: State<S, M>,
+}
+
+impl<const M: usize> Config<M> {
+    /// Every limit and gain fits `S` and resolves to [`COEFFICIENT_MAX_RELATIVE_ROUNDING`], and
+    /// so do the worst-case magnitudes of the step's signals for inputs inside the limits:
+    /// `θ_md`, `θ̇_md` (`N θ_l,max`, `N θ̇_l,max`, plus the gravity deflection `ḡ/(N k_min)` and
+    /// its rate), the gravity torque bound `ḡ` and its rate `ḡ Σ θ̇_l,max`, the position-error
+    /// torque `K_p (θ_m,max + θ_md,max)` and the velocity-feedback output
+    /// `‖h‖₁ (θ̇_m,max + θ̇_md,max)`. Beyond these the arithmetic saturates, never wraps.
+    fn check_signal_ranges<S: Real>(
+        &self,
+        model: &ArmModel<f64, M>,
+        filters: &[DiscreteFilter; M],
+    ) -> Result<(), ConfigError> {
+        let l = &self.limits;
+        let gravity_nm = model.gravity().torque_bound_nm();
+        let link_speed_sum: f64 = l.link_velocity_limit_rad_per_s.iter().sum();
+        fits::<S>(gravity_nm * (1.0 + link_speed_sum), Field::GravityVector, 0)?;
+        for i in 0..M {
+            coefficient::<S>(self.position_gain_nm_per_rad[i], Field::PositionGain, i)?;
+            coefficient::<S>(l.torque_limit_nm[i], Field::TorqueLimit, i)?;
+            coefficient::<S>(l.link_angle_limit_rad[i], Field::LinkAngleLimit, i)?;
+            coefficient::<S>(l.link_velocity_limit_rad_per_s[i], Field::LinkVelocityLimit, i)?;
+            coefficient::<S>(l.motor_angle_limit_rad[i], Field::MotorAngleLimit, i)?;
+            coefficient::<S>(l.motor_velocity_limit_rad_per_s[i], Field::MotorVelocityLimit, i)?;
+            let n = model.gear_ratio()[i];
+            let deflection = gravity_nm / (n * model.springs()[i].min_stiffness_nm_per_rad());
+            let motor_angle_desired = n * l.link_angle_limit_rad[i] + deflection;
+            let motor_velocity_desired = n * l.link_velocity_limit_rad_per_s[i] + deflection * link_speed_sum;
+            fits::<S>(motor_angle_desired, Field::LinkAngleLimit, i)?;
+            fits::<S>(motor_velocity_desired, Field::LinkVelocityLimit, i)?;
+            let position_error = l.motor_angle_limit_rad[i] + motor_angle_desired;
+            fits::<S>(position_error, Field::MotorAngleLimit, i)?;
+            fits::<S>(self.position_gain_nm_per_rad[i] * position_error, Field::PositionGain, i)?;
+            let velocity_error = l.motor_velocity_limit_rad_per_s[i] + motor_velocity_desired;
+            fits::<S>(velocity_error, Field::MotorVelocityLimit, i)?;
+            fits::<S>(filters[i].l1_gain_nm_s_per_rad() * velocity_error, Field::VelocityGain, i)?;
+        }
+        Ok(())
+    }
+
+    /// Validate everything once and build the controller in scalar `S`.
+    ///
+    /// Checks, in order: the model; gains; the sample period; each `C_v` (strictly passive and
+    /// stable after discretization); limits; that every number fits `S` and resolves to
+    /// [`COEFFICIENT_MAX_RELATIVE_ROUNDING`] (model, filters — whose rounded coefficients must
+    /// still be strictly passive —, gains, limits, and the worst-case signal magnitudes of
+    /// `check_signal_ranges`); `R` (finite, symmetric; for FF8 `R_12` invertible, its products
+    /// representable); Assumption 6.1 (`R + B K_p Bᵀ > 0`, with `K_p` rounded to `S`).
+    pub fn validate<S: Real>(&self) -> Result<Controller<S, M>, ConfigError> {
+        let model = self.model.validate()?;
+        for (i, &kp) in self.position_gain_nm_per_rad.iter().enumerate() {
+            non_negative(kp, Field::PositionGain, i)?;
+        }
+        let period = positive(self.sample_period_s, Field::SamplePeriod, 0)?;
+        let mut filters = [DiscreteFilter {
+            b0: 0.0,
+            b1: 0.0,
+            a1: 0.0,
+            passivity_margin_nm_s_per_rad: 0.0,
+            dc_gain_nm_s_per_rad: 0.0,
+        }; M];
+        for (i, (out, spec)) in filters.iter_mut().zip(self.velocity_feedback.iter()).enumerate() {
+            *out = spec.discretize(period, i)?;
+        }
+        let l = &self.limits;
+        for i in 0..M {
+            positive(l.torque_limit_nm[i], Field::TorqueLimit, i)?;
+            positive(l.link_angle_limit_rad[i], Field::LinkAngleLimit, i)?;
+            positive(l.link_velocity_limit_rad_per_s[i], Field::LinkVelocityLimit, i)?;
+            positive(l.motor_angle_limit_rad[i], Field::MotorAngleLimit, i)?;
+            positive(l.motor_velocity_limit_rad_per_s[i], Field::MotorVelocityLimit, i)?;
+            if l.link_angle_limit_rad[i] > SIN_COS_F32_ACCURATE_RANGE_RAD {
+                return Err(ConfigError::LinkAngleLimitBeyondTrigRange { joint: i as u8 });
+            }
+        }
+        model.check_fits::<S>()?;
+        for i in 0..M {
+            filters[i].check_fits::<S>(i)?;
+        }
+        self.check_signal_ranges::<S>(&model, &filters)?;
+        let r = self.r_matrix(&model);
+        let feedforward = match self.feedforward {
+            FeedforwardSpec::RigidNone => Feedforward::RigidNone,
+            FeedforwardSpec::Ff7 => Feedforward::Ff7,
+            FeedforwardSpec::Ff8 { .. } => Feedforward::Ff8(feedforward::build_ff8::<S, M>(&model, &r)?),
+        };
+        // Assumption 6.1 on the symmetric R: [[R11, R12], [R12ᵀ, R22 + K_p]] > 0, with the K_p
+        // the step will use (rounded to S).
+        let kp_rounded = self.position_gain_nm_per_rad.map(|k| S::from_f64(k).to_f64());
+        let a22 = linalg::mat_sub(&r.r22, &linalg::diag(&kp_rounded.map(|k| -k)));
+        linalg::is_block_positive_definite(&r.r11, &r.r12, &a22).map_err(|motor_block| {
+            ConfigError::Assumption61Violated {
+                block: if motor_block { PdBlock::MotorBlock } else { PdBlock::SchurComplement },
+            }
+        })?;
+        let assumption_8_1 = match self.plant_link_damping_nm_s_per_rad {
+            None => Assumption81::Unknown,
+            Some(b) => {
+                for (i, &bi) in b.iter().enumerate() {
+                    non_negative(bi, Field::LinkDamping, i)?;
+                }
+                match b.iter().position(|&bi| bi <= 0.0) {
+                    Some(j) => Assumption81::FailsNoLinkDamping { joint: j as u8 },
+                    None => Assumption81::Holds,
+                }
+            }
+        };
+        let report = ValidationReport {
+            assumption_8_1,
+            velocity_passivity_margin_nm_s_per_rad: filters.map(|f| f.passivity_margin_nm_s_per_rad),
+        };
+        Ok(Controller::from_validated(
+            model.cast(),
+            feedforward,
+            self.position_gain_nm_per_rad.map(S::from_f64),
+            filters.map(|f| f.cast()),
+            l.cast(),
+            report,
+        ))
+    }
 }
 
 fn check_range<S: Real, const M: usize>(

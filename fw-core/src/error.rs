@@ -133,7 +133,7 @@ pub enum ConfigError {
         joint: u8,
     },
     /// A gain, stiffness, ratio or limit rounds in the controller's scalar by more than
-    /// [`crate::config::COEFFICIENT_MAX_RELATIVE_ROUNDING`] (it is too small for a fixed-point
+    /// [`crate::scalar::COEFFICIENT_MAX_RELATIVE_ROUNDING`] (it is too small for a fixed-point
     /// format's resolution, or subnormal in `f32`).
     BelowScalarResolution {
         /// Which parameter.
@@ -256,7 +256,7 @@ impl fmt::Display for ConfigError {
             ConfigError::BelowScalarResolution { field, joint } => write!(
                 f,
                 "{field} of joint {joint} rounds by more than {} % in the scalar's resolution",
-                crate::config::COEFFICIENT_MAX_RELATIVE_ROUNDING * 100.0
+                crate::scalar::COEFFICIENT_MAX_RELATIVE_ROUNDING * 100.0
             ),
         }
     }

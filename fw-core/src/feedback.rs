@@ -9,6 +9,7 @@
 
 use crate::error::{ConfigError, Field};
 use crate::scalar::Real;
+use crate::validate::{coefficient, positive};
 
 /// Velocity feedback of one joint, as configured (motor side, SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,15 +76,7 @@ impl VelocityFeedbackSpec {
     /// Discretize at `sample_period_s` (validated > 0) and check strict passivity and stability.
     pub fn discretize(&self, sample_period_s: f64, joint: usize) -> Result<DiscreteFilter, ConfigError> {
         let j = joint as u8;
-        let check = |v: f64, field: Field| -> Result<f64, ConfigError> {
-            if !v.is_finite() {
-                Err(ConfigError::NonFinite { field, joint: j })
-            } else if v <= 0.0 {
-                Err(ConfigError::NotPositive { field, joint: j })
-            } else {
-                Ok(v)
-            }
-        };
+        let check = |v: f64, field: Field| positive(v, field, joint);
         let (b0, b1, a1) = match *self {
             VelocityFeedbackSpec::Static { gain_nm_s_per_rad } => {
                 (check(gain_nm_s_per_rad, Field::VelocityGain)?, 0.0, 0.0)
@@ -118,7 +111,6 @@ impl DiscreteFilter {
     /// Whether the coefficients survive the conversion to `S`, and the filter that actually runs
     /// — the rounded coefficients — is still strictly passive and stable.
     pub(crate) fn check_fits<S: Real>(&self, joint: usize) -> Result<(), ConfigError> {
-        use crate::config::coefficient;
         coefficient::<S>(self.b0, Field::VelocityGain, joint)?;
         coefficient::<S>(self.b1, Field::VelocityGain, joint)?;
         coefficient::<S>(self.a1, Field::FilterPole, joint)?;

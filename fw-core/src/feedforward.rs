@@ -10,6 +10,7 @@ use crate::linalg::{self, BlockMatrix, Mat};
 use crate::model::ArmModel;
 use crate::scalar::Real;
 use crate::spring::SpringLaw;
+use crate::validate::fits;
 
 /// The matrix `R` of the split `r(θ) = r̄(θ) + Rθ` (3.9), in `M × M` blocks.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -149,7 +150,7 @@ pub(crate) fn build_ff8<S: Real, const M: usize>(
         linalg::mat_sub(&r.r22, &spring.r22),
     ];
     for m in [&r12_inv, &r12_inv_r11, &r22_r12_inv, &schur].into_iter().chain(delta.iter()) {
-        m.iter().flatten().try_for_each(|&x| crate::config::fits::<S>(x, Field::RMatrix, 0))?;
+        m.iter().flatten().try_for_each(|&x| fits::<S>(x, Field::RMatrix, 0))?;
     }
     Ok(Ff8 {
         spring_r,

@@ -15,6 +15,7 @@
 
 use crate::error::{ConfigError, Field};
 use crate::scalar::{Dual, Lift, Real};
+use crate::validate::{fits, non_negative};
 
 /// One joint of the gravity table, as written in a URDF (f64, SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -159,12 +160,7 @@ impl<const M: usize> GravitySpec<M> {
                 return Err(ConfigError::ZeroAxis { joint });
             }
             for (value, field) in [(spec.link_mass_kg, Field::LinkMass), (spec.rotor_mass_kg, Field::RotorMass)] {
-                if !value.is_finite() {
-                    return Err(ConfigError::NonFinite { field, joint });
-                }
-                if value < 0.0 {
-                    return Err(ConfigError::Negative { field, joint });
-                }
+                non_negative(value, field, i)?;
             }
             if !finite3(&spec.link_com_m) {
                 return Err(ConfigError::NonFinite { field: Field::LinkCenterOfMass, joint });
@@ -204,7 +200,6 @@ impl<const M: usize> GravitySpec<M> {
 impl<const M: usize> GravityModel<f64, M> {
     /// Whether every number of the table fits `S` (absolute quantities: range only).
     pub(crate) fn check_fits<S: Real>(&self) -> Result<(), ConfigError> {
-        use crate::config::fits;
         let all = |v: &[f64; 3], field: Field, joint: usize| v.iter().try_for_each(|&x| fits::<S>(x, field, joint));
         all(&self.gravity_m_per_s2, Field::GravityVector, 0)?;
         all(&self.gravity_first_joint_frame, Field::GravityVector, 0)?;

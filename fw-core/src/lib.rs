@@ -94,10 +94,11 @@ pub mod linalg;
 pub mod model;
 pub mod scalar;
 pub mod spring;
+mod validate;
 
 pub use blob::BlobError;
-pub use config::{Assumption81, Config, ValidationReport};
-pub use controller::{Controller, JointMask, Limits, Measurement, Output, Reference};
+pub use config::{Assumption81, Config, Limits, ValidationReport};
+pub use controller::{Controller, JointMask, Measurement, Output, Reference};
 pub use error::{ConfigError, Fault, FaultCode, Field, PdBlock};
 pub use feedback::VelocityFeedbackSpec;
 pub use feedforward::{FeedforwardSpec, RMatrix};

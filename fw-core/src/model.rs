@@ -6,6 +6,7 @@ use crate::error::{ConfigError, Field};
 use crate::gravity::{GravityModel, GravitySpec};
 use crate::scalar::Real;
 use crate::spring::{SpringLaw, SpringSpec};
+use crate::validate::{coefficient, positive};
 
 /// Compile-time check of the joint count: `1 ≤ M ≤ 7`.
 pub(crate) struct JointCount<const M: usize>;
@@ -42,12 +43,7 @@ impl<const M: usize> ArmModelSpec<M> {
     pub fn validate(&self) -> Result<ArmModel<f64, M>, ConfigError> {
         let () = JointCount::<M>::OK;
         for (i, &n) in self.gear_ratio.iter().enumerate() {
-            if !n.is_finite() {
-                return Err(ConfigError::NonFinite { field: Field::GearRatio, joint: i as u8 });
-            }
-            if n <= 0.0 {
-                return Err(ConfigError::NotPositive { field: Field::GearRatio, joint: i as u8 });
-            }
+            positive(n, Field::GearRatio, i)?;
         }
         let mut springs = [SpringLaw::Linear { stiffness_nm_per_rad: 0.0, compliance_rad_per_nm: 0.0 }; M];
         for (i, (out, spec)) in springs.iter_mut().zip(self.springs.iter()).enumerate() {
@@ -69,9 +65,9 @@ impl<const M: usize> ArmModel<f64, M> {
     /// Whether every number of the model survives the conversion to `S`.
     pub(crate) fn check_fits<S: Real>(&self) -> Result<(), ConfigError> {
         for i in 0..M {
-            crate::config::coefficient::<S>(self.gear_ratio[i], Field::GearRatio, i)?;
-            crate::config::coefficient::<S>(self.inv_gear_ratio[i], Field::GearRatio, i)?;
-            crate::config::coefficient::<S>(self.inv_stiffness_gear[i], Field::SpringStiffness, i)?;
+            coefficient::<S>(self.gear_ratio[i], Field::GearRatio, i)?;
+            coefficient::<S>(self.inv_gear_ratio[i], Field::GearRatio, i)?;
+            coefficient::<S>(self.inv_stiffness_gear[i], Field::SpringStiffness, i)?;
             self.springs[i].check_fits::<S>(i)?;
         }
         self.gravity.check_fits::<S>()

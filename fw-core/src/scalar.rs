@@ -133,6 +133,14 @@ impl Real for f32 {
     }
 }
 
+/// Largest relative rounding a coefficient (gain, stiffness, gear ratio and its inverse, filter
+/// coefficient, spring breakpoint) or a limit may suffer in the controller's scalar: its
+/// relative error becomes the relative error of a torque term or of a fault threshold. `f32`
+/// rounds by ≤ 6e-8; `I32F32` by ≤ 2.3e-10 / |value|, i.e. ≤ 1e-7 for every coefficient of the
+/// shipped arms; `I16F16` passes only coefficients ≥ 7.6e-4. [`crate::Config::validate`]
+/// checks it; also at `fw_core::config::COEFFICIENT_MAX_RELATIVE_ROUNDING`.
+pub const COEFFICIENT_MAX_RELATIVE_ROUNDING: f64 = 0.01;
+
 /// Largest `|x|` for which [`sin_cos_f32`] keeps its stated accuracy. Link-angle limits in a
 /// configuration are checked against it.
 pub const SIN_COS_F32_ACCURATE_RANGE_RAD: f64 = 1024.0;

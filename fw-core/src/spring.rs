@@ -11,6 +11,7 @@
 
 use crate::error::{ConfigError, Field};
 use crate::scalar::Real;
+use crate::validate::{coefficient, fits, non_negative, positive};
 
 /// Spring data as a catalog gives it: link side, SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -172,16 +173,6 @@ pub struct SpringInverse<S> {
     pub converged: bool,
 }
 
-fn positive_finite(value: f64, field: Field, joint: usize) -> Result<f64, ConfigError> {
-    if !value.is_finite() {
-        Err(ConfigError::NonFinite { field, joint: joint as u8 })
-    } else if value <= 0.0 {
-        Err(ConfigError::NotPositive { field, joint: joint as u8 })
-    } else {
-        Ok(value)
-    }
-}
-
 impl SpringSpec {
     /// Validate the catalog data and express it on the motor side for gear ratio `N`
     /// (already validated positive). `joint` only labels errors.
@@ -189,18 +180,12 @@ impl SpringSpec {
         let n2 = gear_ratio * gear_ratio;
         match *self {
             SpringSpec::Linear { stiffness_link_side_nm_per_rad } => {
-                let k = positive_finite(stiffness_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let k = positive(stiffness_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
                 Ok(SpringLaw::Linear { stiffness_nm_per_rad: k / n2, compliance_rad_per_nm: n2 / k })
             }
             SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad, cubic_link_side_nm_per_rad3 } => {
-                let k = positive_finite(stiffness_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
-                let k3 = cubic_link_side_nm_per_rad3;
-                if !k3.is_finite() {
-                    return Err(ConfigError::NonFinite { field: Field::SpringCubicCoefficient, joint: joint as u8 });
-                }
-                if k3 < 0.0 {
-                    return Err(ConfigError::Negative { field: Field::SpringCubicCoefficient, joint: joint as u8 });
-                }
+                let k = positive(stiffness_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let k3 = non_negative(cubic_link_side_nm_per_rad3, Field::SpringCubicCoefficient, joint)?;
                 // τ_l(φ) = K φ + K3 φ³ with φ = δ/N, k_1 = τ_l / N.
                 Ok(SpringLaw::CubicHardening { stiffness_nm_per_rad: k / n2, cubic_nm_per_rad3: k3 / (n2 * n2) })
             }
@@ -211,11 +196,11 @@ impl SpringSpec {
                 t1_link_side_nm,
                 t2_link_side_nm,
             } => {
-                let k1 = positive_finite(k1_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
-                let k2 = positive_finite(k2_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
-                let k3 = positive_finite(k3_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
-                let t1 = positive_finite(t1_link_side_nm, Field::SpringTorqueBreakpoint, joint)?;
-                let t2 = positive_finite(t2_link_side_nm, Field::SpringTorqueBreakpoint, joint)?;
+                let k1 = positive(k1_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let k2 = positive(k2_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let k3 = positive(k3_link_side_nm_per_rad, Field::SpringStiffness, joint)?;
+                let t1 = positive(t1_link_side_nm, Field::SpringTorqueBreakpoint, joint)?;
+                let t2 = positive(t2_link_side_nm, Field::SpringTorqueBreakpoint, joint)?;
                 if t2 <= t1 {
                     return Err(ConfigError::SpringBreakpointsNotIncreasing { joint: joint as u8 });
                 }
@@ -234,7 +219,6 @@ impl SpringLaw<f64> {
     /// Whether every number of the law survives the conversion to `S` (range, and 1 %-level
     /// resolution of slopes, breakpoints and corner torques). `joint` only labels errors.
     pub(crate) fn check_fits<S: Real>(&self, joint: usize) -> Result<(), ConfigError> {
-        use crate::config::{coefficient, fits};
         match *self {
             SpringLaw::Linear { stiffness_nm_per_rad, compliance_rad_per_nm } => {
                 coefficient::<S>(stiffness_nm_per_rad, Field::SpringStiffness, joint)?;
