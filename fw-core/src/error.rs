@@ -2,56 +2,59 @@
 
 use core::fmt;
 
-/// The configuration field a [`ConfigError`] refers to. The numeric values are stable (they
-/// cross the C ABI): never renumber.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[repr(u8)]
-pub enum Field {
-    /// Gear ratio `N` (motor turns per link turn).
-    GearRatio = 0,
-    /// A spring stiffness (`K`, `K1`, `K2`, `K3`).
-    SpringStiffness = 1,
-    /// Cubic coefficient `K_3` of a hardening spring.
-    SpringCubicCoefficient = 2,
-    /// A harmonic-drive torque breakpoint `T1`/`T2`.
-    SpringTorqueBreakpoint = 3,
-    /// Gravity vector of the base frame.
-    GravityVector = 4,
-    /// Joint origin (translation or roll/pitch/yaw) in the parent frame.
-    JointOrigin = 5,
-    /// Joint axis.
-    JointAxis = 6,
-    /// Link mass.
-    LinkMass = 7,
-    /// Link centre of mass.
-    LinkCenterOfMass = 8,
-    /// Rotor mass.
-    RotorMass = 9,
-    /// Position gain `K_p`.
-    PositionGain = 10,
-    /// Static velocity gain `K_v`, or the gain of the velocity filter.
-    VelocityGain = 11,
-    /// Zero of the lead/lag velocity filter.
-    FilterZero = 12,
-    /// Pole of the lead/lag velocity filter.
-    FilterPole = 13,
-    /// Controller sample period.
-    SamplePeriod = 14,
-    /// Motor-side torque limit.
-    TorqueLimit = 15,
-    /// Link-angle limit (measurement and reference range).
-    LinkAngleLimit = 16,
-    /// Link-velocity limit.
-    LinkVelocityLimit = 17,
-    /// Motor-angle limit.
-    MotorAngleLimit = 18,
-    /// Motor-velocity limit.
-    MotorVelocityLimit = 19,
-    /// The FF8 matrix `R`.
-    RMatrix = 20,
-    /// Plant link damping given for the Assumption 8.1 report.
-    LinkDamping = 21,
+use crate::codes::stable_codes;
+
+stable_codes! {
+    /// The configuration field a [`ConfigError`] refers to. The numeric values are stable (they
+    /// cross the C ABI): never renumber.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+    pub enum Field {
+        /// Gear ratio `N` (motor turns per link turn).
+        GearRatio = 0,
+        /// A spring stiffness (`K`, `K1`, `K2`, `K3`).
+        SpringStiffness = 1,
+        /// Cubic coefficient `K_3` of a hardening spring.
+        SpringCubicCoefficient = 2,
+        /// A harmonic-drive torque breakpoint `T1`/`T2`.
+        SpringTorqueBreakpoint = 3,
+        /// Gravity vector of the base frame.
+        GravityVector = 4,
+        /// Joint origin (translation or roll/pitch/yaw) in the parent frame.
+        JointOrigin = 5,
+        /// Joint axis.
+        JointAxis = 6,
+        /// Link mass.
+        LinkMass = 7,
+        /// Link centre of mass.
+        LinkCenterOfMass = 8,
+        /// Rotor mass.
+        RotorMass = 9,
+        /// Position gain `K_p`.
+        PositionGain = 10,
+        /// Static velocity gain `K_v`, or the gain of the velocity filter.
+        VelocityGain = 11,
+        /// Zero of the lead/lag velocity filter.
+        FilterZero = 12,
+        /// Pole of the lead/lag velocity filter.
+        FilterPole = 13,
+        /// Controller sample period.
+        SamplePeriod = 14,
+        /// Motor-side torque limit.
+        TorqueLimit = 15,
+        /// Link-angle limit (measurement and reference range).
+        LinkAngleLimit = 16,
+        /// Link-velocity limit.
+        LinkVelocityLimit = 17,
+        /// Motor-angle limit.
+        MotorAngleLimit = 18,
+        /// Motor-velocity limit.
+        MotorVelocityLimit = 19,
+        /// The FF8 matrix `R`.
+        RMatrix = 20,
+        /// Plant link damping given for the Assumption 8.1 report.
+        LinkDamping = 21,
+    }
 }
 
 /// Why a configuration was rejected. `joint` is zero-based.
@@ -153,34 +156,136 @@ pub enum PdBlock {
     SchurComplement,
 }
 
-impl Field {
-    /// The field with this stable code (its `repr(u8)` value), for decoding errors reported over
-    /// a link or an ABI.
-    pub const fn from_code(code: u8) -> Option<Field> {
-        Some(match code {
-            0 => Field::GearRatio,
-            1 => Field::SpringStiffness,
-            2 => Field::SpringCubicCoefficient,
-            3 => Field::SpringTorqueBreakpoint,
-            4 => Field::GravityVector,
-            5 => Field::JointOrigin,
-            6 => Field::JointAxis,
-            7 => Field::LinkMass,
-            8 => Field::LinkCenterOfMass,
-            9 => Field::RotorMass,
-            10 => Field::PositionGain,
-            11 => Field::VelocityGain,
-            12 => Field::FilterZero,
-            13 => Field::FilterPole,
-            14 => Field::SamplePeriod,
-            15 => Field::TorqueLimit,
-            16 => Field::LinkAngleLimit,
-            17 => Field::LinkVelocityLimit,
-            18 => Field::MotorAngleLimit,
-            19 => Field::MotorVelocityLimit,
-            20 => Field::RMatrix,
-            21 => Field::LinkDamping,
-            _ => return None,
+stable_codes! {
+    /// The stable code of each [`ConfigError`] variant (the two blocks of
+    /// [`ConfigError::Assumption61Violated`] have one each): what the link's rejection carries and,
+    /// negated, what the C ABI returns (`FWC_E_*`). Never renumber.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+    pub enum ConfigErrorCode {
+        /// [`ConfigError::NonFinite`].
+        NonFinite = 10,
+        /// [`ConfigError::NotPositive`].
+        NotPositive = 11,
+        /// [`ConfigError::Negative`].
+        Negative = 12,
+        /// [`ConfigError::SpringBreakpointsNotIncreasing`].
+        SpringBreakpointsNotIncreasing = 13,
+        /// [`ConfigError::ZeroAxis`].
+        ZeroAxis = 14,
+        /// [`ConfigError::LinkAngleLimitBeyondTrigRange`].
+        LinkAngleLimitBeyondTrigRange = 15,
+        /// [`ConfigError::RNotSymmetric`].
+        RNotSymmetric = 16,
+        /// [`ConfigError::R12Singular`].
+        R12Singular = 17,
+        /// [`ConfigError::Assumption61Violated`] in [`PdBlock::MotorBlock`].
+        Assumption61MotorBlock = 18,
+        /// [`ConfigError::Assumption61Violated`] in [`PdBlock::SchurComplement`].
+        Assumption61SchurComplement = 19,
+        /// [`ConfigError::FilterNotStrictlyPassive`].
+        FilterNotStrictlyPassive = 20,
+        /// [`ConfigError::OutOfScalarRange`].
+        OutOfScalarRange = 21,
+        /// [`ConfigError::BelowScalarResolution`].
+        BelowScalarResolution = 22,
+    }
+}
+
+/// A [`ConfigError`] as its stable code and its numbers ([`ConfigError::parts`]): the one
+/// mapping every encoding of a validation error uses (the link's rejection record, the C ABI's
+/// `fwc_error`). Slots a variant does not have are `None` or zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConfigErrorParts {
+    /// Which error.
+    pub code: ConfigErrorCode,
+    /// The field, for the variants that name one.
+    pub field: Option<Field>,
+    /// The joint (for [`ConfigError::RNotSymmetric`]: the row).
+    pub joint: u8,
+    /// The column of [`ConfigError::RNotSymmetric`].
+    pub col: u8,
+    /// The condition estimate of [`ConfigError::R12Singular`], or the minimum real part of
+    /// [`ConfigError::FilterNotStrictlyPassive`].
+    pub x: f64,
+    /// The pole magnitude of [`ConfigError::FilterNotStrictlyPassive`].
+    pub y: f64,
+}
+
+impl ConfigError {
+    /// This error's stable code and numbers.
+    pub const fn parts(&self) -> ConfigErrorParts {
+        use ConfigErrorCode as C;
+        let none = ConfigErrorParts { code: C::NonFinite, field: None, joint: 0, col: 0, x: 0.0, y: 0.0 };
+        match *self {
+            ConfigError::NonFinite { field, joint } => ConfigErrorParts { field: Some(field), joint, ..none },
+            ConfigError::NotPositive { field, joint } => {
+                ConfigErrorParts { code: C::NotPositive, field: Some(field), joint, ..none }
+            }
+            ConfigError::Negative { field, joint } => {
+                ConfigErrorParts { code: C::Negative, field: Some(field), joint, ..none }
+            }
+            ConfigError::SpringBreakpointsNotIncreasing { joint } => {
+                ConfigErrorParts { code: C::SpringBreakpointsNotIncreasing, joint, ..none }
+            }
+            ConfigError::ZeroAxis { joint } => ConfigErrorParts { code: C::ZeroAxis, joint, ..none },
+            ConfigError::LinkAngleLimitBeyondTrigRange { joint } => {
+                ConfigErrorParts { code: C::LinkAngleLimitBeyondTrigRange, joint, ..none }
+            }
+            ConfigError::RNotSymmetric { row, col } => {
+                ConfigErrorParts { code: C::RNotSymmetric, joint: row, col, ..none }
+            }
+            ConfigError::R12Singular { condition_estimate } => {
+                ConfigErrorParts { code: C::R12Singular, x: condition_estimate, ..none }
+            }
+            ConfigError::Assumption61Violated { block: PdBlock::MotorBlock } => {
+                ConfigErrorParts { code: C::Assumption61MotorBlock, ..none }
+            }
+            ConfigError::Assumption61Violated { block: PdBlock::SchurComplement } => {
+                ConfigErrorParts { code: C::Assumption61SchurComplement, ..none }
+            }
+            ConfigError::FilterNotStrictlyPassive { joint, min_real_part, pole_magnitude } => ConfigErrorParts {
+                code: C::FilterNotStrictlyPassive,
+                joint,
+                x: min_real_part,
+                y: pole_magnitude,
+                ..none
+            },
+            ConfigError::OutOfScalarRange { field, joint } => {
+                ConfigErrorParts { code: C::OutOfScalarRange, field: Some(field), joint, ..none }
+            }
+            ConfigError::BelowScalarResolution { field, joint } => {
+                ConfigErrorParts { code: C::BelowScalarResolution, field: Some(field), joint, ..none }
+            }
+        }
+    }
+
+    /// The error [`Self::parts`] describes; `None` if its code needs a field and `parts` has none.
+    /// Slots the code does not use are ignored.
+    pub const fn from_parts(parts: &ConfigErrorParts) -> Option<ConfigError> {
+        use ConfigErrorCode as C;
+        let ConfigErrorParts { code, field, joint, col, x, y } = *parts;
+        Some(match (code, field) {
+            (C::NonFinite, Some(field)) => ConfigError::NonFinite { field, joint },
+            (C::NotPositive, Some(field)) => ConfigError::NotPositive { field, joint },
+            (C::Negative, Some(field)) => ConfigError::Negative { field, joint },
+            (C::NonFinite | C::NotPositive | C::Negative | C::OutOfScalarRange | C::BelowScalarResolution, None) => {
+                return None;
+            }
+            (C::SpringBreakpointsNotIncreasing, _) => ConfigError::SpringBreakpointsNotIncreasing { joint },
+            (C::ZeroAxis, _) => ConfigError::ZeroAxis { joint },
+            (C::LinkAngleLimitBeyondTrigRange, _) => ConfigError::LinkAngleLimitBeyondTrigRange { joint },
+            (C::RNotSymmetric, _) => ConfigError::RNotSymmetric { row: joint, col },
+            (C::R12Singular, _) => ConfigError::R12Singular { condition_estimate: x },
+            (C::Assumption61MotorBlock, _) => ConfigError::Assumption61Violated { block: PdBlock::MotorBlock },
+            (C::Assumption61SchurComplement, _) => {
+                ConfigError::Assumption61Violated { block: PdBlock::SchurComplement }
+            }
+            (C::FilterNotStrictlyPassive, _) => {
+                ConfigError::FilterNotStrictlyPassive { joint, min_real_part: x, pole_magnitude: y }
+            }
+            (C::OutOfScalarRange, Some(field)) => ConfigError::OutOfScalarRange { field, joint },
+            (C::BelowScalarResolution, Some(field)) => ConfigError::BelowScalarResolution { field, joint },
         })
     }
 }
@@ -264,34 +369,21 @@ impl fmt::Display for ConfigError {
 
 impl core::error::Error for ConfigError {}
 
-/// Stable numeric fault codes (they appear in logs and on the C ABI: never renumber).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[repr(u8)]
-pub enum FaultCode {
-    /// A measured angle or velocity is NaN or infinite.
-    MeasurementNonFinite = 1,
-    /// A measured angle or velocity is outside its configured limit.
-    MeasurementOutOfRange = 2,
-    /// A reference angle or velocity is NaN or infinite.
-    ReferenceNonFinite = 3,
-    /// A reference angle or velocity is outside its configured limit.
-    ReferenceOutOfRange = 4,
-    /// The computed torque was not finite (cannot happen for in-range inputs; a guard).
-    OutputNonFinite = 5,
-}
-
-impl FaultCode {
-    /// The fault with this stable code, for decoding outputs reported over a link.
-    pub const fn from_code(code: u8) -> Option<FaultCode> {
-        Some(match code {
-            1 => FaultCode::MeasurementNonFinite,
-            2 => FaultCode::MeasurementOutOfRange,
-            3 => FaultCode::ReferenceNonFinite,
-            4 => FaultCode::ReferenceOutOfRange,
-            5 => FaultCode::OutputNonFinite,
-            _ => return None,
-        })
+stable_codes! {
+    /// Stable numeric fault codes (they appear in logs and on the C ABI: never renumber).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+    pub enum FaultCode {
+        /// A measured angle or velocity is NaN or infinite.
+        MeasurementNonFinite = 1,
+        /// A measured angle or velocity is outside its configured limit.
+        MeasurementOutOfRange = 2,
+        /// A reference angle or velocity is NaN or infinite.
+        ReferenceNonFinite = 3,
+        /// A reference angle or velocity is outside its configured limit.
+        ReferenceOutOfRange = 4,
+        /// The computed torque was not finite (cannot happen for in-range inputs; a guard).
+        OutputNonFinite = 5,
     }
 }
 

@@ -82,7 +82,7 @@
 // Parallel per-joint arrays read clearest with an index.
 #![allow(clippy::needless_range_loop)]
 
-pub mod blob;
+mod codes;
 pub mod config;
 pub mod controller;
 pub mod error;
@@ -95,11 +95,14 @@ pub mod model;
 pub mod scalar;
 pub mod spring;
 mod validate;
+pub mod wire;
 
-pub use blob::BlobError;
+/// The configuration blobs, at their former path: [`wire::blob`].
+pub use wire::blob;
+
 pub use config::{Assumption81, Config, Limits, ValidationReport};
 pub use controller::{Controller, JointMask, Measurement, Output, Reference};
-pub use error::{ConfigError, Fault, FaultCode, Field, PdBlock};
+pub use error::{ConfigError, ConfigErrorCode, ConfigErrorParts, Fault, FaultCode, Field, PdBlock};
 pub use feedback::VelocityFeedbackSpec;
 pub use feedforward::{FeedforwardSpec, RMatrix};
 pub use fixed_point::{Q16, Q32, Sat};
@@ -107,6 +110,7 @@ pub use gravity::{GravityModel, GravitySpec, JointGravitySpec};
 pub use model::{ArmModel, ArmModelSpec};
 pub use scalar::{Dual, Real};
 pub use spring::{SpringLaw, SpringSpec};
+pub use wire::blob::BlobError;
 
 #[cfg(test)]
 extern crate std;

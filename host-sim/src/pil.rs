@@ -1,6 +1,6 @@
 //! Streams for the processor-in-the-loop agreement test: closed-loop runs of the shipped
 //! scenarios with the `f32` controller, recording every measurement and reference the controller
-//! saw (`pil_in.bin`) and every output it produced (`expected.bin`), in `board_common::pil`'s
+//! saw (`pil_in.bin`) and every output it produced (`expected.bin`), in `fw_core::wire::pil`'s
 //! format. The firmware replays `pil_in.bin` and must reproduce `expected.bin` byte for byte.
 //! `expected_q32.bin` holds the fixed-point (`Q32`) controller's outputs on the same ticks, for
 //! the FPU-less firmware (`boards/qemu-nofpu`).
@@ -11,7 +11,7 @@ use crate::load::load_named;
 use crate::output::write_atomic;
 use crate::plant::Plant;
 use crate::scenario::{FeedforwardName, Scenario};
-use board_common::pil;
+use fw_core::wire::pil;
 use std::path::Path;
 
 /// The cases: shipped scenario × feedforward (1, 2 and 6 joints; FF7 and FF8).

@@ -1,6 +1,6 @@
 //! The firmware as the controller: `boards/qemu-m4f`'s `closed_loop` binary on QEMU's
 //! `mps2-an386` (Cortex-M4F), stepped in lock-step with the plant over
-//! [`board_common::link`] frames. The configuration is sent as a [`fw_core::blob`] and validated
+//! [`fw_core::wire::link`] frames. The configuration is sent as a [`fw_core::blob`] and validated
 //! on the target; each tick sends the measurement + reference the in-process controller would
 //! see and waits for the firmware's output, so a run through QEMU must equal the in-process
 //! `f32` run bit for bit.
@@ -12,8 +12,8 @@
 //! a hung or dead firmware is an error, never a hang.
 
 use crate::closed_loop::Stepper;
-use board_common::link::{self, Kind, LinkError, Rejection};
-use board_common::pil::{self, PilError};
+use fw_core::wire::link::{self, Kind, LinkError, Rejection};
+use fw_core::wire::pil::{self, PilError};
 use fw_core::{Config, Measurement, Output, Reference};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};

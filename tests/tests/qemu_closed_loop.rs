@@ -8,8 +8,8 @@
 //! ELF or QEMU is then a failure, not a skip). The ELF is taken from `FW_CLOSED_LOOP_ELF` or the
 //! workspace's `target/thumbv7em-none-eabihf/release/closed_loop`.
 
-use board_common::link::{self, Kind, LinkError, Rejection};
-use board_common::pil;
+use fw_core::wire::link::{self, Kind, LinkError, Rejection};
+use fw_core::wire::pil;
 use fw_core::{BlobError, Config, ConfigError, Controller, FeedforwardSpec, Field, PdBlock, RMatrix};
 use host_sim::closed_loop::{self, Sensors, Stepper, Timing};
 use host_sim::demo::scenario_path;

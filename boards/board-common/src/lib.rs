@@ -5,14 +5,13 @@
 //! step for the shapes we ship (`f32` for FPU parts, the fixed-point [`Q32`] for parts without
 //! one; 1, 2 and 6 joints), so a cross build of this crate compiles the real per-tick code for the
 //! MCU, and board crates and instruction counts have one symbol per shape. [`arms`] holds the
-//! shipped arms' models, exported from host-sim; [`pil`] and [`link`] the record formats and the
-//! framed link the host and the firmware share, and the firmware's PIL replay loop; [`measure`]
-//! the configuration the QEMU figures are measured on; `semihosting` (the feature of that name)
-//! the QEMU boards' PIL firmware `main`.
+//! shipped arms' models, exported from host-sim; [`pil`] the firmware's PIL replay loop (the
+//! record formats and the framed link the host and the firmware share are
+//! [`fw_core::wire`]); [`measure`] the configuration the QEMU figures are measured on;
+//! `semihosting` (the feature of that name) the QEMU boards' PIL firmware `main`.
 #![no_std]
 
 pub mod arms;
-pub mod link;
 pub mod measure;
 pub mod pil;
 #[cfg(feature = "semihosting")]

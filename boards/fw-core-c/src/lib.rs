@@ -13,8 +13,8 @@
 #![allow(non_camel_case_types)]
 
 use fw_core::{
-    ArmModelSpec, Config, ConfigError, Controller, FeedforwardSpec, Field, GravitySpec, JointGravitySpec, Limits,
-    Measurement, Output, PdBlock, Reference, SpringSpec, VelocityFeedbackSpec,
+    ArmModelSpec, Config, ConfigError, ConfigErrorCode, Controller, FeedforwardSpec, GravitySpec, JointGravitySpec,
+    Limits, Measurement, Output, Reference, SpringSpec, VelocityFeedbackSpec,
 };
 
 /// Largest joint count of the C ABI.
@@ -234,29 +234,37 @@ const _: () = assert!(core::mem::size_of::<AnyController>() <= FWC_CONTROLLER_SI
 const _: () = assert!(core::mem::align_of::<AnyController>() <= core::mem::align_of::<fwc_controller>());
 const _: () = assert!(core::mem::size_of::<fwc_controller>() == FWC_CONTROLLER_SIZE);
 
-fn field_index(f: Field) -> u8 {
-    f as u8 + 1
-}
+// The C codes are fw-core's stable `ConfigErrorCode`s, negated (literal above for cbindgen).
+const _: () = {
+    use ConfigErrorCode as C;
+    let table = [
+        (FWC_E_NON_FINITE, C::NonFinite),
+        (FWC_E_NOT_POSITIVE, C::NotPositive),
+        (FWC_E_NEGATIVE, C::Negative),
+        (FWC_E_SPRING_BREAKPOINTS, C::SpringBreakpointsNotIncreasing),
+        (FWC_E_ZERO_AXIS, C::ZeroAxis),
+        (FWC_E_ANGLE_LIMIT_RANGE, C::LinkAngleLimitBeyondTrigRange),
+        (FWC_E_R_NOT_SYMMETRIC, C::RNotSymmetric),
+        (FWC_E_R12_SINGULAR, C::R12Singular),
+        (FWC_E_ASSUMPTION_6_1_MOTOR_BLOCK, C::Assumption61MotorBlock),
+        (FWC_E_ASSUMPTION_6_1_SCHUR, C::Assumption61SchurComplement),
+        (FWC_E_FILTER_NOT_PASSIVE, C::FilterNotStrictlyPassive),
+        (FWC_E_OUT_OF_SCALAR_RANGE, C::OutOfScalarRange),
+        (FWC_E_BELOW_SCALAR_RESOLUTION, C::BelowScalarResolution),
+    ];
+    assert!(table.len() == C::ALL.len());
+    let mut i = 0;
+    while i < table.len() {
+        assert!(table[i].0 == -(table[i].1.code() as i32));
+        i += 1;
+    }
+};
 
+/// fw-core's one mapping of a validation error ([`ConfigError::parts`]): the negated stable
+/// code, the field code + 1 (0 if none) and the joint (`R`'s row for `FWC_E_R_NOT_SYMMETRIC`).
 fn error_of(e: ConfigError) -> fwc_error {
-    let (code, field, joint) = match e {
-        ConfigError::NonFinite { field, joint } => (FWC_E_NON_FINITE, field_index(field), joint),
-        ConfigError::NotPositive { field, joint } => (FWC_E_NOT_POSITIVE, field_index(field), joint),
-        ConfigError::Negative { field, joint } => (FWC_E_NEGATIVE, field_index(field), joint),
-        ConfigError::SpringBreakpointsNotIncreasing { joint } => (FWC_E_SPRING_BREAKPOINTS, 0, joint),
-        ConfigError::ZeroAxis { joint } => (FWC_E_ZERO_AXIS, 0, joint),
-        ConfigError::LinkAngleLimitBeyondTrigRange { joint } => (FWC_E_ANGLE_LIMIT_RANGE, 0, joint),
-        ConfigError::RNotSymmetric { row, .. } => (FWC_E_R_NOT_SYMMETRIC, 0, row),
-        ConfigError::R12Singular { .. } => (FWC_E_R12_SINGULAR, 0, 0),
-        ConfigError::Assumption61Violated { block: PdBlock::MotorBlock } => (FWC_E_ASSUMPTION_6_1_MOTOR_BLOCK, 0, 0),
-        ConfigError::Assumption61Violated { block: PdBlock::SchurComplement } => (FWC_E_ASSUMPTION_6_1_SCHUR, 0, 0),
-        ConfigError::FilterNotStrictlyPassive { joint, .. } => (FWC_E_FILTER_NOT_PASSIVE, 0, joint),
-        ConfigError::OutOfScalarRange { field, joint } => (FWC_E_OUT_OF_SCALAR_RANGE, field_index(field), joint),
-        ConfigError::BelowScalarResolution { field, joint } => {
-            (FWC_E_BELOW_SCALAR_RESOLUTION, field_index(field), joint)
-        }
-    };
-    fwc_error { code, field, joint }
+    let p = e.parts();
+    fwc_error { code: -i32::from(p.code.code()), field: p.field.map_or(0, |f| f.code() + 1), joint: p.joint }
 }
 
 fn bad_tag() -> fwc_error {

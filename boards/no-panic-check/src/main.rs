@@ -72,7 +72,7 @@ fn exercise<S: Real, const M: usize>(step: StepFn<S, M>) {
         [VelocityFeedbackSpec::LeadLag { gain_nm_s_per_rad: 0.05, zero_rad_per_s: 30.0, pole_rad_per_s: 600.0 }; M],
     );
     // The blob decoders run at start-up on the target too.
-    let mut blob = [0u8; fw_core::blob::blob_len(7)];
+    let mut blob = [0u8; fw_core::wire::blob::blob_len(7)];
     if model.to_blob(&mut blob).is_ok() {
         let _ = black_box(ArmModelSpec::<M>::from_blob(black_box(&blob)));
     }
@@ -86,9 +86,9 @@ fn exercise<S: Real, const M: usize>(step: StepFn<S, M>) {
             limits: limits(),
             plant_link_damping_nm_s_per_rad: black_box(Some([0.1; M])),
         };
-        let mut config_blob = [0u8; fw_core::blob::config_blob_len(7)];
+        let mut config_blob = [0u8; fw_core::wire::blob::config_blob_len(7)];
         if config.to_blob(&mut config_blob).is_ok() {
-            let _ = black_box(fw_core::blob::config_joint_count(black_box(&config_blob)));
+            let _ = black_box(fw_core::wire::blob::config_joint_count(black_box(&config_blob)));
             let _ = black_box(Config::<M>::from_blob(black_box(&config_blob)));
         }
         match config.validate::<S>() {
@@ -130,8 +130,8 @@ fn untrusted_source(fill: u8) -> impl FnMut(&mut [u8]) -> Result<(), ()> {
 /// The closed-loop firmware's link: frames read from an untrusted byte source, tick and output
 /// records, rejections.
 fn exercise_link<const M: usize>() {
-    use board_common::link::{self, Kind, Rejection};
-    use board_common::pil;
+    use fw_core::wire::link::{self, Kind, Rejection};
+    use fw_core::wire::pil;
     let mut read_exact = untrusted_source(0xA5);
     let mut payload = [0u8; link::MAX_PAYLOAD];
     if let Ok(Ok(frame)) = link::read_frame(&mut read_exact, &mut payload) {

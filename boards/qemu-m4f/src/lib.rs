@@ -116,9 +116,9 @@ pub fn drive_app<const M: usize>(model: ArmModelSpec<M>) -> ! {
     semihosting::process::exit(0)
 }
 
-/// The two byte streams the lock-step closed loop runs over (`board_common::link` frames).
+/// The two byte streams the lock-step closed loop runs over (`fw_core::wire::link` frames).
 pub mod link_io {
-    use board_common::link::ByteLink;
+    use fw_core::wire::link::ByteLink;
     use semihosting::fs::File;
     use semihosting::io::{Read, Write};
 

@@ -1,8 +1,8 @@
 //! Lock-step closed loop with host-sim: the host integrates the plant and sends each tick's
 //! measurement + reference; this firmware runs fw-core's `f32` step (board-common's instances
-//! for 1, 2 and 6 joints) and answers with the output, over `board_common::link` frames.
+//! for 1, 2 and 6 joints) and answers with the output, over `fw_core::wire::link` frames.
 //!
-//! The configuration arrives as a `fw_core::blob` configuration and is decoded and validated
+//! The configuration arrives as a `fw_core::wire::blob` configuration and is decoded and validated
 //! here, on the target; a refusal is reported with the target's own error. The link is chosen
 //! by the command line (`-append link=pipe` or `-append link=uart`): named pipes through
 //! semihosting file calls, or UART0 (`-serial stdio`). Exit status: 0 after `Stop`, 2 bad
@@ -10,10 +10,11 @@
 #![no_std]
 #![no_main]
 
-use board_common::link::{self, ByteLink, Kind, LinkError, Rejection};
-use board_common::{StepFn, pil, step_f32_m1, step_f32_m2, step_f32_m6};
+use board_common::{StepFn, step_f32_m1, step_f32_m2, step_f32_m6};
 use cortex_m_rt::entry;
-use fw_core::blob::config_joint_count;
+use fw_core::wire::blob::config_joint_count;
+use fw_core::wire::link::{self, ByteLink, Kind, LinkError, Rejection};
+use fw_core::wire::pil;
 use fw_core::{Config, Controller};
 use qemu_m4f::link_io::{SemihostingPipes, Uart0};
 

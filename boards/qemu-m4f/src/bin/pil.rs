@@ -1,4 +1,4 @@
-//! Processor-in-the-loop replay: reads `pil_in.bin` (board_common::pil format) from the host
+//! Processor-in-the-loop replay: reads `pil_in.bin` (fw_core::wire::pil format) from the host
 //! through semihosting, validates the configuration on the target, runs fw-core's f32 `step` on
 //! every recorded tick and writes every output to `pil_out.bin`. Exit status 0 on success. The
 //! loop is board-common's, shared with the FPU-less build.

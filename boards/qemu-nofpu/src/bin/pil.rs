@@ -1,4 +1,4 @@
-//! Fixed-point processor-in-the-loop replay: reads `pil_in.bin` (board_common::pil format) from
+//! Fixed-point processor-in-the-loop replay: reads `pil_in.bin` (fw_core::wire::pil format) from
 //! the host through semihosting, validates the configuration on the target (soft-float `f64`, as
 //! a drive does at start-up), runs fw-core's `Q32` step on every recorded tick and writes every
 //! output to `pil_q32_out.bin`, which must equal the host's `expected_q32.bin` byte for byte. The

@@ -1,21 +1,22 @@
 //! The lock-step link between host-sim and a drive firmware: framed, checksummed messages over
 //! any byte stream (a UART, a pipe). The host sends the whole configuration once, then one
-//! measurement + reference per tick; the firmware answers every tick with its [`Output`].
+//! measurement + reference per tick; the firmware answers every tick with its [`crate::Output`].
 //!
 //! Frame, little-endian: `A5 5A`, kind (u8, [`Kind`]), payload length (u16), payload,
-//! CRC-32 ([`fw_core::blob::crc32`]) of kind, length and payload. A reader hunts for the sync
+//! CRC-32 ([`super::blob::crc32`]) of kind, length and payload. A reader hunts for the sync
 //! bytes, so it resynchronizes after garbage; a frame with a bad checksum, an unknown kind or a
 //! length beyond [`MAX_PAYLOAD`] is reported ([`LinkError`]), never acted upon.
 //!
 //! Session: firmware `Ready` (protocol version, joint counts built in) → host `Config`
-//! ([`fw_core::blob`] configuration) → firmware `Accepted` (joint count) or `Rejected`
+//! ([`super::blob`] configuration) → firmware `Accepted` (joint count) or `Rejected`
 //! ([`Rejection`]: the decode or validation error, as the target computed it) → host `Tick`
-//! ([`crate::pil`] tick record) → firmware `Output` ([`crate::pil`] output record), repeated →
+//! ([`super::pil`] tick record) → firmware `Output` ([`super::pil`] output record), repeated →
 //! host `Stop` (the firmware ends the emulation with status 0). A frame the firmware cannot use
 //! is answered with `LinkError` (one [`LinkError`] code byte).
 
-use fw_core::blob::{config_blob_len, crc32_update};
-use fw_core::{BlobError, ConfigError, Field, PdBlock};
+use super::blob::{BlobError, config_blob_len, crc32_update};
+use crate::codes::stable_codes;
+use crate::error::{ConfigError, ConfigErrorCode, ConfigErrorParts, Field};
 
 /// Protocol version carried by `Ready`.
 pub const PROTOCOL_VERSION: u8 = 1;
@@ -28,78 +29,47 @@ pub const MAX_PAYLOAD: usize = config_blob_len(7);
 /// Largest frame on the wire.
 pub const MAX_FRAME: usize = HEADER_BYTES + MAX_PAYLOAD + 4;
 
-/// Message kinds (stable values).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Kind {
-    /// Host → firmware: a configuration blob.
-    Config = b'C',
-    /// Host → firmware: one tick's measurement and reference.
-    Tick = b'T',
-    /// Host → firmware: end the session (the firmware exits with status 0).
-    Stop = b'S',
-    /// Firmware → host, at start: `[PROTOCOL_VERSION, joint-count mask (bit m−1)]`.
-    Ready = b'R',
-    /// Firmware → host: configuration decoded and validated; `[M]`.
-    Accepted = b'A',
-    /// Firmware → host: configuration refused; an encoded [`Rejection`].
-    Rejected = b'N',
-    /// Firmware → host: one tick's output.
-    Output = b'O',
-    /// Firmware → host: the last frame was unusable; `[LinkError code]`.
-    LinkError = b'E',
-}
-
-impl Kind {
-    /// The kind with this byte value.
-    pub const fn from_code(code: u8) -> Option<Kind> {
-        Some(match code {
-            b'C' => Kind::Config,
-            b'T' => Kind::Tick,
-            b'S' => Kind::Stop,
-            b'R' => Kind::Ready,
-            b'A' => Kind::Accepted,
-            b'N' => Kind::Rejected,
-            b'O' => Kind::Output,
-            b'E' => Kind::LinkError,
-            _ => return None,
-        })
+stable_codes! {
+    /// Message kinds (stable values).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Kind {
+        /// Host → firmware: a configuration blob.
+        Config = b'C',
+        /// Host → firmware: one tick's measurement and reference.
+        Tick = b'T',
+        /// Host → firmware: end the session (the firmware exits with status 0).
+        Stop = b'S',
+        /// Firmware → host, at start: `[PROTOCOL_VERSION, joint-count mask (bit m−1)]`.
+        Ready = b'R',
+        /// Firmware → host: configuration decoded and validated; `[M]`.
+        Accepted = b'A',
+        /// Firmware → host: configuration refused; an encoded [`Rejection`].
+        Rejected = b'N',
+        /// Firmware → host: one tick's output.
+        Output = b'O',
+        /// Firmware → host: the last frame was unusable; `[LinkError code]`.
+        LinkError = b'E',
     }
 }
 
-/// What is wrong with a frame or a payload (stable codes: they cross the link).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum LinkError {
-    /// The CRC does not match.
-    ChecksumMismatch = 1,
-    /// The announced payload length exceeds [`MAX_PAYLOAD`].
-    TooLong = 2,
-    /// Unknown message kind.
-    UnknownKind = 3,
-    /// The payload length does not fit the kind (or the configured joint count).
-    BadLength = 4,
-    /// A tick arrived before a configuration was accepted.
-    NotConfigured = 5,
-    /// A kind the receiver does not expect in this direction or state.
-    UnexpectedKind = 6,
-    /// The payload does not decode (unknown code inside it).
-    BadPayload = 7,
-}
-
-impl LinkError {
-    /// The error with this code.
-    pub const fn from_code(code: u8) -> Option<LinkError> {
-        Some(match code {
-            1 => LinkError::ChecksumMismatch,
-            2 => LinkError::TooLong,
-            3 => LinkError::UnknownKind,
-            4 => LinkError::BadLength,
-            5 => LinkError::NotConfigured,
-            6 => LinkError::UnexpectedKind,
-            7 => LinkError::BadPayload,
-            _ => return None,
-        })
+stable_codes! {
+    /// What is wrong with a frame or a payload (stable codes: they cross the link).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum LinkError {
+        /// The CRC does not match.
+        ChecksumMismatch = 1,
+        /// The announced payload length exceeds [`MAX_PAYLOAD`].
+        TooLong = 2,
+        /// Unknown message kind.
+        UnknownKind = 3,
+        /// The payload length does not fit the kind (or the configured joint count).
+        BadLength = 4,
+        /// A tick arrived before a configuration was accepted.
+        NotConfigured = 5,
+        /// A kind the receiver does not expect in this direction or state.
+        UnexpectedKind = 6,
+        /// The payload does not decode (unknown code inside it).
+        BadPayload = 7,
     }
 }
 
@@ -216,70 +186,113 @@ impl core::fmt::Display for Rejection {
 /// Encoded size of a [`Rejection`].
 pub const REJECTION_BYTES: usize = 20;
 
-const CLASS_BLOB: u8 = 1;
-const CLASS_CONFIG: u8 = 2;
-const CLASS_JOINTS: u8 = 3;
-
-/// `(code, field or column, joint or row, x, y)`; codes 10..=22 are the magnitudes of the
-/// C ABI's `FWC_E_*` values.
-fn config_error_code(e: &ConfigError) -> (u8, u8, u8, f64, f64) {
-    match *e {
-        ConfigError::NonFinite { field, joint } => (10, field as u8, joint, 0.0, 0.0),
-        ConfigError::NotPositive { field, joint } => (11, field as u8, joint, 0.0, 0.0),
-        ConfigError::Negative { field, joint } => (12, field as u8, joint, 0.0, 0.0),
-        ConfigError::SpringBreakpointsNotIncreasing { joint } => (13, 0, joint, 0.0, 0.0),
-        ConfigError::ZeroAxis { joint } => (14, 0, joint, 0.0, 0.0),
-        ConfigError::LinkAngleLimitBeyondTrigRange { joint } => (15, 0, joint, 0.0, 0.0),
-        ConfigError::RNotSymmetric { row, col } => (16, col, row, 0.0, 0.0),
-        ConfigError::R12Singular { condition_estimate } => (17, 0, 0, condition_estimate, 0.0),
-        ConfigError::Assumption61Violated { block: PdBlock::MotorBlock } => (18, 0, 0, 0.0, 0.0),
-        ConfigError::Assumption61Violated { block: PdBlock::SchurComplement } => (19, 0, 0, 0.0, 0.0),
-        ConfigError::FilterNotStrictlyPassive { joint, min_real_part, pole_magnitude } => {
-            (20, 0, joint, min_real_part, pole_magnitude)
-        }
-        ConfigError::OutOfScalarRange { field, joint } => (21, field as u8, joint, 0.0, 0.0),
-        ConfigError::BelowScalarResolution { field, joint } => (22, field as u8, joint, 0.0, 0.0),
+stable_codes! {
+    /// The first byte of an encoded [`Rejection`] (stable values).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum RejectionClass {
+        /// [`Rejection::Blob`].
+        Blob = 1,
+        /// [`Rejection::Config`].
+        Config = 2,
+        /// [`Rejection::JointCountNotBuilt`].
+        JointCountNotBuilt = 3,
     }
 }
 
-fn blob_error_code(e: &BlobError) -> (u8, u32, u32) {
+stable_codes! {
+    /// The code of each [`BlobError`] variant in a [`Rejection`] (stable values).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum BlobErrorCode {
+        /// [`BlobError::BufferTooSmall`].
+        BufferTooSmall = 1,
+        /// [`BlobError::Truncated`].
+        Truncated = 2,
+        /// [`BlobError::BadMagic`].
+        BadMagic = 3,
+        /// [`BlobError::UnsupportedVersion`].
+        UnsupportedVersion = 4,
+        /// [`BlobError::JointCountMismatch`].
+        JointCountMismatch = 5,
+        /// [`BlobError::BadSpringTag`].
+        BadSpringTag = 6,
+        /// [`BlobError::ChecksumMismatch`].
+        ChecksumMismatch = 7,
+        /// [`BlobError::BadFeedforwardTag`].
+        BadFeedforwardTag = 8,
+        /// [`BlobError::BadVelocityFeedbackTag`].
+        BadVelocityFeedbackTag = 9,
+        /// [`BlobError::BadPresenceFlag`].
+        BadPresenceFlag = 10,
+    }
+}
+
+/// `(code, a, b)`: the blob error's code and its two numbers (0 where it has fewer).
+fn blob_error_code(e: &BlobError) -> (BlobErrorCode, u32, u32) {
+    use BlobErrorCode as C;
     let w = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
     match *e {
-        BlobError::BufferTooSmall { needed } => (1, w(needed), 0),
-        BlobError::Truncated { needed, found } => (2, w(needed), w(found)),
-        BlobError::BadMagic => (3, 0, 0),
-        BlobError::UnsupportedVersion { found } => (4, u32::from(found), 0),
-        BlobError::JointCountMismatch { found, expected } => (5, u32::from(found), u32::from(expected)),
-        BlobError::BadSpringTag { joint, tag } => (6, u32::from(joint), u32::from(tag)),
-        BlobError::ChecksumMismatch => (7, 0, 0),
-        BlobError::BadFeedforwardTag { tag } => (8, u32::from(tag), 0),
-        BlobError::BadVelocityFeedbackTag { joint, tag } => (9, u32::from(joint), u32::from(tag)),
-        BlobError::BadPresenceFlag { flag } => (10, u32::from(flag), 0),
+        BlobError::BufferTooSmall { needed } => (C::BufferTooSmall, w(needed), 0),
+        BlobError::Truncated { needed, found } => (C::Truncated, w(needed), w(found)),
+        BlobError::BadMagic => (C::BadMagic, 0, 0),
+        BlobError::UnsupportedVersion { found } => (C::UnsupportedVersion, u32::from(found), 0),
+        BlobError::JointCountMismatch { found, expected } => {
+            (C::JointCountMismatch, u32::from(found), u32::from(expected))
+        }
+        BlobError::BadSpringTag { joint, tag } => (C::BadSpringTag, u32::from(joint), u32::from(tag)),
+        BlobError::ChecksumMismatch => (C::ChecksumMismatch, 0, 0),
+        BlobError::BadFeedforwardTag { tag } => (C::BadFeedforwardTag, u32::from(tag), 0),
+        BlobError::BadVelocityFeedbackTag { joint, tag } => {
+            (C::BadVelocityFeedbackTag, u32::from(joint), u32::from(tag))
+        }
+        BlobError::BadPresenceFlag { flag } => (C::BadPresenceFlag, u32::from(flag), 0),
     }
+}
+
+/// The blob error [`blob_error_code`] encoded; `None` if a number does not fit its field.
+fn blob_error_from_code(code: BlobErrorCode, a: u32, b: u32) -> Option<BlobError> {
+    use BlobErrorCode as C;
+    let small = |x: u32| u8::try_from(x).ok();
+    Some(match code {
+        C::BufferTooSmall => BlobError::BufferTooSmall { needed: a as usize },
+        C::Truncated => BlobError::Truncated { needed: a as usize, found: b as usize },
+        C::BadMagic => BlobError::BadMagic,
+        C::UnsupportedVersion => BlobError::UnsupportedVersion { found: u16::try_from(a).ok()? },
+        C::JointCountMismatch => BlobError::JointCountMismatch { found: small(a)?, expected: small(b)? },
+        C::BadSpringTag => BlobError::BadSpringTag { joint: small(a)?, tag: small(b)? },
+        C::ChecksumMismatch => BlobError::ChecksumMismatch,
+        C::BadFeedforwardTag => BlobError::BadFeedforwardTag { tag: small(a)? },
+        C::BadVelocityFeedbackTag => BlobError::BadVelocityFeedbackTag { joint: small(a)?, tag: small(b)? },
+        C::BadPresenceFlag => BlobError::BadPresenceFlag { flag: small(a)? },
+    })
 }
 
 impl Rejection {
-    /// Encode as `class, code, …` ([`REJECTION_BYTES`]): class 1 blob error (code, two bytes
-    /// reserved, two u32 fields), class 2 validation error (code, field or column, joint or row,
-    /// two f64 fields), class 3 joint count not built (count).
+    /// Encode as `class, code, …` ([`REJECTION_BYTES`], [`RejectionClass`]): class 1 blob error
+    /// ([`BlobErrorCode`], two bytes reserved, two u32 fields), class 2 validation error
+    /// ([`ConfigErrorCode`], field or column, joint or row, two f64 fields: the
+    /// [`ConfigError::parts`]), class 3 joint count not built (count).
     pub fn encode(&self) -> [u8; REJECTION_BYTES] {
         let mut out = [0u8; REJECTION_BYTES];
         match self {
             Rejection::Blob(e) => {
                 let (code, a, b) = blob_error_code(e);
-                out[0] = CLASS_BLOB;
-                out[1] = code;
+                out[0] = RejectionClass::Blob.code();
+                out[1] = code.code();
                 out[4..8].copy_from_slice(&a.to_le_bytes());
                 out[8..12].copy_from_slice(&b.to_le_bytes());
             }
             Rejection::Config(e) => {
-                let (code, field, joint, x, y) = config_error_code(e);
-                out[..4].copy_from_slice(&[CLASS_CONFIG, code, field, joint]);
-                out[4..12].copy_from_slice(&x.to_le_bytes());
-                out[12..20].copy_from_slice(&y.to_le_bytes());
+                let p = e.parts();
+                let field_or_col = match p.field {
+                    Some(field) => field.code(),
+                    None => p.col,
+                };
+                out[..4].copy_from_slice(&[RejectionClass::Config.code(), p.code.code(), field_or_col, p.joint]);
+                out[4..12].copy_from_slice(&p.x.to_le_bytes());
+                out[12..20].copy_from_slice(&p.y.to_le_bytes());
             }
             Rejection::JointCountNotBuilt { joints } => {
-                out[0] = CLASS_JOINTS;
+                out[0] = RejectionClass::JointCountNotBuilt.code();
                 out[1] = *joints;
             }
         }
@@ -295,45 +308,24 @@ impl Rejection {
             x.copy_from_slice(&b[i..i + 8]);
             f64::from_le_bytes(x)
         };
-        let small = |x: u32| u8::try_from(x).map_err(|_| LinkError::BadPayload);
-        let (a, c) = (u32_at(4), u32_at(8));
-        match b[0] {
-            CLASS_BLOB => Ok(Rejection::Blob(match b[1] {
-                1 => BlobError::BufferTooSmall { needed: a as usize },
-                2 => BlobError::Truncated { needed: a as usize, found: c as usize },
-                3 => BlobError::BadMagic,
-                4 => BlobError::UnsupportedVersion { found: u16::try_from(a).map_err(|_| LinkError::BadPayload)? },
-                5 => BlobError::JointCountMismatch { found: small(a)?, expected: small(c)? },
-                6 => BlobError::BadSpringTag { joint: small(a)?, tag: small(c)? },
-                7 => BlobError::ChecksumMismatch,
-                8 => BlobError::BadFeedforwardTag { tag: small(a)? },
-                9 => BlobError::BadVelocityFeedbackTag { joint: small(a)?, tag: small(c)? },
-                10 => BlobError::BadPresenceFlag { flag: small(a)? },
-                _ => return Err(LinkError::BadPayload),
-            })),
-            CLASS_CONFIG => {
-                let field = || Field::from_code(b[2]).ok_or(LinkError::BadPayload);
-                let joint = b[3];
-                let (x, y) = (f64_at(4), f64_at(12));
-                Ok(Rejection::Config(match b[1] {
-                    10 => ConfigError::NonFinite { field: field()?, joint },
-                    11 => ConfigError::NotPositive { field: field()?, joint },
-                    12 => ConfigError::Negative { field: field()?, joint },
-                    13 => ConfigError::SpringBreakpointsNotIncreasing { joint },
-                    14 => ConfigError::ZeroAxis { joint },
-                    15 => ConfigError::LinkAngleLimitBeyondTrigRange { joint },
-                    16 => ConfigError::RNotSymmetric { row: joint, col: b[2] },
-                    17 => ConfigError::R12Singular { condition_estimate: x },
-                    18 => ConfigError::Assumption61Violated { block: PdBlock::MotorBlock },
-                    19 => ConfigError::Assumption61Violated { block: PdBlock::SchurComplement },
-                    20 => ConfigError::FilterNotStrictlyPassive { joint, min_real_part: x, pole_magnitude: y },
-                    21 => ConfigError::OutOfScalarRange { field: field()?, joint },
-                    22 => ConfigError::BelowScalarResolution { field: field()?, joint },
-                    _ => return Err(LinkError::BadPayload),
-                }))
+        match RejectionClass::from_code(b[0]).ok_or(LinkError::BadPayload)? {
+            RejectionClass::Blob => {
+                let code = BlobErrorCode::from_code(b[1]).ok_or(LinkError::BadPayload)?;
+                let e = blob_error_from_code(code, u32_at(4), u32_at(8)).ok_or(LinkError::BadPayload)?;
+                Ok(Rejection::Blob(e))
             }
-            CLASS_JOINTS => Ok(Rejection::JointCountNotBuilt { joints: b[1] }),
-            _ => Err(LinkError::BadPayload),
+            RejectionClass::Config => {
+                let parts = ConfigErrorParts {
+                    code: ConfigErrorCode::from_code(b[1]).ok_or(LinkError::BadPayload)?,
+                    field: Field::from_code(b[2]),
+                    joint: b[3],
+                    col: b[2],
+                    x: f64_at(4),
+                    y: f64_at(12),
+                };
+                ConfigError::from_parts(&parts).map(Rejection::Config).ok_or(LinkError::BadPayload)
+            }
+            RejectionClass::JointCountNotBuilt => Ok(Rejection::JointCountNotBuilt { joints: b[1] }),
         }
     }
 }
@@ -342,7 +334,8 @@ impl Rejection {
 mod tests {
     extern crate std;
     use super::*;
-    use fw_core::blob::crc32;
+    use crate::error::PdBlock;
+    use crate::wire::blob::crc32;
     use std::vec::Vec;
 
     /// An in-memory input stream.
