@@ -111,6 +111,8 @@ impl<const M: usize> Config<M> {
     /// its rate), the gravity torque bound `ḡ` and its rate `ḡ Σ θ̇_l,max`, the position-error
     /// torque `K_p (θ_m,max + θ_md,max)` and the velocity-feedback output
     /// `‖h‖₁ (θ̇_m,max + θ̇_md,max)`. Beyond these the arithmetic saturates, never wraps.
+    ///
+    /// [`COEFFICIENT_MAX_RELATIVE_ROUNDING`]: crate::scalar::COEFFICIENT_MAX_RELATIVE_ROUNDING
     fn check_signal_ranges<S: Real>(
         &self,
         model: &ArmModel<f64, M>,
@@ -151,6 +153,8 @@ impl<const M: usize> Config<M> {
     /// still be strictly passive —, gains, limits, and the worst-case signal magnitudes of
     /// `check_signal_ranges`); `R` (finite, symmetric; for FF8 `R_12` invertible, its products
     /// representable); Assumption 6.1 (`R + B K_p Bᵀ > 0`, with `K_p` rounded to `S`).
+    ///
+    /// [`COEFFICIENT_MAX_RELATIVE_ROUNDING`]: crate::scalar::COEFFICIENT_MAX_RELATIVE_ROUNDING
     pub fn validate<S: Real>(&self) -> Result<Controller<S, M>, ConfigError> {
         let model = self.model.validate()?;
         for (i, &kp) in self.position_gain_nm_per_rad.iter().enumerate() {

@@ -13,7 +13,8 @@
 //! torque error. That is ~17 integer bits plus ~22 fraction bits: no 32-bit format has both, so
 //! the storage is 64 bits and the split is the `fixed` crate's `I32F32`. Validation
 //! ([`crate::Config::validate`]) rejects, with a typed error, every configuration value that the
-//! format cannot hold or cannot resolve to 0.1 %.
+//! format cannot hold or cannot resolve to 1 %
+//! ([`crate::scalar::COEFFICIENT_MAX_RELATIVE_ROUNDING`]).
 //!
 //! **What "finite" means.** Fixed point has no NaN or infinity. Their place is taken by the two
 //! rails, `MIN` and `MAX`: [`Real::from_f64`] maps NaN and −∞ to `MIN` and +∞ (and every

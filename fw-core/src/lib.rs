@@ -76,6 +76,10 @@
 //!
 //! Panic-freedom of `validate` and `step` (`f32` and `Q32`) is checked at link time on
 //! Cortex-M0+, M3 and M4F by `boards/no-panic-check`.
+//!
+//! [`wire`] is the host↔firmware contract: the configuration blobs, the processor-in-the-loop
+//! records and the framed link, with their stable codes, shared by the simulator and the
+//! firmware.
 #![no_std]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 #![warn(missing_docs)]
