@@ -234,7 +234,8 @@ const _: () = assert!(core::mem::size_of::<AnyController>() <= FWC_CONTROLLER_SI
 const _: () = assert!(core::mem::align_of::<AnyController>() <= core::mem::align_of::<fwc_controller>());
 const _: () = assert!(core::mem::size_of::<fwc_controller>() == FWC_CONTROLLER_SIZE);
 
-// The C codes are fw-core's stable `ConfigErrorCode`s, negated (literal above for cbindgen).
+// The `FWC_E_*` values stay literals (cbindgen copies them into the header); checked here, at
+// compile time, to be fw-core's stable `ConfigErrorCode`s negated, which `error_of` returns.
 const _: () = {
     use ConfigErrorCode as C;
     let table = [
