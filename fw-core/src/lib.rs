@@ -76,13 +76,17 @@
 //!
 //! Panic-freedom of `validate` and `step` (`f32` and `Q32`) is checked at link time on
 //! Cortex-M0+, M3 and M4F by `boards/no-panic-check`.
+//!
+//! [`wire`] is the host↔firmware contract: the configuration blobs, the processor-in-the-loop
+//! records and the framed link, with their stable codes, shared by the simulator and the
+//! firmware.
 #![no_std]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 #![warn(missing_docs)]
 // Parallel per-joint arrays read clearest with an index.
 #![allow(clippy::needless_range_loop)]
 
-pub mod blob;
+mod codes;
 pub mod config;
 pub mod controller;
 pub mod error;
@@ -94,11 +98,15 @@ pub mod linalg;
 pub mod model;
 pub mod scalar;
 pub mod spring;
+mod validate;
+pub mod wire;
 
-pub use blob::BlobError;
-pub use config::{Assumption81, Config, ValidationReport};
-pub use controller::{Controller, JointMask, Limits, Measurement, Output, Reference};
-pub use error::{ConfigError, Fault, FaultCode, Field, PdBlock};
+/// The configuration blobs, at their former path: [`wire::blob`].
+pub use wire::blob;
+
+pub use config::{Assumption81, Config, Limits, ValidationReport};
+pub use controller::{Controller, JointMask, Measurement, Output, Reference};
+pub use error::{ConfigError, ConfigErrorCode, ConfigErrorParts, Fault, FaultCode, Field, PdBlock};
 pub use feedback::VelocityFeedbackSpec;
 pub use feedforward::{FeedforwardSpec, RMatrix};
 pub use fixed_point::{Q16, Q32, Sat};
@@ -106,6 +114,7 @@ pub use gravity::{GravityModel, GravitySpec, JointGravitySpec};
 pub use model::{ArmModel, ArmModelSpec};
 pub use scalar::{Dual, Real};
 pub use spring::{SpringLaw, SpringSpec};
+pub use wire::blob::BlobError;
 
 #[cfg(test)]
 extern crate std;
