@@ -1,6 +1,6 @@
 //! Prints the certificate table of the demo scenarios (exploration aid).
 use certificate::report;
-use host_sim::demo::run_variant;
+use host_sim::studies::demo::run_variant;
 use host_sim::scenario::FeedforwardName;
 
 fn main() {

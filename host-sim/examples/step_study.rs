@@ -4,7 +4,7 @@
 //! rtol 1e-10, over the first 0.5 s. Prints the largest link- and motor-angle differences.
 //! `cargo run --release -p host-sim --example step_study`
 
-use host_sim::demo;
+use host_sim::studies::demo;
 use host_sim::scenario::{FeedforwardName, Scenario};
 use plant::closed_loop::{self, Integrator, Timing};
 use plant::load::load_named;

@@ -24,13 +24,8 @@
 //! - [`fixed_point`]: the fixed-point controller against the `f32` one, on the same streams and
 //!   in closed loop.
 
-pub mod baseline;
-pub mod demo;
-pub mod exact_inverse;
+pub mod controllers;
 pub mod export;
-pub mod fixed_point;
 pub mod output;
-pub mod pil;
-pub mod qemu;
 pub mod scenario;
-pub mod sweep;
+pub mod studies;

@@ -1,6 +1,6 @@
 //! fw-core's controller in closed loop with host-sim's full plant, built from the shipped URDFs.
 
-use host_sim::demo;
+use host_sim::studies::demo;
 use host_sim::scenario::{FeedforwardName, Scenario};
 use plant::closed_loop::{self, Integrator, Sensors, Timing};
 use plant::load::load_named;

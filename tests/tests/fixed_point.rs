@@ -11,8 +11,8 @@
 //!   which two runs differ by a few µrad whatever the scalar (`f32` and `f64` do too), so the
 //!   closed-loop tolerance is absolute, not "closer to `f64` than `f32` is".
 
-use host_sim::demo;
-use host_sim::fixed_point;
+use host_sim::studies::demo;
+use host_sim::studies::fixed_point;
 use host_sim::scenario::{FeedforwardName, ScalarName, Scenario};
 
 const TORQUE_TOLERANCE_NM: f64 = 1e-6;

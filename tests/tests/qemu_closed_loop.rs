@@ -11,8 +11,8 @@
 use fw_core::wire::link::{self, Kind, LinkError, Rejection};
 use fw_core::wire::pil;
 use fw_core::{BlobError, Config, ConfigError, Controller, FeedforwardSpec, Field, PdBlock, RMatrix};
-use host_sim::demo::scenario_path;
-use host_sim::qemu::{Link, QemuController, QemuError, QemuExit, QemuOptions};
+use host_sim::studies::demo::scenario_path;
+use host_sim::controllers::qemu::{Link, QemuController, QemuError, QemuExit, QemuOptions};
 use host_sim::scenario::{ControllerSite, FeedforwardName, ScalarName, Scenario, ScenarioError};
 use plant::closed_loop::{self, Sensors, Stepper, Timing};
 use plant::load::load_named;

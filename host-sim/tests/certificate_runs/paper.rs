@@ -11,7 +11,7 @@ use certificate::error_system::{ErrorSystem, FeedforwardKind, christoffel_slices
 use certificate::lyapunov::{ErrorState, InitialV, PaperLyapunov};
 use certificate::paper;
 use fw_core::Config;
-use host_sim::demo;
+use host_sim::studies::demo;
 use host_sim::scenario::{FeedforwardName, Scenario};
 use nalgebra::{DMatrix, DVector};
 use plant::arm::{Arm, RotorMounting};

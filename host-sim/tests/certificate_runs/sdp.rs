@@ -8,7 +8,7 @@ use certificate::coordinates::Coordinates;
 use certificate::error_system::{Desired, ErrorSystem, FeedforwardKind, mass_matrix};
 use certificate::sdp::*;
 use fw_core::Config;
-use host_sim::demo;
+use host_sim::studies::demo;
 use host_sim::scenario::{FeedforwardName, Scenario};
 use nalgebra::{DMatrix, DVector};
 use plant::load::load_named;

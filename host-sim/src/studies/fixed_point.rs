@@ -10,7 +10,7 @@
 //! No Lagrange-stability certificate exists yet in host-sim (issue 6), so "under the same
 //! certificate" cannot be checked; the closed-loop error difference is what stands in for it.
 
-use crate::demo::scenario_path;
+use crate::studies::demo::scenario_path;
 use crate::scenario::{FeedforwardName, Scenario};
 use fw_core::{Config, Controller, Measurement, Q16, Q32, Real, Reference};
 use plant::closed_loop::{self, Sensors, TraceRow};

@@ -5,7 +5,7 @@
 //! `expected_q32.bin` holds the fixed-point (`Q32`) controller's outputs on the same ticks, for
 //! the FPU-less firmware (`boards/qemu-nofpu`).
 
-use crate::demo::scenario_path;
+use crate::studies::demo::scenario_path;
 use crate::output::write_atomic;
 use crate::scenario::{FeedforwardName, Scenario};
 use fw_core::wire::pil;

@@ -98,8 +98,8 @@ pub fn table(rows: &[DemoRow]) -> String {
 
 /// The certificate table of the demo rows: one line per coordinate system, plus what the
 /// certificate assumes; with a sweep, each line also gets its method's certified speed limit.
-pub fn certificate_table(rows: &[DemoRow], sweep: Option<&[crate::sweep::SweepRow]>) -> String {
-    use crate::sweep::{Method, certified_speed_limits};
+pub fn certificate_table(rows: &[DemoRow], sweep: Option<&[crate::studies::sweep::SweepRow]>) -> String {
+    use crate::studies::sweep::{Method, certified_speed_limits};
     let limits = sweep.map(|s| (certified_speed_limits(s, Method::Paper), certified_speed_limits(s, Method::Sdp)));
     let limit_of = |all: &[(String, String, Option<f64>)], scenario: &str, ff: &str| {
         all.iter()

@@ -1,7 +1,7 @@
 //! Scenarios: arm, controller, trajectory, duration, rates, sensors and integrator in one TOML
 //! file, and running one end to end.
 
-use crate::qemu::{Link, QemuController, QemuError, QemuOptions};
+use crate::controllers::qemu::{Link, QemuController, QemuError, QemuOptions};
 use fw_core::{Config, ConfigError, Controller, FeedforwardSpec, Limits, Q16, Q32, Real, VelocityFeedbackSpec};
 use plant::arm::Arm;
 use plant::closed_loop::{self, Integrator, RunError, Sensors, Summary, Timing, TraceRow};
@@ -68,10 +68,10 @@ pub enum FeedforwardName {
     /// FF8 with `R` the springs' linear part.
     Ff8,
     /// Not fw-core: the cascaded P → PI motor loop with gravity feedforward of today's drive
-    /// firmware ([`crate::baseline`]), tuned from the same `K_p`, `K_v`.
+    /// firmware ([`crate::controllers::cascaded`]), tuned from the same `K_p`, `K_v`.
     Cascaded,
     /// Not fw-core: FF1, the exact inverse for arms without gyroscopic coupling
-    /// ([`crate::exact_inverse`]), around fw-core's feedback — the sweep's reference.
+    /// ([`crate::controllers::ff1`]), around fw-core's feedback — the sweep's reference.
     Ff1,
 }
 
@@ -222,7 +222,7 @@ pub enum ScenarioError {
     /// fw-core rejected the controller configuration.
     Controller(ConfigError),
     /// FF1 cannot be built for this arm.
-    ExactInverse(crate::exact_inverse::ExactInverseError),
+    ExactInverse(crate::controllers::ff1::ExactInverseError),
     /// The run failed.
     Run(RunError),
     /// A certified run crossed its envelope (a bug in the certificate).
@@ -609,10 +609,10 @@ fn run_with<S: Real, const M: usize>(
     progress: impl FnMut(f64),
 ) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
     let run = if name == FeedforwardName::Cascaded {
-        let mut c = crate::baseline::Cascaded::<S, M>::from_config(config).map_err(ScenarioError::Controller)?;
+        let mut c = crate::controllers::cascaded::Cascaded::<S, M>::from_config(config).map_err(ScenarioError::Controller)?;
         closed_loop::run(plant, &mut c, trajectory, timing, sensors, progress)
     } else if name == FeedforwardName::Ff1 {
-        let mut c = crate::exact_inverse::ExactInverse::<S, M>::new(plant, config, trajectory)
+        let mut c = crate::controllers::ff1::ExactInverse::<S, M>::new(plant, config, trajectory)
             .map_err(ScenarioError::ExactInverse)?;
         closed_loop::run(plant, &mut c, trajectory, timing, sensors, progress)
     } else {

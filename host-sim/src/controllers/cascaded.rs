@@ -124,7 +124,7 @@ impl<S: Real, const M: usize> Stepper<M> for Cascaded<S, M> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo;
+    use crate::studies::demo;
     use crate::scenario::{FeedforwardName, Scenario};
     use plant::load::load_named;
 

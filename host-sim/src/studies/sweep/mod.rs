@@ -3,7 +3,7 @@
 //! `i mod N + 1`) so a batch scheduler's job array can spread a big sweep, then merged
 //! (`host-sim sweep-merge`) into one CSV, plots and the certified speed limits.
 
-use crate::demo;
+use crate::studies::demo;
 use crate::scenario::{FeedforwardName, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -1,8 +1,8 @@
 //! `host-sim`: closed-loop runs of fw-core on simulated elastic-joint arms.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use host_sim::demo::{self, DemoRow};
-use host_sim::qemu::{Link, QemuOptions};
+use host_sim::studies::demo::{self, DemoRow};
+use host_sim::controllers::qemu::{Link, QemuOptions};
 use host_sim::scenario::{ControllerSite, FeedforwardName, Scenario};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -39,7 +39,7 @@ enum Command {
         sdp: bool,
         /// This job's shard, K/N.
         #[arg(long, default_value = "1/1")]
-        shard: host_sim::sweep::Shard,
+        shard: host_sim::studies::sweep::Shard,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -183,36 +183,36 @@ fn parse_controller(name: &str) -> Result<FeedforwardName, String> {
 /// Run a sweep's points with a progress bar, write this shard's CSV, and for the whole sweep
 /// also merge it (plots, summary). Returns the rows.
 fn run_sweep(
-    points: Vec<host_sim::sweep::SweepPoint>,
-    shard: host_sim::sweep::Shard,
+    points: Vec<host_sim::studies::sweep::SweepPoint>,
+    shard: host_sim::studies::sweep::Shard,
     sdp: bool,
     out: &Path,
-) -> Result<Vec<host_sim::sweep::SweepRow>, Box<dyn std::error::Error>> {
+) -> Result<Vec<host_sim::studies::sweep::SweepRow>, Box<dyn std::error::Error>> {
     let points = shard.select(points);
     let pb = bar(points.len() as u64, format!("sweep {}/{}", shard.index, shard.count));
-    let result = host_sim::sweep::run(&points, sdp, || pb.inc(1))?;
+    let result = host_sim::studies::sweep::run(&points, sdp, || pb.inc(1))?;
     pb.finish_and_clear();
     for s in &result.skipped {
         eprintln!("skipped {s}");
     }
     std::fs::create_dir_all(out)?;
     let file = out.join(format!("sweep-{}-of-{}.csv", shard.index, shard.count));
-    host_sim::sweep::write_csv(&result.rows, &file)?;
+    host_sim::studies::sweep::write_csv(&result.rows, &file)?;
     println!("{} points -> {}", result.rows.len(), file.display());
-    if shard == host_sim::sweep::Shard::ALL {
+    if shard == host_sim::studies::sweep::Shard::ALL {
         merge_sweep(out, &[file])?;
     }
     Ok(result.rows)
 }
 
 fn merge_sweep(out: &Path, files: &[PathBuf]) -> Result<(), Box<dyn std::error::Error>> {
-    let rows = host_sim::sweep::merge(files)?;
+    let rows = host_sim::studies::sweep::merge(files)?;
     std::fs::create_dir_all(out)?;
-    host_sim::sweep::write_csv(&rows, &out.join("sweep.csv"))?;
-    host_sim::sweep::write_plots(&rows, out)?;
-    let md = host_sim::sweep::summary_markdown(&rows)
+    host_sim::studies::sweep::write_csv(&rows, &out.join("sweep.csv"))?;
+    host_sim::studies::sweep::write_plots(&rows, out)?;
+    let md = host_sim::studies::sweep::summary_markdown(&rows)
         + "\n## Tables 1–2, measured\n"
-        + &host_sim::sweep::tables_markdown(&rows);
+        + &host_sim::studies::sweep::tables_markdown(&rows);
     host_sim::output::write_atomic(&out.join("summary.md"), md.as_bytes())?;
     print!("{md}");
     Ok(())
@@ -226,7 +226,7 @@ fn main() -> ExitCode {
                 .iter()
                 .map(|c| parse_controller(c).map_err(|e| format!("--controllers: {e}")))
                 .collect::<Result<Vec<_>, _>>()?;
-            run_sweep(host_sim::sweep::points(&scenarios, &controllers, &speeds, &gravity), shard, sdp, &out)?;
+            run_sweep(host_sim::studies::sweep::points(&scenarios, &controllers, &speeds, &gravity), shard, sdp, &out)?;
             Ok(())
         })(),
         Command::SweepMerge { out, files } => merge_sweep(&out, &files),
@@ -271,9 +271,9 @@ fn main() -> ExitCode {
                 let scenarios = DEFAULT_SWEEP_SCENARIOS.map(String::from);
                 let controllers =
                     DEFAULT_SWEEP_CONTROLLERS.map(parse_controller).into_iter().collect::<Result<Vec<_>, _>>()?;
-                let points = host_sim::sweep::points(&scenarios, &controllers, &DEFAULT_SWEEP_SPEEDS, &[1.0]);
+                let points = host_sim::studies::sweep::points(&scenarios, &controllers, &DEFAULT_SWEEP_SPEEDS, &[1.0]);
                 println!("\nSpeed sweep ({} points; plots, CSV and summary.md in {})", points.len(), dir.display());
-                Some(run_sweep(points, host_sim::sweep::Shard::ALL, sdp, &dir)?)
+                Some(run_sweep(points, host_sim::studies::sweep::Shard::ALL, sdp, &dir)?)
             };
             println!("\nfw-core f32 controller on the full elastic-joint plant, speed x{speed}");
             print!("{}", demo::table(&rows));
@@ -313,15 +313,15 @@ fn main() -> ExitCode {
                 for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
                     for sc in &scalars {
                         eprintln!("fixed-point: {name} {ff:?} {sc}");
-                        cases.push(host_sim::fixed_point::case(name, ff, sc, duration, random_ticks)?);
+                        cases.push(host_sim::studies::fixed_point::case(name, ff, sc, duration, random_ticks)?);
                     }
                 }
             }
-            print!("{}", host_sim::fixed_point::table(&cases));
+            print!("{}", host_sim::studies::fixed_point::table(&cases));
             Ok(())
         })(),
         Command::PilStreams { out, duration } => (|| {
-            for (case, ticks) in host_sim::pil::write_streams(&out, duration)? {
+            for (case, ticks) in host_sim::studies::pil_streams::write_streams(&out, duration)? {
                 println!("{case} {ticks}");
             }
             Ok(())
