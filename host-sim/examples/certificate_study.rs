@@ -1,7 +1,7 @@
 //! Prints the certificate table of the demo scenarios (exploration aid).
 use certificate::report;
-use host_sim::studies::demo::run_variant;
-use host_sim::scenario::FeedforwardName;
+use host_sim::controllers::ControllerKind;
+use host_sim::scenario::run_variant;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -9,7 +9,7 @@ fn main() {
         if args.len() > 1 { args[1..].iter().map(|s| s.as_str()).collect() } else { vec!["spong1", "planar2"] };
     print!("{}", report::header());
     for name in names {
-        for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+        for ff in [ControllerKind::Rigid, ControllerKind::Ff7, ControllerKind::Ff8] {
             let t = std::time::Instant::now();
             let run = run_variant(name, ff, 1.0, |_| {}).expect("run");
             match &run.certificate {

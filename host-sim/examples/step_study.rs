@@ -4,23 +4,20 @@
 //! rtol 1e-10, over the first 0.5 s. Prints the largest link- and motor-angle differences.
 //! `cargo run --release -p host-sim --example step_study`
 
-use host_sim::studies::demo;
-use host_sim::scenario::{FeedforwardName, Scenario};
+use host_sim::controllers::ControllerKind;
+use host_sim::scenario::{Experiment, Scenario, scenario_path};
 use plant::closed_loop::{self, Integrator, Timing};
 use plant::load::load_named;
-use plant::plant::Plant;
 
 fn study<const M: usize>(name: &str) {
-    let path = demo::scenario_path(name);
-    let mut s = Scenario::from_file(&path).unwrap();
-    s.controller.feedforward = FeedforwardName::Ff7;
+    let mut s = Scenario::from_file(&scenario_path(name)).unwrap();
+    s.controller.kind = ControllerKind::Ff7;
     let arm = load_named(&s.arm).unwrap();
-    let (config, trajectory, timing, mut sensors) = s.build::<M>(&arm, &path).unwrap();
+    let Experiment { plant, config, trajectory, timing, mut sensors, .. } = s.build::<M>(&arm).unwrap();
     sensors.quantize = true;
     sensors.angle_noise_rad = 1e-5;
     sensors.velocity_noise_rad_per_s = 0.05;
     sensors.delay_samples = 0;
-    let plant = Plant::<M>::new(&arm).unwrap();
     let run = |integrator| {
         let mut c: fw_core::Controller<f64, M> = config.validate().unwrap();
         let t = Timing { duration_s: 0.5, integrator, ..timing };

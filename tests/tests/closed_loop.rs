@@ -1,10 +1,9 @@
 //! fw-core's controller in closed loop with host-sim's full plant, built from the shipped URDFs.
 
-use host_sim::studies::demo;
-use host_sim::scenario::{FeedforwardName, Scenario};
+use host_sim::controllers::ControllerKind;
+use host_sim::scenario::{Experiment, SCENARIOS_DIR, ScalarName, Scenario, run_variant, scenario_path};
 use plant::closed_loop::{self, Integrator, Sensors, Timing};
 use plant::load::load_named;
-use plant::plant::Plant;
 
 fn max(v: &[f64]) -> f64 {
     v.iter().copied().fold(0.0, f64::max)
@@ -13,8 +12,8 @@ fn max(v: &[f64]) -> f64 {
 #[test]
 fn ff7_and_ff8_remove_the_static_error_the_rigid_baseline_leaves() {
     for arm in ["spong1", "planar2"] {
-        let run = |ff| demo::run_variant(arm, ff, 1.0, |_| {}).unwrap().summary;
-        let (rigid, ff7, ff8) = (run(FeedforwardName::Rigid), run(FeedforwardName::Ff7), run(FeedforwardName::Ff8));
+        let run = |ff| run_variant(arm, ff, 1.0, |_| {}).unwrap().summary;
+        let (rigid, ff7, ff8) = (run(ControllerKind::Rigid), run(ControllerKind::Ff7), run(ControllerKind::Ff8));
         // At rest FF7/FF8 compensate gravity and spring exactly: the final error converges to 0.
         // The rigid reference leaves the spring's gravity deflection plus the PD's static
         // offset g/(N² K_p) (≈ 1.3 mrad on spong1).
@@ -36,7 +35,7 @@ fn tracking_error_grows_with_trajectory_speed() {
     let errors: Vec<f64> = [0.5, 1.0, 2.0]
         .iter()
         .map(|&speed| {
-            max(&demo::run_variant("spong1", FeedforwardName::Ff7, speed, |_| {}).unwrap().summary.max_link_error_rad)
+            max(&run_variant("spong1", ControllerKind::Ff7, speed, |_| {}).unwrap().summary.max_link_error_rad)
         })
         .collect();
     assert!(errors[0] < errors[1] && errors[1] < errors[2], "{errors:?}");
@@ -47,31 +46,27 @@ fn tracking_error_grows_with_trajectory_speed() {
 
 #[test]
 fn f32_and_f64_controllers_give_the_same_closed_loop() {
-    let path = demo::scenario_path("planar2");
+    let path = scenario_path("planar2");
     let mut s = Scenario::from_file(&path).unwrap();
-    s.controller.feedforward = FeedforwardName::Ff8;
+    s.controller.kind = ControllerKind::Ff8;
     s.duration_s = Some(1.5);
     let arm = s.load_arm(path.parent().unwrap()).unwrap();
-    let a = s.run(&arm, &path, |_| {}).unwrap();
-    s.controller.scalar = host_sim::scenario::ScalarName::F64;
-    let b = s.run(&arm, &path, |_| {}).unwrap();
-    let worst = a
-        .trace
-        .iter()
-        .zip(&b.trace)
-        .flat_map(|(x, y)| (0..2).map(move |j| (x[3 + j] - y[3 + j]).abs()))
+    let a = s.run(&arm, |_| {}).unwrap();
+    s.controller.scalar = ScalarName::F64;
+    let b = s.run(&arm, |_| {}).unwrap();
+    let worst = (0..a.trace.len().min(b.trace.len()))
+        .flat_map(|k| (0..2).map(move |j| (k, j)))
+        .map(|(k, j)| (a.trace.link_angle_rad(k, j) - b.trace.link_angle_rad(k, j)).abs())
         .fold(0.0, f64::max);
     assert!(worst < 5e-6, "closed-loop link angle difference f32 vs f64: {worst:e} rad");
 }
 
 #[test]
 fn quantized_noisy_delayed_sensors_keep_the_loop_stable() {
-    let path = demo::scenario_path("planar2");
-    let s = Scenario::from_file(&path).unwrap();
+    let s = Scenario::from_file(&scenario_path("planar2")).unwrap();
     let arm = load_named("planar2").unwrap();
-    let (config, trajectory, mut timing, _) = s.build::<2>(&arm, &path).unwrap();
+    let Experiment { plant, config, trajectory, mut timing, .. } = s.build::<2>(&arm).unwrap();
     timing.duration_s = 2.5;
-    let plant = Plant::<2>::new(&arm).unwrap();
     let run = |sensors: Sensors| {
         let mut c: fw_core::Controller<f32, 2> = config.validate().unwrap();
         closed_loop::run(&plant, &mut c, &trajectory, &timing, &sensors, |_| {}).unwrap().1
@@ -96,14 +91,12 @@ fn rk4_at_the_shipped_substeps_matches_the_adaptive_reference() {
     // The step each arm needs: the scenarios' RK4 substeps against Dormand–Prince at rtol 1e-10
     // over the first 0.3 s of the closed loop (FF7, f64 controller so only the plant differs).
     for name in ["spong1", "planar2", "puma6"] {
-        let path = demo::scenario_path(name);
-        let s = Scenario::from_file(&path).unwrap();
+        let s = Scenario::from_file(&scenario_path(name)).unwrap();
         let arm = load_named(name).unwrap();
         macro_rules! check {
             ($m:literal) => {{
-                let (config, trajectory, mut timing, sensors) = s.build::<$m>(&arm, &path).unwrap();
+                let Experiment { plant, config, trajectory, mut timing, sensors, .. } = s.build::<$m>(&arm).unwrap();
                 timing.duration_s = 0.3;
-                let plant = Plant::<$m>::new(&arm).unwrap();
                 let mut c1: fw_core::Controller<f64, $m> = config.validate().unwrap();
                 let (fixed, _) = closed_loop::run(&plant, &mut c1, &trajectory, &timing, &sensors, |_| {}).unwrap();
                 let mut c2: fw_core::Controller<f64, $m> = config.validate().unwrap();
@@ -154,26 +147,26 @@ fn firmware_arm_models_are_the_exported_current_ones() {
 
 #[test]
 fn every_shipped_scenario_builds_and_runs_briefly() {
-    for entry in std::fs::read_dir(demo::SCENARIOS_DIR).unwrap() {
+    for entry in std::fs::read_dir(SCENARIOS_DIR).unwrap() {
         let path = entry.unwrap().path();
         let mut s = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
         s.duration_s = Some(0.05);
         let arm = s.load_arm(path.parent().unwrap()).unwrap();
-        let run = s.run(&arm, &path, |_| {}).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let run = s.run(&arm, |_| {}).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert!(run.summary.first_fault.is_none(), "{}", path.display());
     }
 }
 
 #[test]
 fn link_sensors_are_optional_for_ff7_and_required_for_ff8() {
-    let path = demo::scenario_path("planar2");
+    let path = scenario_path("planar2");
     let mut s = Scenario::from_file(&path).unwrap();
     s.duration_s = Some(0.2);
     s.sensors.link_sensors = false;
     let arm = s.load_arm(path.parent().unwrap()).unwrap();
-    let run = s.run(&arm, &path, |_| {}).unwrap();
+    let run = s.run(&arm, |_| {}).unwrap();
     assert!(run.summary.first_fault.is_none());
-    s.controller.feedforward = FeedforwardName::Ff8;
-    let e = s.run(&arm, &path, |_| {}).unwrap_err().to_string();
+    s.controller.kind = ControllerKind::Ff8;
+    let e = s.run(&arm, |_| {}).unwrap_err().to_string();
     assert!(e.contains("link_sensors"), "{e}");
 }

@@ -11,9 +11,9 @@
 //!   which two runs differ by a few µrad whatever the scalar (`f32` and `f64` do too), so the
 //!   closed-loop tolerance is absolute, not "closer to `f64` than `f32` is".
 
-use host_sim::studies::demo;
+use host_sim::controllers::ControllerKind;
+use host_sim::scenario::{ScalarName, Scenario, scenario_path};
 use host_sim::studies::fixed_point;
-use host_sim::scenario::{FeedforwardName, ScalarName, Scenario};
 
 const TORQUE_TOLERANCE_NM: f64 = 1e-6;
 const LINK_ERROR_TOLERANCE_RAD: f64 = 1e-5;
@@ -21,8 +21,8 @@ const LINK_ERROR_TOLERANCE_RAD: f64 = 1e-5;
 #[test]
 fn q32_controller_matches_f32_on_the_same_streams_and_in_closed_loop() {
     for name in ["spong1", "planar2", "puma6"] {
-        for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
-            let c = fixed_point::case(name, ff, "i32f32", Some(1.5), 3000).unwrap();
+        for ff in [ControllerKind::Ff7, ControllerKind::Ff8] {
+            let c = fixed_point::case(name, ff, ScalarName::I32F32, Some(1.5), 3000).unwrap();
             let what = format!("{name} {ff:?}: {c:#?}");
             for s in [&c.random, &c.closed_loop_streams] {
                 assert!(s.ticks >= 3000, "{what}");
@@ -40,22 +40,20 @@ fn q32_controller_matches_f32_on_the_same_streams_and_in_closed_loop() {
 
 #[test]
 fn scenario_files_select_the_fixed_point_scalars() {
-    let path = demo::scenario_path("planar2");
+    let path = scenario_path("planar2");
     let text = std::fs::read_to_string(&path).unwrap().replace("scalar = \"f32\"", "scalar = \"i32f32\"");
     let mut s: Scenario = toml::from_str(&text).unwrap();
     assert_eq!(s.controller.scalar, ScalarName::I32F32);
     s.duration_s = Some(0.3);
     let arm = s.load_arm(path.parent().unwrap()).unwrap();
-    let fixed = s.run(&arm, &path, |_| {}).unwrap();
+    let fixed = s.run(&arm, |_| {}).unwrap();
     s.controller.scalar = ScalarName::F32;
-    let float = s.run(&arm, &path, |_| {}).unwrap();
+    let float = s.run(&arm, |_| {}).unwrap();
     assert!(fixed.summary.first_fault.is_none());
-    // Link angles (columns 3, 4) agree to far below the tracking error.
-    let worst = fixed
-        .trace
-        .iter()
-        .zip(&float.trace)
-        .flat_map(|(a, b)| (3..5).map(move |j| (a[j] - b[j]).abs()))
+    // Link angles (both joints) agree to far below the tracking error.
+    let worst = (0..fixed.trace.len().min(float.trace.len()))
+        .flat_map(|k| (0..2).map(move |j| (k, j)))
+        .map(|(k, j)| (fixed.trace.link_angle_rad(k, j) - float.trace.link_angle_rad(k, j)).abs())
         .fold(0.0, f64::max);
     assert!(worst < LINK_ERROR_TOLERANCE_RAD, "{worst:e}");
     let text = text.replace("scalar = \"i32f32\"", "scalar = \"i16f16\"");

@@ -11,9 +11,10 @@
 use fw_core::wire::link::{self, Kind, LinkError, Rejection};
 use fw_core::wire::pil;
 use fw_core::{BlobError, Config, ConfigError, Controller, FeedforwardSpec, Field, PdBlock, RMatrix};
-use host_sim::studies::demo::scenario_path;
+use host_sim::controllers::ControllerKind;
 use host_sim::controllers::qemu::{Link, QemuController, QemuError, QemuExit, QemuOptions};
-use host_sim::scenario::{ControllerSite, FeedforwardName, ScalarName, Scenario, ScenarioError};
+use host_sim::scenario::{ControllerSite, Experiment, FieldError, ScalarName, Scenario, ScenarioError, scenario_path};
+use host_sim::trace::{Column, Group};
 use plant::closed_loop::{self, Sensors, Stepper, Timing};
 use plant::load::load_named;
 use plant::plant::Plant;
@@ -33,20 +34,20 @@ fn options(link: Link) -> QemuOptions {
 /// smooth) and `duration_s`.
 fn case<const M: usize>(
     arm: &str,
-    ff: FeedforwardName,
+    ff: ControllerKind,
     duration_s: f64,
 ) -> (Plant<M>, Config<M>, Trajectory<M>, Timing, Sensors) {
     let path = scenario_path(arm);
     let mut s = Scenario::from_file(&path).unwrap();
-    s.controller.feedforward = ff;
+    s.controller.kind = ff;
     s.sensors.quantize = true;
     s.sensors.angle_noise_rad = 1e-5;
     s.sensors.velocity_noise_rad_per_s = 0.05;
     s.sensors.delay_samples = 1;
     let arm = load_named(arm).unwrap();
-    let (config, trajectory, mut timing, sensors) = s.build::<M>(&arm, &path).unwrap();
+    let Experiment { plant, config, trajectory, mut timing, sensors, .. } = s.build::<M>(&arm).unwrap();
     timing.duration_s = duration_s;
-    (Plant::new(&arm).unwrap(), config, trajectory, timing, sensors)
+    (plant, config, trajectory, timing, sensors)
 }
 
 /// Every output record and trace row of a run, and the loop's ticks per second.
@@ -79,7 +80,7 @@ where
 
 /// The firmware's run equals the in-process one: every output (u, u_ff, θ_md, θ̇_md, masks,
 /// fault) byte for byte, and so every plant state of the trace.
-fn assert_identical<const M: usize>(arm: &str, ff: FeedforwardName, duration_s: f64, link: Link) {
+fn assert_identical<const M: usize>(arm: &str, ff: ControllerKind, duration_s: f64, link: Link) {
     let setup = case::<M>(arm, ff, duration_s);
     let mut host: Controller<f32, M> = setup.1.validate().unwrap();
     let (want, want_trace, _) = record(&mut host, &setup);
@@ -113,28 +114,28 @@ fn assert_identical<const M: usize>(arm: &str, ff: FeedforwardName, duration_s: 
 #[test]
 #[ignore = "needs qemu-system-arm and the closed_loop firmware: cargo xtask test runs it"]
 fn spong1_through_the_firmware_equals_the_in_process_run() {
-    assert_identical::<1>("spong1", FeedforwardName::Ff7, 0.3, Link::Pipe);
-    assert_identical::<1>("spong1", FeedforwardName::Ff8, 0.3, Link::Pipe);
+    assert_identical::<1>("spong1", ControllerKind::Ff7, 0.3, Link::Pipe);
+    assert_identical::<1>("spong1", ControllerKind::Ff8, 0.3, Link::Pipe);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and the closed_loop firmware: cargo xtask test runs it"]
 fn multi_joint_arms_through_the_firmware_equal_the_in_process_run() {
-    assert_identical::<2>("planar2", FeedforwardName::Ff8, 0.3, Link::Pipe);
-    assert_identical::<6>("puma6", FeedforwardName::Ff7, 0.2, Link::Pipe);
+    assert_identical::<2>("planar2", ControllerKind::Ff8, 0.3, Link::Pipe);
+    assert_identical::<6>("puma6", ControllerKind::Ff7, 0.2, Link::Pipe);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and the closed_loop firmware: cargo xtask test runs it"]
 fn the_uart_link_gives_the_same_trace() {
-    assert_identical::<1>("spong1", FeedforwardName::Ff7, 0.05, Link::Uart);
-    assert_identical::<2>("planar2", FeedforwardName::Ff8, 0.01, Link::Uart);
+    assert_identical::<1>("spong1", ControllerKind::Ff7, 0.05, Link::Uart);
+    assert_identical::<2>("planar2", ControllerKind::Ff8, 0.01, Link::Uart);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and the closed_loop firmware: cargo xtask test runs it"]
 fn configurations_invalid_on_the_target_return_the_validation_error() {
-    let (_, good, ..) = case::<2>("planar2", FeedforwardName::Ff8, 0.01);
+    let (_, good, ..) = case::<2>("planar2", ControllerKind::Ff8, 0.01);
     let spring_r = RMatrix::spring_linear_part(&good.model.validate().unwrap());
     let mut negative_gain = good;
     negative_gain.position_gain_nm_per_rad[1] = -0.5;
@@ -185,7 +186,7 @@ fn configurations_invalid_on_the_target_return_the_validation_error() {
 #[test]
 #[ignore = "needs qemu-system-arm and the closed_loop firmware: cargo xtask test runs it"]
 fn corrupt_blobs_and_frames_come_back_as_typed_errors() {
-    let (_, config, ..) = case::<1>("spong1", FeedforwardName::Ff7, 0.01);
+    let (_, config, ..) = case::<1>("spong1", ControllerKind::Ff7, 0.01);
     let mut qemu = QemuController::<1>::launch(&options(Link::Pipe)).unwrap();
     let frame = |kind: Kind, payload: &[u8]| {
         let mut out = vec![0u8; link::MAX_FRAME];
@@ -200,15 +201,15 @@ fn corrupt_blobs_and_frames_come_back_as_typed_errors() {
     // A tick before any configuration.
     assert_eq!(qemu.step(&m, &r), Err(QemuError::FirmwareLinkError(LinkError::NotConfigured)));
     // Configuration blobs: one byte flipped (blob CRC), another joint count, one not built in.
-    let mut blob = vec![0u8; fw_core::blob::config_blob_len(1)];
+    let mut blob = vec![0u8; fw_core::wire::blob::config_blob_len(1)];
     config.to_blob(&mut blob).unwrap();
     let mut flipped = blob.clone();
     flipped[60] ^= 0x08;
     assert_eq!(qemu.send_config_blob(&flipped), Err(QemuError::Rejected(Rejection::Blob(BlobError::ChecksumMismatch))));
     let rrr3_path = scenario_path("rrr3");
     let rrr3_scenario = Scenario::from_file(&rrr3_path).unwrap();
-    let (rrr3, ..) = rrr3_scenario.build::<3>(&load_named("rrr3").unwrap(), &rrr3_path).unwrap();
-    let mut blob3 = vec![0u8; fw_core::blob::config_blob_len(3)];
+    let rrr3 = rrr3_scenario.build::<3>(&load_named("rrr3").unwrap()).unwrap().config;
+    let mut blob3 = vec![0u8; fw_core::wire::blob::config_blob_len(3)];
     rrr3.to_blob(&mut blob3).unwrap();
     assert_eq!(qemu.send_config_blob(&blob3), Err(QemuError::Rejected(Rejection::JointCountNotBuilt { joints: 3 })));
     assert_eq!(
@@ -227,7 +228,7 @@ fn corrupt_blobs_and_frames_come_back_as_typed_errors() {
     let mut unknown = frame(Kind::Tick, &tick);
     unknown[2] = b'?';
     let body_end = unknown.len() - 4;
-    let crc = fw_core::blob::crc32(&unknown[2..body_end]);
+    let crc = fw_core::wire::blob::crc32(&unknown[2..body_end]);
     unknown[body_end..].copy_from_slice(&crc.to_le_bytes());
     qemu.send_raw(&unknown).unwrap();
     assert_eq!(qemu.expect(Kind::Output), Err(QemuError::FirmwareLinkError(LinkError::UnknownKind)));
@@ -275,19 +276,19 @@ fn a_scenario_run_on_qemu_equals_the_in_process_run() {
     s.duration_s = Some(0.2);
     let arm = s.load_arm(path.parent().unwrap()).unwrap();
     let site = ControllerSite::Qemu { firmware: firmware(), link: Link::Pipe };
-    let on_target = s.run_on(&arm, &path, &site, |_| {}).unwrap();
-    let in_process = s.run(&arm, &path, |_| {}).unwrap();
-    let c = on_target.compare(&in_process);
+    let on_target = s.run_on(&arm, &site, |_| {}).unwrap();
+    let in_process = s.run(&arm, |_| {}).unwrap();
+    let c = on_target.trace.compare(&in_process.trace);
     assert!(c.identical(), "{c:?}");
     assert_eq!((c.rows, c.max_torque_difference_nm), (2000, 0.0));
     // The comparison itself sees a one-ulp change in one torque.
-    let mut tampered = on_target.clone();
-    let u = tampered.columns.iter().position(|n| n.starts_with("torque_nm.")).unwrap();
-    tampered.trace[1234][u] = f64::from_bits(tampered.trace[1234][u].to_bits() + 1);
-    let c = tampered.compare(&in_process);
+    let mut tampered = on_target.trace.clone();
+    let u = Column::Joint(Group::Torque, 0);
+    tampered.set(1234, u, f64::from_bits(tampered.get(1234, u).to_bits() + 1));
+    let c = tampered.compare(&in_process.trace);
     assert_eq!(c.first_difference_row, Some(1234));
     assert!(!c.identical() && c.max_torque_difference_nm > 0.0);
     // The firmware runs f32 only.
     s.controller.scalar = ScalarName::F64;
-    assert!(matches!(s.run_on(&arm, &path, &site, |_| {}), Err(ScenarioError::File { .. })));
+    assert!(matches!(s.run_on(&arm, &site, |_| {}), Err(ScenarioError::Field(FieldError::FirmwareNeedsF32))));
 }

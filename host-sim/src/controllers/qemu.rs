@@ -1,6 +1,6 @@
 //! The firmware as the controller: `boards/qemu-m4f`'s `closed_loop` binary on QEMU's
 //! `mps2-an386` (Cortex-M4F), stepped in lock-step with the plant over
-//! [`fw_core::wire::link`] frames. The configuration is sent as a [`fw_core::blob`] and validated
+//! [`fw_core::wire::link`] frames. The configuration is sent as a [`fw_core::wire::blob`] and validated
 //! on the target; each tick sends the measurement + reference the in-process controller would
 //! see and waits for the firmware's output, so a run through QEMU must equal the in-process
 //! `f32` run bit for bit.
@@ -23,8 +23,8 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// The byte stream between host and firmware.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The byte stream between host and firmware (`host-sim run --link pipe|uart`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Link {
     /// Two named pipes in a temporary directory (QEMU's working directory), semihosting file I/O.
     #[default]
@@ -287,10 +287,10 @@ impl<const M: usize> QemuController<M> {
         }
     }
 
-    /// Send `config` as a [`fw_core::blob`] and wait until the target has decoded and
+    /// Send `config` as a [`fw_core::wire::blob`] and wait until the target has decoded and
     /// validated it (a refusal is [`QemuError::Rejected`] with the target's error).
     pub fn configure(&mut self, config: &Config<M>) -> Result<(), QemuError> {
-        let mut blob = vec![0u8; fw_core::blob::config_blob_len(M)];
+        let mut blob = vec![0u8; fw_core::wire::blob::config_blob_len(M)];
         config.to_blob(&mut blob).map_err(QemuError::Encode)?;
         self.send_config_blob(&blob)
     }

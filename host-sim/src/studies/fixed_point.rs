@@ -7,16 +7,44 @@
 //! - **Closed loop.** The fixed-point controller drives the plant itself; reported: max and RMS
 //!   over time of `|e_fixed(t) − e_f32(t)|`, `e = θ_l − θ_ld` per joint, and both runs' max `|e|`.
 //!
-//! No Lagrange-stability certificate exists yet in host-sim (issue 6), so "under the same
-//! certificate" cannot be checked; the closed-loop error difference is what stands in for it.
+//! The Section 8 certificate is checked along `Q32` runs like along any other (a scenario with
+//! `controller.scalar = "i32f32"` runs and is certified as the `f32` one is); this study measures
+//! how far the fixed-point controller's torques and tracking errors are from the `f32` ones.
 
-use crate::studies::demo::scenario_path;
-use crate::scenario::{FeedforwardName, Scenario};
-use fw_core::{Config, Controller, Measurement, Q16, Q32, Real, Reference};
-use plant::closed_loop::{self, Sensors, TraceRow};
-use plant::load::load_named;
-use plant::plant::Plant;
+use crate::controllers::ControllerKind;
+use crate::scenario::{Experiment, ScalarName, Scenario, ScenarioError, scenario_path};
+use fw_core::{Config, ConfigError, Controller, Measurement, Q16, Q32, Real, Reference};
+use plant::closed_loop::{self, RunError, Sensors, TraceRow};
+use plant::load::{LoadError, load_named};
 use rand::{RngExt, SeedableRng};
+
+/// Why a fixed-point case could not be measured.
+#[derive(Debug, thiserror::Error)]
+pub enum FixedPointError {
+    /// The scenario (file, fields, plant).
+    #[error("{0}")]
+    Scenario(ScenarioError),
+    /// The arm.
+    #[error("{0}")]
+    Arm(LoadError),
+    /// fw-core rejected the configuration.
+    #[error("{0}")]
+    Controller(ConfigError),
+    /// A closed loop failed.
+    #[error("{0}")]
+    Run(RunError),
+    /// Not a fixed-point scalar.
+    #[error("scalar {0}: expected i32f32 or i16f16")]
+    NotFixedPoint(ScalarName),
+    /// An arm outside fw-core's 1 to 7 joints.
+    #[error("{scenario}: {joints} joints: 1 to 7 supported")]
+    JointCount {
+        /// The scenario.
+        scenario: String,
+        /// Its arm's joints.
+        joints: usize,
+    },
+}
 
 /// Max and RMS of a difference over all ticks and joints.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -72,15 +100,15 @@ pub struct ClosedLoopComparison {
     pub fixed_fault: Option<(f64, u8, u8)>,
 }
 
-/// Every figure of one scenario × feedforward × fixed-point scalar.
+/// Every figure of one scenario × controller × fixed-point scalar.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Case {
     /// Scenario (shipped arm) name.
     pub scenario: String,
-    /// Feedforward.
-    pub feedforward: FeedforwardName,
+    /// Controller.
+    pub controller: ControllerKind,
     /// `i32f32` or `i16f16`.
-    pub scalar: &'static str,
+    pub scalar: ScalarName,
     /// Random streams inside the limits.
     pub random: StreamComparison,
     /// The `f32` closed loop's streams.
@@ -92,8 +120,8 @@ pub struct Case {
 type Stream<const M: usize> = Vec<(Measurement<f64, M>, Reference<f64, M>)>;
 
 /// Torques of a fresh controller of scalar `S` on `stream` (inputs converted from `f64`).
-fn replay<S: Real, const M: usize>(config: &Config<M>, stream: &Stream<M>) -> Result<Vec<[f64; M]>, String> {
-    let mut c: Controller<S, M> = config.validate().map_err(|e| format!("{e}"))?;
+fn replay<S: Real, const M: usize>(config: &Config<M>, stream: &Stream<M>) -> Result<Vec<[f64; M]>, FixedPointError> {
+    let mut c: Controller<S, M> = config.validate().map_err(FixedPointError::Controller)?;
     let cv = |v: &[f64; M]| v.map(S::from_f64);
     Ok(stream
         .iter()
@@ -120,7 +148,7 @@ fn flat<const M: usize>(a: &[[f64; M]], b: &[[f64; M]]) -> impl Iterator<Item = 
 fn compare_streams<S: Real, const M: usize>(
     config: &Config<M>,
     stream: &Stream<M>,
-) -> Result<StreamComparison, String> {
+) -> Result<StreamComparison, FixedPointError> {
     let (uf, u32_, u64_) =
         (replay::<S, M>(config, stream)?, replay::<f32, M>(config, stream)?, replay::<f64, M>(config, stream)?);
     Ok(StreamComparison {
@@ -165,25 +193,22 @@ pub fn realistic_sensors(base: Sensors) -> Sensors {
     Sensors { quantize: true, angle_noise_rad: 1e-5, velocity_noise_rad_per_s: 0.05, delay_samples: 1, ..base }
 }
 
+/// The closed loop of `experiment` (its duration replaced by `duration_s` if given) with a
+/// fresh controller of scalar `S` and [`realistic_sensors`].
 fn closed_loop_run<S: Real, const M: usize>(
-    s: &Scenario,
+    experiment: &Experiment<M>,
     duration_s: Option<f64>,
-) -> Result<(Config<M>, Vec<TraceRow<M>>, closed_loop::Summary, Stream<M>), String> {
-    let path = scenario_path(&s.arm);
-    let arm = load_named(&s.arm).map_err(|e| e.to_string())?;
-    let (config, trajectory, mut timing, sensors) = s.build::<M>(&arm, &path).map_err(|e| e.to_string())?;
-    if let Some(d) = duration_s {
-        timing.duration_s = d;
-    }
-    let plant = Plant::<M>::new(&arm).map_err(|e| e.to_string())?;
-    let mut controller: Controller<S, M> = config.validate().map_err(|e| e.to_string())?;
+) -> Result<(Vec<TraceRow<M>>, closed_loop::Summary, Stream<M>), FixedPointError> {
+    let Experiment { plant, config, trajectory, timing, sensors, .. } = experiment;
+    let timing = closed_loop::Timing { duration_s: duration_s.unwrap_or(timing.duration_s), ..*timing };
+    let mut controller: Controller<S, M> = config.validate().map_err(FixedPointError::Controller)?;
     let mut stream = Vec::new();
     let (trace, summary) = closed_loop::run_observed(
-        &plant,
+        plant,
         &mut controller,
-        &trajectory,
+        trajectory,
         &timing,
-        &realistic_sensors(sensors),
+        &realistic_sensors(*sensors),
         |_| {},
         |m, r, _| {
             let w = |v: &[S; M]| v.map(S::to_f64);
@@ -201,8 +226,8 @@ fn closed_loop_run<S: Real, const M: usize>(
             ));
         },
     )
-    .map_err(|e| e.to_string())?;
-    Ok((config, trace, summary, stream))
+    .map_err(FixedPointError::Run)?;
+    Ok((trace, summary, stream))
 }
 
 fn max_of(v: &[f64]) -> f64 {
@@ -211,23 +236,27 @@ fn max_of(v: &[f64]) -> f64 {
 
 fn case_m<S: Real, const M: usize>(
     scenario: &str,
-    feedforward: FeedforwardName,
-    scalar: &'static str,
+    controller: ControllerKind,
+    scalar: ScalarName,
     duration_s: Option<f64>,
     random_ticks: usize,
-) -> Result<Case, String> {
-    let mut s = Scenario::from_file(&scenario_path(scenario)).map_err(|e| e.to_string())?;
-    s.controller.feedforward = feedforward;
-    let (config, trace32, summary32, stream32) = closed_loop_run::<f32, M>(&s, duration_s)?;
-    let (_, trace_fixed, summary_fixed, _) = closed_loop_run::<S, M>(&s, duration_s)?;
-    let (_, trace64, _, _) = closed_loop_run::<f64, M>(&s, duration_s)?;
+) -> Result<Case, FixedPointError> {
+    let path = scenario_path(scenario);
+    let mut s = Scenario::from_file(&path).map_err(FixedPointError::Scenario)?;
+    s.controller.kind = controller;
+    let arm = load_named(&s.arm).map_err(FixedPointError::Arm)?;
+    let experiment = s.build::<M>(&arm).map_err(|e| FixedPointError::Scenario(e.in_file(&path)))?;
+    let config = experiment.config;
+    let (trace32, summary32, stream32) = closed_loop_run::<f32, M>(&experiment, duration_s)?;
+    let (trace_fixed, summary_fixed, _) = closed_loop_run::<S, M>(&experiment, duration_s)?;
+    let (trace64, _, _) = closed_loop_run::<f64, M>(&experiment, duration_s)?;
     let error = |t: &[TraceRow<M>]| -> Vec<[f64; M]> {
         t.iter().map(|r| core::array::from_fn(|i| r.link_angle_rad[i] - r.link_angle_desired_rad[i])).collect()
     };
     let torque = |t: &[TraceRow<M>]| -> Vec<[f64; M]> { t.iter().map(|r| r.torque_nm).collect() };
     Ok(Case {
         scenario: scenario.to_string(),
-        feedforward,
+        controller,
         scalar,
         random: compare_streams::<S, M>(&config, &random_stream(&config, random_ticks, 0x5eed))?,
         closed_loop_streams: compare_streams::<S, M>(&config, &stream32)?,
@@ -244,39 +273,35 @@ fn case_m<S: Real, const M: usize>(
 }
 
 /// Measure one shipped scenario with FF7 or FF8 and the fixed-point scalar `scalar`
-/// (`"i32f32"` or `"i16f16"`): closed loops of `duration_s` (default: the scenario's),
+/// (`i32f32` or `i16f16`): closed loops of `duration_s` (default: the scenario's),
 /// `random_ticks` random ticks.
 pub fn case(
     scenario: &str,
-    feedforward: FeedforwardName,
-    scalar: &str,
+    controller: ControllerKind,
+    scalar: ScalarName,
     duration_s: Option<f64>,
     random_ticks: usize,
-) -> Result<Case, String> {
+) -> Result<Case, FixedPointError> {
     fn go<const M: usize>(
         scenario: &str,
-        feedforward: FeedforwardName,
-        scalar: &str,
+        controller: ControllerKind,
+        scalar: ScalarName,
         duration_s: Option<f64>,
         random_ticks: usize,
-    ) -> Result<Case, String> {
+    ) -> Result<Case, FixedPointError> {
         match scalar {
-            "i32f32" => case_m::<Q32, M>(scenario, feedforward, "i32f32", duration_s, random_ticks),
-            "i16f16" => case_m::<Q16, M>(scenario, feedforward, "i16f16", duration_s, random_ticks),
-            other => Err(format!("scalar {other}: expected i32f32 or i16f16")),
+            ScalarName::I32F32 => case_m::<Q32, M>(scenario, controller, scalar, duration_s, random_ticks),
+            ScalarName::I16F16 => case_m::<Q16, M>(scenario, controller, scalar, duration_s, random_ticks),
+            other @ (ScalarName::F32 | ScalarName::F64) => Err(FixedPointError::NotFixedPoint(other)),
         }
     }
-    let arm = load_named(scenario).map_err(|e| e.to_string())?;
+    let arm = load_named(scenario).map_err(FixedPointError::Arm)?;
     let n = arm.joint_count();
     plant::with_joint_count!(
         n,
-        Err(format!("{scenario}: {n} joints: 1 to 7 supported")),
-        go(scenario, feedforward, scalar, duration_s, random_ticks)
+        Err(FixedPointError::JointCount { scenario: scenario.into(), joints: n }),
+        go(scenario, controller, scalar, duration_s, random_ticks)
     )
-}
-
-fn ff_name(ff: FeedforwardName) -> &'static str {
-    ff.label()
 }
 
 /// The two Markdown tables of `cases`: torques on the same streams, and closed loops.
@@ -291,7 +316,7 @@ pub fn table(cases: &[Case]) -> String {
         md += &format!(
             "| {} | {} | {} | {:.1e} / {:.1e} | {:.1e} / {:.1e} | {:.1e} | {:.1e} |\n",
             c.scenario,
-            ff_name(c.feedforward),
+            c.controller.label(),
             c.scalar,
             r.fixed_vs_f32.max,
             r.fixed_vs_f32.rms,
@@ -309,7 +334,7 @@ pub fn table(cases: &[Case]) -> String {
         md += &format!(
             "| {} | {} | {} | {:.1e} / {:.1e} | {:.1e} / {:.1e} | {:.1e} / {:.1e} | {:.3} / {:.3}{} |\n",
             c.scenario,
-            ff_name(c.feedforward),
+            c.controller.label(),
             c.scalar,
             l.link_error_difference_rad.max,
             l.link_error_difference_rad.rms,

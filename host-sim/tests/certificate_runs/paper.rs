@@ -11,8 +11,8 @@ use certificate::error_system::{ErrorSystem, FeedforwardKind, christoffel_slices
 use certificate::lyapunov::{ErrorState, InitialV, PaperLyapunov};
 use certificate::paper;
 use fw_core::Config;
-use host_sim::studies::demo;
-use host_sim::scenario::{FeedforwardName, Scenario};
+use host_sim::controllers::ControllerKind;
+use host_sim::scenario::{Experiment, SCENARIOS_DIR, Scenario, scenario_path};
 use nalgebra::{DMatrix, DVector};
 use plant::arm::{Arm, RotorMounting};
 use plant::load::load_named;
@@ -21,11 +21,10 @@ use plant::testing::planar2 as planar2_fixture;
 use plant::trajectory::Trajectory;
 use rand::{RngExt, SeedableRng};
 
-fn scenario<const M: usize>(name: &str, ff: FeedforwardName, arm: &Arm) -> (Config<M>, Trajectory<M>) {
-    let path = demo::scenario_path(name);
-    let mut s = Scenario::from_file(&path).unwrap();
-    s.controller.feedforward = ff;
-    let (config, trajectory, _, _) = s.build::<M>(arm, &path).unwrap();
+fn scenario<const M: usize>(name: &str, ff: ControllerKind, arm: &Arm) -> (Config<M>, Trajectory<M>) {
+    let mut s = Scenario::from_file(&scenario_path(name)).unwrap();
+    s.controller.kind = ff;
+    let Experiment { config, trajectory, .. } = s.build::<M>(arm).unwrap();
     (config, trajectory)
 }
 
@@ -39,7 +38,7 @@ fn random_vector(rng: &mut impl RngExt, n: usize, scale: f64) -> DVector<f64> {
 fn spong1_constants_match_closed_forms() {
     let arm = load_named("spong1").unwrap();
     let plant = Plant::<1>::new(&arm).unwrap();
-    let (config, _) = scenario::<1>("spong1", FeedforwardName::Ff7, &arm);
+    let (config, _) = scenario::<1>("spong1", ControllerKind::Ff7, &arm);
     let system = ErrorSystem::new(&plant, &config).unwrap();
     // URDF: m = 2 kg, COM 0.3 m, I_yy = 0.02; rotor on the base: M = diag(I + m l², J).
     let (mass, com, inertia, rotor, n) = (2.0, 0.3, 0.02, 3.5e-5, 100.0);
@@ -100,7 +99,7 @@ fn planar2_mass_derivative_and_coriolis_bounds_match_closed_forms() {
 
 fn planar2_config(plant: &Plant<2>) -> Config<2> {
     let arm = load_named("planar2").unwrap();
-    let (mut config, _) = scenario::<2>("planar2", FeedforwardName::Ff7, &arm);
+    let (mut config, _) = scenario::<2>("planar2", ControllerKind::Ff7, &arm);
     config.model = plant_spec(plant, &planar2_fixture(RotorMounting::PrecedingLink));
     config
 }
@@ -113,7 +112,7 @@ fn plant_spec<const M: usize>(_plant: &Plant<M>, arm: &Arm) -> fw_core::ArmModel
 fn coordinate_change_keeps_every_structural_property() {
     let arm = load_named("planar2").unwrap();
     let plant = Plant::<2>::new(&arm).unwrap();
-    let (config, _) = scenario::<2>("planar2", FeedforwardName::Ff7, &arm);
+    let (config, _) = scenario::<2>("planar2", ControllerKind::Ff7, &arm);
     let system = ErrorSystem::new(&plant, &config).unwrap();
     let gear = *plant.model().gear_ratio();
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
@@ -165,7 +164,7 @@ fn coordinate_change_keeps_every_structural_property() {
 fn error_equation_holds_exactly_along_a_run() {
     // M Δθ̈ + C_C Δθ̇ + D_v Δθ̇ + P Δθ = e, with θ̈ from the plant's own forward dynamics and θ̈_d
     // from the dual-number controller: two independent computations of the same identity.
-    for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+    for ff in [ControllerKind::Rigid, ControllerKind::Ff7, ControllerKind::Ff8] {
         let arm = load_named("planar2").unwrap();
         let plant = Plant::<2>::new(&arm).unwrap();
         let (config, trajectory) = scenario::<2>("planar2", ff, &arm);
@@ -194,7 +193,7 @@ fn error_equation_holds_exactly_along_a_run() {
 fn motor_angle_desired_rate_is_the_controllers_velocity() {
     // The dual part of θ_md is d/dt θ_md; the controller computes θ̇_md by (5.31) (FF7) or the
     // derivative of (5.38) (FF8): they must agree.
-    for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
+    for ff in [ControllerKind::Ff7, ControllerKind::Ff8] {
         let arm = load_named("planar2").unwrap();
         let plant = Plant::<2>::new(&arm).unwrap();
         let (config, trajectory) = scenario::<2>("planar2", ff, &arm);
@@ -218,7 +217,7 @@ fn lyapunov_derivative_matches_finite_differences() {
     // (8.20) + (8.6) against a central difference of V_1 along the exact motion.
     let arm = load_named("planar2").unwrap();
     let plant = Plant::<2>::new(&arm).unwrap();
-    for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8] {
+    for ff in [ControllerKind::Ff7, ControllerKind::Ff8] {
         let (config, trajectory) = scenario::<2>("planar2", ff, &arm);
         let trace = short_run(&plant, &config, &trajectory, 0.4);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
@@ -282,17 +281,17 @@ fn christoffel_gives_gamma_c2_equal_gamma_c() {
 }
 
 fn scenario_for_ypr3(arm: &Arm) -> (Config<3>, Trajectory<3>) {
-    let path = std::path::Path::new(demo::SCENARIOS_DIR).join("ypr3.toml");
+    let path = std::path::Path::new(SCENARIOS_DIR).join("ypr3.toml");
     let s = Scenario::from_file(&path).unwrap();
-    let (c, t, _, _) = s.build::<3>(arm, &path).unwrap();
-    (c, t)
+    let Experiment { config, trajectory, .. } = s.build::<3>(arm).unwrap();
+    (config, trajectory)
 }
 
 #[test]
 fn rbar_is_gravity_for_linear_springs_so_ff7_pays_gamma_r_and_ff8_does_not() {
     let arm = load_named("spong1").unwrap();
     let plant = Plant::<1>::new(&arm).unwrap();
-    let (config, trajectory) = scenario::<1>("spong1", FeedforwardName::Ff7, &arm);
+    let (config, trajectory) = scenario::<1>("spong1", ControllerKind::Ff7, &arm);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     for (ql, qm) in [(0.3, 20.0), (-1.2, -130.0), (2.0, 200.5)] {
         let x = [ql, qm, 0.0, 0.0];
@@ -328,7 +327,7 @@ fn v1_lower_bound_is_alpha_times_norm_squared_not_norm_squared() {
     // while the printed "V_1 ≥ ‖x‖²" fails.
     let arm = load_named("planar2").unwrap();
     let plant = Plant::<2>::new(&arm).unwrap();
-    let (config, trajectory) = scenario::<2>("planar2", FeedforwardName::Ff8, &arm);
+    let (config, trajectory) = scenario::<2>("planar2", ControllerKind::Ff8, &arm);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     let gear = *plant.model().gear_ratio();
     let coordinates = Coordinates::link_side(&gear);
@@ -361,7 +360,7 @@ fn v1_lower_bound_is_alpha_times_norm_squared_not_norm_squared() {
 fn ff8_trajectory_bounds_are_a_posteriori_and_certified_runs_stay_under_their_envelope() {
     let arm = load_named("spong1").unwrap();
     let plant = Plant::<1>::new(&arm).unwrap();
-    let (config, trajectory) = scenario::<1>("spong1", FeedforwardName::Ff8, &arm);
+    let (config, trajectory) = scenario::<1>("spong1", ControllerKind::Ff8, &arm);
     let trace = short_run(&plant, &config, &trajectory, 1.5);
     let options =
         certificate::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: true };
@@ -391,7 +390,7 @@ fn ff8_trajectory_bounds_are_a_posteriori_and_certified_runs_stay_under_their_en
 fn a_deliberately_wrong_certificate_is_caught() {
     let arm = load_named("spong1").unwrap();
     let plant = Plant::<1>::new(&arm).unwrap();
-    let (config, trajectory) = scenario::<1>("spong1", FeedforwardName::Ff8, &arm);
+    let (config, trajectory) = scenario::<1>("spong1", ControllerKind::Ff8, &arm);
     let trace = short_run(&plant, &config, &trajectory, 1.0);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     let ticks = check::ticks(&mut system, &trace, 1);
@@ -424,7 +423,7 @@ fn a_deliberately_wrong_certificate_is_caught() {
 fn lead_lag_feedback_is_outside_proposition_8_1() {
     let arm = load_named("spong1").unwrap();
     let plant = Plant::<1>::new(&arm).unwrap();
-    let (mut config, _) = scenario::<1>("spong1", FeedforwardName::Ff7, &arm);
+    let (mut config, _) = scenario::<1>("spong1", ControllerKind::Ff7, &arm);
     config.velocity_feedback[0] = fw_core::VelocityFeedbackSpec::LeadLag {
         gain_nm_s_per_rad: 0.006,
         zero_rad_per_s: 50.0,

@@ -8,22 +8,20 @@ use certificate::coordinates::Coordinates;
 use certificate::error_system::{Desired, ErrorSystem, FeedforwardKind, mass_matrix};
 use certificate::sdp::*;
 use fw_core::Config;
-use host_sim::studies::demo;
-use host_sim::scenario::{FeedforwardName, Scenario};
+use host_sim::controllers::ControllerKind;
+use host_sim::scenario::{Experiment, SCENARIOS_DIR, Scenario, scenario_path};
 use nalgebra::{DMatrix, DVector};
 use plant::load::load_named;
 use plant::plant::Plant;
 use plant::trajectory::Trajectory;
 use rand::{RngExt, SeedableRng};
 
-fn scenario<const M: usize>(name: &str, ff: FeedforwardName, speed: f64) -> (Plant<M>, Config<M>, Trajectory<M>) {
+fn scenario<const M: usize>(name: &str, ff: ControllerKind, speed: f64) -> (Plant<M>, Config<M>, Trajectory<M>) {
     let arm = load_named(name).unwrap();
-    let plant = Plant::<M>::new(&arm).unwrap();
-    let path = demo::scenario_path(name);
-    let mut s = Scenario::from_file(&path).unwrap();
-    s.controller.feedforward = ff;
+    let mut s = Scenario::from_file(&scenario_path(name)).unwrap();
+    s.controller.kind = ff;
     s.trajectory.scale_speed(speed);
-    let (config, trajectory, _, _) = s.build::<M>(&arm, &path).unwrap();
+    let Experiment { plant, config, trajectory, .. } = s.build::<M>(&arm).unwrap();
     (plant, config, trajectory)
 }
 
@@ -37,7 +35,7 @@ fn initial_of(tick: &check::Tick) -> SdpInitial {
 
 #[test]
 fn planar2_dynamics_are_affine_in_the_planar_features_and_a_spatial_arm_is_rejected() {
-    let (plant, config, _) = scenario::<2>("planar2", FeedforwardName::Ff7, 1.0);
+    let (plant, config, _) = scenario::<2>("planar2", ControllerKind::Ff7, 1.0);
     let system = ErrorSystem::new(&plant, &config).unwrap();
     let gear = *plant.model().gear_ratio();
     let coordinates = Coordinates::link_side(&gear);
@@ -65,9 +63,9 @@ fn planar2_dynamics_are_affine_in_the_planar_features_and_a_spatial_arm_is_rejec
     assert!((d.mass.at(&phi) - exact).amax() < 1e-12);
     // A yaw-pitch-roll arm is not affine in these features.
     let arm = load_named("ypr3").unwrap();
-    let plant3 = Plant::<3>::new(&arm).unwrap();
-    let path = std::path::Path::new(demo::SCENARIOS_DIR).join("ypr3.toml");
-    let (config3, _, _, _) = Scenario::from_file(&path).unwrap().build::<3>(&arm, &path).unwrap();
+    let path = std::path::Path::new(SCENARIOS_DIR).join("ypr3.toml");
+    let Experiment { plant: plant3, config: config3, .. } =
+        Scenario::from_file(&path).unwrap().build::<3>(&arm).unwrap();
     let system3 = ErrorSystem::new(&plant3, &config3).unwrap();
     let gear3 = *plant3.model().gear_ratio();
     let err =
@@ -99,7 +97,7 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
     // [z; w]ᵀ L [z; w] at σ = 0, λ = 0 with the actual M(θ), C(θ,θ̇), C(θ,θ̇_d), Ḡ must equal
     // dV/dt from a central difference of V along the plant's motion: this checks the derivation
     // of V̇ (Christoffel identities, C(θ,a)b = C(θ,b)a, the mean-value Ḡ) behind every LMI.
-    for ff in [FeedforwardName::Ff7, FeedforwardName::Ff8, FeedforwardName::Rigid] {
+    for ff in [ControllerKind::Ff7, ControllerKind::Ff8, ControllerKind::Rigid] {
         let (plant, config, trajectory) = scenario::<2>("planar2", ff, 1.0);
         let trace = short_run(&plant, &config, &trajectory, 0.4);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
@@ -158,7 +156,7 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
                     2,
                 ),
             };
-            let weight = if ff == FeedforwardName::Ff8 { 0.0 } else { 1.0 };
+            let weight = if ff == ControllerKind::Ff8 { 0.0 } else { 1.0 };
             let problem = Problem {
                 n,
                 p: c.form(&system.p),
@@ -213,7 +211,7 @@ struct Checked<const M: usize> {
     ticks: Vec<check::Tick>,
 }
 
-fn certify_and_check<const M: usize>(name: &str, ff: FeedforwardName, speed: f64, duration_s: f64) -> Checked<M> {
+fn certify_and_check<const M: usize>(name: &str, ff: ControllerKind, speed: f64, duration_s: f64) -> Checked<M> {
     let (plant, config, trajectory) = scenario::<M>(name, ff, speed);
     let trace = short_run(&plant, &config, &trajectory, duration_s);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
@@ -249,9 +247,9 @@ fn certify_and_check<const M: usize>(name: &str, ff: FeedforwardName, speed: f64
 
 #[test]
 fn planar2_ff7_is_certified_at_speed_1_and_a_perturbed_candidate_fails_verification() {
-    let c = certify_and_check::<2>("planar2", FeedforwardName::Ff7, 1.0, 1.5);
+    let c = certify_and_check::<2>("planar2", ControllerKind::Ff7, 1.0, 1.5);
     assert_eq!(c.cert.vertices, 128, "{:?}", c.cert.parameters);
-    let (plant, config, _) = scenario::<2>("planar2", FeedforwardName::Ff7, 1.0);
+    let (plant, config, _) = scenario::<2>("planar2", ControllerKind::Ff7, 1.0);
     let system = ErrorSystem::new(&plant, &config).unwrap();
     let options = test_options();
     // σ doubled, Π perturbed, a multiplier shrunk: each must fail the exact vertex check.
@@ -274,8 +272,8 @@ fn planar2_ff7_is_certified_at_speed_1_and_a_perturbed_candidate_fails_verificat
 
 #[test]
 fn planar2_ff8_is_certified_and_a_wrong_envelope_is_caught_along_the_run() {
-    let c = certify_and_check::<2>("planar2", FeedforwardName::Ff8, 1.0, 1.5);
-    let (plant, config, _) = scenario::<2>("planar2", FeedforwardName::Ff8, 1.0);
+    let c = certify_and_check::<2>("planar2", ControllerKind::Ff8, 1.0, 1.5);
+    let (plant, config, _) = scenario::<2>("planar2", ControllerKind::Ff8, 1.0);
     let system = ErrorSystem::new(&plant, &config).unwrap();
     // σ doubled: caught only if V comes close enough to the envelope (reported, not asserted).
     let mut wrong = c.cert.clone();
@@ -292,10 +290,10 @@ fn planar2_ff8_is_certified_and_a_wrong_envelope_is_caught_along_the_run() {
 
 #[test]
 fn spong1_is_certified_within_a_factor_5_and_a_shrunk_ultimate_level_is_caught() {
-    for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+    for ff in [ControllerKind::Rigid, ControllerKind::Ff7, ControllerKind::Ff8] {
         let c = certify_and_check::<1>("spong1", ff, 1.0, 1.5);
         // One joint: M constant, no Coriolis; FF7 and rigid add ∇g = −m g l_c sin θ.
-        assert_eq!(c.cert.vertices, if ff == FeedforwardName::Ff8 { 1 } else { 2 });
+        assert_eq!(c.cert.vertices, if ff == ControllerKind::Ff8 { 1 } else { 2 });
         assert!(c.cert.region_level.is_infinite());
         assert!(c.run.conservatism_ratio < 5.0, "{ff:?}: {:?}", c.run);
         // V reaches a fraction r of its envelope; an ultimate level shrunk to r/2 is crossed.
@@ -317,7 +315,7 @@ fn spong1_is_certified_within_a_factor_5_and_a_shrunk_ultimate_level_is_caught()
 #[test]
 #[ignore = "minutes: the full σ/region search on whole scenario runs"]
 fn study() {
-    fn row<const M: usize>(name: &str, ff: FeedforwardName) {
+    fn row<const M: usize>(name: &str, ff: ControllerKind) {
         let (plant, config, trajectory) = scenario::<M>(name, ff, 1.0);
         let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
@@ -349,10 +347,10 @@ fn study() {
     println!(
         "| arm | FF | certified | σ 1/s | bound rad | measured rad | ratio | hypotheses | max V/env | vertices | s |"
     );
-    for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+    for ff in [ControllerKind::Rigid, ControllerKind::Ff7, ControllerKind::Ff8] {
         row::<1>("spong1", ff);
     }
-    for ff in [FeedforwardName::Rigid, FeedforwardName::Ff7, FeedforwardName::Ff8] {
+    for ff in [ControllerKind::Rigid, ControllerKind::Ff7, ControllerKind::Ff8] {
         row::<2>("planar2", ff);
     }
 }
@@ -362,7 +360,7 @@ fn study() {
 #[ignore = "minutes: several certifications"]
 fn speed_scan() {
     for speed in [1.5, 2.0, 2.5] {
-        let (plant, config, trajectory) = scenario::<2>("planar2", FeedforwardName::Ff7, speed);
+        let (plant, config, trajectory) = scenario::<2>("planar2", ControllerKind::Ff7, speed);
         let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         let ticks = check::ticks(&mut system, &trace, 1);

@@ -1,0 +1,60 @@
+//! `summary.json`: per-joint figures, the certificate's headline numbers and the first fault.
+
+use crate::scenario::RunOutput;
+
+/// The summary as JSON.
+pub fn summary_json(run: &RunOutput) -> serde_json::Value {
+    let s = &run.summary;
+    let per_joint: Vec<serde_json::Value> = run
+        .trace
+        .joint_names()
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            serde_json::json!({
+                "joint": name,
+                "max_link_error_rad": s.max_link_error_rad[i],
+                "rms_link_error_rad": s.rms_link_error_rad[i],
+                "final_link_error_rad": s.final_link_error_rad[i],
+                "max_torque_nm": s.max_torque_nm[i],
+                "saturation_time_s": s.saturation_time_s[i],
+            })
+        })
+        .collect();
+    let certificate = run.certificate.as_ref().map(|c| {
+        let variants: Vec<serde_json::Value> = c
+            .variants
+            .iter()
+            .map(|v| {
+                let cert = &v.variant.certificate;
+                serde_json::json!({
+                    "coordinates": cert.coordinates,
+                    "certified": cert.certified,
+                    "worst_condition": cert.worst_condition().map(|w| serde_json::json!({
+                        "name": w.name, "lhs": w.lhs, "rhs": w.rhs,
+                    })),
+                    "sigma_2_per_s": cert.sigma_2,
+                    "rho_2": cert.rho_2,
+                    "ultimate_link_error_bound_rad": cert.ultimate_link_error_bound_rad,
+                    "measured_ultimate_link_error_rad": v.check.measured_ultimate_link_error_rad,
+                    "conservatism_ratio": v.check.conservatism_ratio,
+                    "hypotheses_hold": v.check.hypotheses_hold,
+                    "min_envelope_margin": v.check.min_envelope_margin,
+                    "a_posteriori_link_error_bound_rad": v.check.a_posteriori_link_error_bound_rad,
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "feedforward": c.feedforward.label(),
+            "trajectory_bounds": c.knowledge,
+            "variants": variants,
+        })
+    });
+    serde_json::json!({
+        "arm": run.arm,
+        "joints": per_joint,
+        "certificate": certificate,
+        "certificate_note": run.certificate_note,
+        "first_fault": s.first_fault.map(|(t, code, joint)| serde_json::json!({"time_s": t, "code": code, "joint": joint})),
+    })
+}

@@ -1,0 +1,184 @@
+//! A scenario made concrete for an `M`-joint arm, once: the [`Experiment`] (plant, fw-core
+//! configuration, trajectory, timing, sensors, controller kind and scalar) that every run of
+//! the scenario uses.
+
+use super::error::{FieldError, ScenarioError};
+use super::schema::{IntegratorSection, ScalarName, Scenario, TrajectorySection};
+use crate::controllers::ControllerKind;
+use fw_core::{Config, Limits};
+use plant::arm::Arm;
+use plant::closed_loop::{self, Integrator, RunError, Sensors, Stepper, Summary, Timing, TraceRow};
+use plant::load;
+use plant::plant::Plant;
+use plant::trajectory::{PointToPoint, Sinusoid, Trajectory};
+use std::path::Path;
+
+/// Everything one run of a scenario needs for an `M`-joint arm, built once by
+/// [`Scenario::build`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Experiment<const M: usize> {
+    /// The full plant of the scenario's arm.
+    pub plant: Plant<M>,
+    /// fw-core's configuration (the host-side controllers take their gains, limits and period
+    /// from it too).
+    pub config: Config<M>,
+    /// The reference.
+    pub trajectory: Trajectory<M>,
+    /// Run length, sample period, integrator.
+    pub timing: Timing,
+    /// Sensor model.
+    pub sensors: Sensors,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// The controller's scalar.
+    pub scalar: ScalarName,
+}
+
+impl<const M: usize> Experiment<M> {
+    /// The sampled-data closed loop of this experiment with `controller` closing it.
+    pub fn closed_loop<C: Stepper<M>>(
+        &self,
+        controller: &mut C,
+        progress: impl FnMut(f64),
+    ) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
+        closed_loop::run(&self.plant, controller, &self.trajectory, &self.timing, &self.sensors, progress)
+    }
+}
+
+impl Scenario {
+    /// Read a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let file = path.to_path_buf();
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { file: file.clone(), source })?;
+        toml::from_str(&text).map_err(|source| ScenarioError::Parse { file, source })
+    }
+
+    /// Load the scenario's arm (a shipped name, or a directory relative to `base_dir`).
+    pub fn load_arm(&self, base_dir: &Path) -> Result<Arm, ScenarioError> {
+        let spec = if load::SHIPPED_ARMS.contains(&self.arm.as_str()) {
+            self.arm.clone()
+        } else {
+            base_dir.join(&self.arm).display().to_string()
+        };
+        let mut arm = load::load_named(&spec).map_err(ScenarioError::Arm)?;
+        if let Some(mounting) = self.rotor_mounting {
+            arm.mounting = mounting;
+        }
+        Ok(arm)
+    }
+
+    /// The experiment of this scenario on `arm`, an `M`-joint arm. Field errors are
+    /// [`ScenarioError::Field`]: the caller that read the file names it
+    /// ([`ScenarioError::in_file`]).
+    pub fn build<const M: usize>(&self, arm: &Arm) -> Result<Experiment<M>, ScenarioError> {
+        let per_joint = |field: &str, len: usize| -> Result<(), FieldError> {
+            if len == M {
+                Ok(())
+            } else {
+                Err(FieldError::PerJoint { field: field.to_string(), len, arm: arm.name.clone(), joints: M })
+            }
+        };
+        let c = &self.controller;
+        per_joint("controller.position_gain_nm_per_rad", c.position_gain_nm_per_rad.len())?;
+        per_joint("controller.velocity_feedback", c.velocity_feedback.len())?;
+        if !(c.sample_rate_hz.is_finite() && c.sample_rate_hz > 0.0) {
+            return Err(FieldError::SampleRate(c.sample_rate_hz).into());
+        }
+        if c.kind.reads_link_sensors() && !self.sensors.link_sensors {
+            return Err(FieldError::NeedsLinkSensors.into());
+        }
+        let trajectory = self.trajectory(&per_joint)?;
+        let model =
+            arm.arm_model_spec::<M>().ok_or_else(|| FieldError::ArmJoints { arm: arm.name.clone(), joints: M })?;
+        let link_angle = c.link_angle_limit_rad.unwrap_or(std::f64::consts::TAU);
+        let link_velocity = c.link_velocity_limit_rad_per_s.unwrap_or(20.0);
+        let n = model.gear_ratio;
+        let config = Config {
+            model,
+            feedforward: c.kind.feedforward(),
+            position_gain_nm_per_rad: core::array::from_fn(|i| c.position_gain_nm_per_rad[i]),
+            velocity_feedback: core::array::from_fn(|i| c.velocity_feedback[i]),
+            sample_period_s: 1.0 / c.sample_rate_hz,
+            limits: Limits {
+                torque_limit_nm: core::array::from_fn(|i| arm.joints[i].drive.torque_limit_nm),
+                link_angle_limit_rad: [link_angle; M],
+                link_velocity_limit_rad_per_s: [link_velocity; M],
+                motor_angle_limit_rad: core::array::from_fn(|i| n[i] * (link_angle + 1.0)),
+                motor_velocity_limit_rad_per_s: core::array::from_fn(|i| 2.0 * n[i] * link_velocity),
+            },
+            plant_link_damping_nm_s_per_rad: Some(core::array::from_fn(|i| {
+                arm.joints[i].drive.link_viscous_nm_s_per_rad
+            })),
+        };
+        let timing = Timing {
+            duration_s: self.duration_s.unwrap_or(trajectory.duration_s() + 0.5),
+            sample_period_s: 1.0 / c.sample_rate_hz,
+            integrator: match self.integrator {
+                IntegratorSection::Rk4 { substeps } => Integrator::Rk4 { substeps },
+                IntegratorSection::Dopri54 { rtol, atol } => Integrator::Dopri54 { rtol, atol },
+            },
+        };
+        Ok(Experiment {
+            plant: Plant::<M>::new(arm).map_err(ScenarioError::Plant)?,
+            config,
+            trajectory,
+            timing,
+            sensors: self.sensors,
+            controller: c.kind,
+            scalar: c.scalar,
+        })
+    }
+
+    fn trajectory<const M: usize>(
+        &self,
+        per_joint: &impl Fn(&str, usize) -> Result<(), FieldError>,
+    ) -> Result<Trajectory<M>, FieldError> {
+        let fixed = |v: &[f64]| -> [f64; M] { core::array::from_fn(|i| v[i]) };
+        Ok(match &self.trajectory {
+            TrajectorySection::PointToPoint { waypoints_rad, move_s, hold_s, speed_scale } => {
+                if waypoints_rad.is_empty() {
+                    return Err(FieldError::NoWaypoints);
+                }
+                for (k, w) in waypoints_rad.iter().enumerate() {
+                    per_joint(&format!("trajectory.waypoints_rad[{k}]"), w.len())?;
+                }
+                if !(*move_s > 0.0 && *hold_s >= 0.0 && *speed_scale > 0.0) {
+                    return Err(FieldError::PointToPointTiming);
+                }
+                Trajectory::PointToPoint(PointToPoint {
+                    waypoints_rad: waypoints_rad.iter().map(|w| fixed(w)).collect(),
+                    move_s: *move_s,
+                    hold_s: *hold_s,
+                    speed_scale: *speed_scale,
+                })
+            }
+            TrajectorySection::Sinusoid {
+                center_rad,
+                amplitude_rad,
+                frequency_hz,
+                phase_rad,
+                speed_scale,
+                duration_s,
+            } => {
+                per_joint("trajectory.center_rad", center_rad.len())?;
+                per_joint("trajectory.amplitude_rad", amplitude_rad.len())?;
+                per_joint("trajectory.frequency_hz", frequency_hz.len())?;
+                if let Some(p) = phase_rad {
+                    per_joint("trajectory.phase_rad", p.len())?;
+                }
+                if !(*speed_scale > 0.0 && *duration_s > 0.0) {
+                    return Err(FieldError::SinusoidTiming);
+                }
+                Trajectory::Sinusoid(Sinusoid {
+                    center_rad: fixed(center_rad),
+                    amplitude_rad: fixed(amplitude_rad),
+                    frequency_hz: fixed(frequency_hz),
+                    phase_rad: phase_rad.as_deref().map_or([-std::f64::consts::FRAC_PI_2; M], fixed),
+                    speed_scale: *speed_scale,
+                    duration_s: *duration_s,
+                })
+            }
+        })
+    }
+}

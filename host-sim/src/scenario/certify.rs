@@ -1,0 +1,60 @@
+//! The certificate policy: which certificate applies to which controller, in one place.
+
+use super::build::Experiment;
+use super::error::ScenarioError;
+use super::schema::CertificateSection;
+use crate::controllers::ControllerKind;
+use certificate::{CertifyError, RunCertificate};
+use plant::closed_loop::TraceRow;
+
+/// What certifies a controller's runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CertificatePolicy {
+    /// The Section 8 certificate (Proposition 8.1, and the SDP one when asked for), computed
+    /// for the run's configuration and trajectory and checked along its trace: fw-core's
+    /// controller with the rigid reference, FF7 or FF8.
+    Section8,
+    /// None, and why.
+    NotApplicable(&'static str),
+}
+
+/// The certificate policy of `kind`.
+pub fn certificate_policy(kind: ControllerKind) -> CertificatePolicy {
+    match kind {
+        ControllerKind::Rigid | ControllerKind::Ff7 | ControllerKind::Ff8 => CertificatePolicy::Section8,
+        ControllerKind::Cascaded => {
+            CertificatePolicy::NotApplicable("the cascaded baseline is not the paper's controller: no certificate")
+        }
+        ControllerKind::Ff1 => CertificatePolicy::NotApplicable(
+            "FF1 is the exact-inverse reference (e = 0 but for sampling): no certificate computed",
+        ),
+    }
+}
+
+/// The run's certificates as `section` asks and the policy allows, or why there are none. A
+/// certified run that crosses its envelope is an error (a bug in the certificate).
+pub(crate) fn certify<const M: usize>(
+    experiment: &Experiment<M>,
+    trace: &[TraceRow<M>],
+    section: &CertificateSection,
+) -> Result<(Option<RunCertificate>, Option<String>), ScenarioError> {
+    if let CertificatePolicy::NotApplicable(why) = certificate_policy(experiment.controller) {
+        return Ok((None, Some(why.into())));
+    }
+    if !section.enabled {
+        return Ok((None, Some("certificate disabled in the scenario".into())));
+    }
+    let mut options = certificate::Options::for_joints(M);
+    if let Some(p) = section.points_per_joint {
+        options.points_per_joint = p.max(1);
+    }
+    if !section.search_scaling {
+        options.scaling_search_rounds = 0;
+    }
+    options.sdp = section.sdp;
+    match certificate::certify_run(&experiment.plant, &experiment.config, trace, &options) {
+        Ok(c) => Ok((Some(c), None)),
+        Err(e @ (CertifyError::Envelope(_) | CertifyError::SdpEnvelope(_))) => Err(ScenarioError::Certificate(e)),
+        Err(e) => Ok((None, Some(e.to_string()))),
+    }
+}
