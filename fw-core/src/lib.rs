@@ -101,9 +101,6 @@ pub mod spring;
 mod validate;
 pub mod wire;
 
-/// The configuration blobs, at their former path: [`wire::blob`].
-pub use wire::blob;
-
 pub use config::{Assumption81, Config, Limits, ValidationReport};
 pub use controller::{Controller, JointMask, Measurement, Output, Reference};
 pub use error::{ConfigError, ConfigErrorCode, ConfigErrorParts, Fault, FaultCode, Field, PdBlock};
