@@ -14,11 +14,11 @@
 //! from the torque actually applied, so sampling, quantization and `f32` rounding are in it.
 
 use fw_core::{
-    Config, Controller, Dual, FeedforwardSpec, Limits, Measurement, Output, Reference, VelocityFeedbackSpec,
+    Config, Controller, Dual, FeedforwardSpec, Limits, Measurement, Output, RMatrix, Reference, VelocityFeedbackSpec,
 };
 use nalgebra::{DMatrix, DVector};
 use plant::plant::Plant;
-use plant::trajectory::Sample;
+use plant::trajectory::{Sample, Trajectory};
 
 /// Which feedforward the controller runs, as the certificate needs to know it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -126,13 +126,7 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
             }
         }
         let n = 2 * M;
-        let rm = config.r_matrix(plant.model());
-        let r = DMatrix::from_fn(n, n, |i, j| match (i < M, j < M) {
-            (true, true) => rm.r11[i][j],
-            (true, false) => rm.r12[i][j - M],
-            (false, true) => rm.r21[i - M][j],
-            (false, false) => rm.r22[i - M][j - M],
-        });
+        let r = dense_r(&config.r_matrix(plant.model()));
         let b = DMatrix::from_fn(n, M, |i, j| if i == M + j { 1.0 } else { 0.0 });
         let drives = plant.drives();
         let d0 = DMatrix::from_fn(n, n, |i, j| match (i == j, i < M) {
@@ -258,6 +252,27 @@ pub fn christoffel_slices(mass_derivatives: &[DMatrix<f64>]) -> Vec<DMatrix<f64>
 pub fn mass_derivatives<const M: usize>(plant: &Plant<M>, q: &[f64]) -> Vec<DMatrix<f64>> {
     let n = 2 * M;
     plant.dynamics().mass_matrix_derivatives(q).into_iter().map(|d| DMatrix::from_fn(n, n, |r, c| d[r][c])).collect()
+}
+
+/// An `R` of the split (3.9) as one `2m × 2m` matrix `[[R_11, R_12], [R_21, R_22]]`.
+pub fn dense_r<const M: usize>(r: &RMatrix<M>) -> DMatrix<f64> {
+    DMatrix::from_fn(2 * M, 2 * M, |i, j| match (i < M, j < M) {
+        (true, true) => r.r11[i][j],
+        (true, false) => r.r12[i][j - M],
+        (false, true) => r.r21[i - M][j],
+        (false, false) => r.r22[i - M][j - M],
+    })
+}
+
+/// Desired-state samples along a trajectory every `step_s` (FF7 and the rigid baseline: a priori).
+pub fn desired_along<const M: usize>(
+    system: &mut ErrorSystem<'_, M>,
+    trajectory: &Trajectory<M>,
+    step_s: f64,
+) -> Vec<Desired> {
+    let steps = (trajectory.duration_s() / step_s).ceil() as usize;
+    let x = vec![0.0; 4 * M];
+    (0..=steps).map(|k| system.desired(&trajectory.sample(k as f64 * step_s), &x, &x)).collect()
 }
 
 /// `M(q)` as a matrix.

@@ -1,6 +1,6 @@
 //! The certificate table printed by `host-sim demo` and written by `host-sim run`.
 
-use super::RunCertificate;
+use crate::RunCertificate;
 
 /// Certified speed limits to show beside a run's certificate lines (from a sweep).
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -72,7 +72,9 @@
 //! a-posteriori bound), planar (affine-in-features) dynamics as checked by the fit.
 
 use super::coordinates::Coordinates;
-use super::error_system::{Desired, ErrorSystem, FeedforwardKind, christoffel_slices, mass_derivatives, mass_matrix};
+use super::error_system::{
+    Desired, ErrorSystem, FeedforwardKind, christoffel_slices, dense_r, mass_derivatives, mass_matrix,
+};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, PSDTriangleConeT, SolverStatus, SupportedConeT,
@@ -945,13 +947,7 @@ fn setup<const M: usize>(
             return Err(SdpError::Unsupported(format!("joint {i} has a nonlinear spring")));
         }
     }
-    let spring_r = fw_core::RMatrix::spring_linear_part(model);
-    let r_spring = DMatrix::from_fn(n, n, |i, j| match (i < M, j < M) {
-        (true, true) => spring_r.r11[i][j],
-        (true, false) => spring_r.r12[i][j - M],
-        (false, true) => spring_r.r21[i - M][j],
-        (false, false) => spring_r.r22[i - M][j - M],
-    });
+    let r_spring = dense_r(&fw_core::RMatrix::spring_linear_part(model));
     if (&system.r - r_spring).amax() > 1e-9 * system.r.amax() {
         return Err(SdpError::Unsupported("the controller's R is not the springs' linear part".into()));
     }
@@ -1299,11 +1295,11 @@ impl std::fmt::Display for SdpEnvelopeViolated {
 }
 impl std::error::Error for SdpEnvelopeViolated {}
 
-/// Check `certificate` along `ticks` (from [`super::check::ticks`] with stride 1 or more).
+/// Check `certificate` along `ticks` (from [`super::ticks::ticks`] with stride 1 or more).
 pub fn check_sdp_run<const M: usize>(
     system: &ErrorSystem<'_, M>,
     certificate: &SdpCertificate,
-    ticks: &[super::check::Tick],
+    ticks: &[super::ticks::Tick],
 ) -> Result<SdpRunCheck, SdpEnvelopeViolated> {
     let n = 2 * M;
     let c = &certificate.coordinates;

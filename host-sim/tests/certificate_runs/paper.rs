@@ -1,15 +1,17 @@
 //! Tests of the certificate on the shipped scenarios: constants against closed forms, the
-//! corrections listed in `certificate::paper`, the coordinate change, the error system and `V̇_2`
-//! against independent computations, and the run check.
+//! corrections listed in `certificate::paper` (its `proposition.rs`), the coordinate change, the
+//! error system and `V̇_2` against independent computations, and the run check.
 
-use crate::short_run;
-use certificate::check;
-use certificate::constants::{BoundConstants, Knowledge, TrajectoryBounds};
-use certificate::constants::{configuration_bounds, gain_bounds, sym_eig_range};
 use certificate::coordinates::Coordinates;
-use certificate::error_system::{ErrorSystem, FeedforwardKind, christoffel_slices, mass_derivatives, mass_matrix};
-use certificate::lyapunov::{ErrorState, InitialV, PaperLyapunov};
-use certificate::paper;
+use certificate::error_system::{
+    ErrorSystem, FeedforwardKind, christoffel_slices, desired_along, mass_derivatives, mass_matrix,
+};
+use certificate::paper::constants::{BoundConstants, Knowledge, TrajectoryBounds};
+use certificate::paper::constants::{configuration_bounds, gain_bounds, sym_eig_range};
+use certificate::paper::lyapunov::{ErrorState, InitialV, PaperLyapunov};
+use certificate::paper::{self, check};
+use certificate::testing::{random_vector, short_run};
+use certificate::ticks;
 use fw_core::Config;
 use host_sim::demo;
 use host_sim::scenario::{FeedforwardName, Scenario};
@@ -30,10 +32,6 @@ fn scenario<const M: usize>(name: &str, ff: FeedforwardName, arm: &Arm) -> (Conf
 }
 
 const PI_64: f64 = std::f64::consts::PI / 64.0;
-
-fn random_vector(rng: &mut impl RngExt, n: usize, scale: f64) -> DVector<f64> {
-    DVector::from_fn(n, |_, _| scale * rng.random_range(-1.0..1.0))
-}
 
 #[test]
 fn spong1_constants_match_closed_forms() {
@@ -172,10 +170,10 @@ fn error_equation_holds_exactly_along_a_run() {
         let trace = short_run(&plant, &config, &trajectory, 0.6);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         for row in trace.iter().step_by(211) {
-            let x = check::state_of(row);
+            let x = ticks::state_of(row);
             let mut xd = vec![0.0; 8];
             plant.derivative(&x, &row.torque_nm, &mut xd);
-            let desired = system.desired(&check::reference_of(row), &x, &xd);
+            let desired = system.desired(&ticks::reference_of(row), &x, &xd);
             let dq = DVector::from_column_slice(&x[..4]) - &desired.angle;
             let dqd = DVector::from_column_slice(&x[4..]) - &desired.velocity;
             let dqdd = DVector::from_column_slice(&xd[4..]) - &desired.acceleration;
@@ -201,10 +199,10 @@ fn motor_angle_desired_rate_is_the_controllers_velocity() {
         let trace = short_run(&plant, &config, &trajectory, 0.5);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         for row in trace.iter().step_by(333) {
-            let x = check::state_of(row);
+            let x = ticks::state_of(row);
             let mut xd = vec![0.0; 8];
             plant.derivative(&x, &row.torque_nm, &mut xd);
-            let out = system.dual_output(&check::reference_of(row), &x, &xd);
+            let out = system.dual_output(&ticks::reference_of(row), &x, &xd);
             for i in 0..2 {
                 let (a, b) = (out.motor_angle_desired_rad[i].du, out.motor_velocity_desired_rad_per_s[i].re);
                 assert!((a - b).abs() < 1e-9 * b.abs().max(1.0), "{ff:?} joint {i}: {a} vs {b}");
@@ -224,7 +222,7 @@ fn lyapunov_derivative_matches_finite_differences() {
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         let l = PaperLyapunov { c: 0.3 };
         for row in trace.iter().step_by(617).skip(1) {
-            let x = check::state_of(row);
+            let x = ticks::state_of(row);
             let mut xd = vec![0.0; 8];
             plant.derivative(&x, &row.torque_nm, &mut xd);
             let mut v_at = |s: f64| {
@@ -239,7 +237,7 @@ fn lyapunov_derivative_matches_finite_differences() {
             };
             let h = 1e-6;
             let fd = (v_at(h) - v_at(-h)) / (2.0 * h);
-            let tick = &check::ticks(&mut system, std::slice::from_ref(row), 1)[0];
+            let tick = &ticks::ticks(&mut system, std::slice::from_ref(row), 1)[0];
             let state =
                 ErrorState { mass: &tick.mass, angle_error: &tick.angle_error, velocity_error: &tick.velocity_error };
             let exact =
@@ -306,7 +304,7 @@ fn rbar_is_gravity_for_linear_springs_so_ff7_pays_gamma_r_and_ff8_does_not() {
         configuration: configuration_bounds(&system, &coordinates, 64),
         gains: gain_bounds(&system, &coordinates),
     };
-    let desired = certificate::desired_along(&mut system, &trajectory, 1e-3);
+    let desired = desired_along(&mut system, &trajectory, 1e-3);
     let t = TrajectoryBounds::from_samples(
         desired.iter().map(|d| (&d.angle, &d.velocity, &d.acceleration)),
         &system.r,
@@ -332,8 +330,8 @@ fn v1_lower_bound_is_alpha_times_norm_squared_not_norm_squared() {
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     let gear = *plant.model().gear_ratio();
     let coordinates = Coordinates::link_side(&gear);
-    let desired = certificate::desired_along(&mut system, &trajectory, 1e-3);
-    let v = certificate::paper_variant(&system, coordinates.clone(), &desired, Knowledge::APriori, &InitialV::ZERO, 32);
+    let desired = desired_along(&mut system, &trajectory, 1e-3);
+    let v = paper::paper_variant(&system, coordinates.clone(), &desired, Knowledge::APriori, &InitialV::ZERO, 32);
     let cert = &v.certificate;
     let alpha = cert.alpha[2];
     assert!(alpha > 0.0 && alpha == cert.alpha[0].min(cert.alpha[1]));
@@ -394,18 +392,12 @@ fn a_deliberately_wrong_certificate_is_caught() {
     let (config, trajectory) = scenario::<1>("spong1", FeedforwardName::Ff8, &arm);
     let trace = short_run(&plant, &config, &trajectory, 1.0);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
-    let ticks = check::ticks(&mut system, &trace, 1);
+    let ticks = ticks::ticks(&mut system, &trace, 1);
     let desired: Vec<_> = ticks.iter().map(|t| t.desired.clone()).collect();
     let initial = ticks[0].initial_v(&system.p, &system.dv);
     let gear = *plant.model().gear_ratio();
-    let v = certificate::paper_variant(
-        &system,
-        Coordinates::link_side(&gear),
-        &desired,
-        Knowledge::APosteriori,
-        &initial,
-        16,
-    );
+    let v =
+        paper::paper_variant(&system, Coordinates::link_side(&gear), &desired, Knowledge::APosteriori, &initial, 16);
     let range = v.constants.configuration.deflection_range_rad.clone();
     let good = check::check_run(&system.p, &system.dv, &v.certificate, &v.coordinates, &range, &ticks).unwrap();
     assert!(good.hypotheses_hold && v.certificate.certified);

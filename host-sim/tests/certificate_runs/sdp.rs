@@ -2,11 +2,11 @@
 //! LMIs against a finite difference along the exact motion, the exact verification against a
 //! perturbed candidate, and certificates on planar2 and spong1 checked along simulated runs.
 
-use crate::short_run;
-use certificate::check;
 use certificate::coordinates::Coordinates;
-use certificate::error_system::{Desired, ErrorSystem, FeedforwardKind, mass_matrix};
+use certificate::error_system::{Desired, ErrorSystem, FeedforwardKind, desired_along, mass_matrix};
 use certificate::sdp::*;
+use certificate::testing::short_run;
+use certificate::ticks;
 use fw_core::Config;
 use host_sim::demo;
 use host_sim::scenario::{FeedforwardName, Scenario};
@@ -27,7 +27,7 @@ fn scenario<const M: usize>(name: &str, ff: FeedforwardName, speed: f64) -> (Pla
     (plant, config, trajectory)
 }
 
-fn initial_of(tick: &check::Tick) -> SdpInitial {
+fn initial_of(tick: &ticks::Tick) -> SdpInitial {
     SdpInitial {
         configuration_rad: &tick.desired.angle + &tick.angle_error,
         angle_error: tick.angle_error.clone(),
@@ -129,7 +129,7 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
             )
         };
         for row in trace.iter().step_by(577).skip(1) {
-            let x = check::state_of(row);
+            let x = ticks::state_of(row);
             let mut xd = vec![0.0; 8];
             plant.derivative(&x, &row.torque_nm, &mut xd);
             let mut v_at = |s: f64| {
@@ -143,7 +143,7 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
             };
             let h = 1e-6;
             let fd = (v_at(h) - v_at(-h)) / (2.0 * h);
-            let tick = &check::ticks(&mut system, std::slice::from_ref(row), 1)[0];
+            let tick = &ticks::ticks(&mut system, std::slice::from_ref(row), 1)[0];
             let q = &tick.desired.angle + &tick.angle_error;
             let to = |a: Vec<Vec<f64>>| c.form(&DMatrix::from_fn(n, n, |r, k| a[r][k]));
             let dynamics_of = plant.dynamics();
@@ -210,18 +210,18 @@ struct Checked<const M: usize> {
     run: SdpRunCheck,
     desired: Vec<Desired>,
     initial: SdpInitial,
-    ticks: Vec<check::Tick>,
+    ticks: Vec<ticks::Tick>,
 }
 
 fn certify_and_check<const M: usize>(name: &str, ff: FeedforwardName, speed: f64, duration_s: f64) -> Checked<M> {
     let (plant, config, trajectory) = scenario::<M>(name, ff, speed);
     let trace = short_run(&plant, &config, &trajectory, duration_s);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
-    let ticks = check::ticks(&mut system, &trace, 1);
+    let ticks = ticks::ticks(&mut system, &trace, 1);
     let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
         ticks.iter().map(|t| t.desired.clone()).collect()
     } else {
-        certificate::desired_along(&mut system, &trajectory, 1e-4)
+        desired_along(&mut system, &trajectory, 1e-4)
     };
     let initial = initial_of(&ticks[0]);
     let cert = certify(&system, &desired, &initial, &test_options()).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
@@ -321,11 +321,11 @@ fn study() {
         let (plant, config, trajectory) = scenario::<M>(name, ff, 1.0);
         let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
-        let ticks = check::ticks(&mut system, &trace, 1);
+        let ticks = ticks::ticks(&mut system, &trace, 1);
         let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
             ticks.iter().map(|t| t.desired.clone()).collect()
         } else {
-            certificate::desired_along(&mut system, &trajectory, 1e-4)
+            desired_along(&mut system, &trajectory, 1e-4)
         };
         match certify(&system, &desired, &initial_of(&ticks[0]), &SdpOptions::default()) {
             Ok(cert) => {
@@ -365,8 +365,8 @@ fn speed_scan() {
         let (plant, config, trajectory) = scenario::<2>("planar2", FeedforwardName::Ff7, speed);
         let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
-        let ticks = check::ticks(&mut system, &trace, 1);
-        let desired = certificate::desired_along(&mut system, &trajectory, 1e-4);
+        let ticks = ticks::ticks(&mut system, &trace, 1);
+        let desired = desired_along(&mut system, &trajectory, 1e-4);
         match certify(&system, &desired, &initial_of(&ticks[0]), &SdpOptions::default()) {
             Ok(cert) => {
                 let run = check_sdp_run(&system, &cert, &ticks).unwrap();

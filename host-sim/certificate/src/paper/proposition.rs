@@ -1,7 +1,8 @@
 //! The paper's certificate, faithfully: Proposition 8.1 (FF4 canonical, Christoffel `C`, PD
 //! feedback) and the robustness argument of 8.1 with the FF7/FF8 bounds of 8.3.1.
 //!
-//! Corrections a careful reading needs (each has a test in `certificate::tests`):
+//! Corrections a careful reading needs (each has a test, in `paper/tests.rs` or in host-sim's
+//! `tests/certificate_runs/paper.rs`):
 //! - the lower bound of `V_1` is `α‖x‖²` with `α = min(α_1, α_2)` (the text drops the `α`);
 //! - with `∇_{Δθ̇}V_1 = M(cΔθ + Δθ̇)` the `M⁻¹` of (8.6) cancels, so `ζ = 1 + c` (the NOTE
 //!   opening 8.3), not `β/α_M`;
@@ -20,8 +21,8 @@
 //! ultimate set `ρ_2/σ_2 = κ(ζρ/(γ − ζχ))²` (then `σ_2 = (γ − ζχ)/(2κ)`).
 
 use super::constants::{BoundConstants, TrajectoryBounds};
-use super::error_system::FeedforwardKind;
 use super::lyapunov::InitialV;
+use crate::error_system::FeedforwardKind;
 
 /// One condition `lhs < rhs` of the certificate.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -153,7 +154,7 @@ impl PaperCertificate {
     }
 
     /// Objective of the search: certified ones by their bound, others by their worst margin.
-    fn score(&self) -> (u8, f64) {
+    pub(crate) fn score(&self) -> (u8, f64) {
         if self.certified {
             (0, self.ultimate_link_error_bound_rad)
         } else {

@@ -1,18 +1,15 @@
-//! Tests of the certificate's logic on synthetic constants (the tests on the shipped scenarios
-//! are in host-sim's `tests/certificate_runs`: they build their configurations with host-sim's
-//! scenarios).
+//! Tests of the paper certificate's logic on synthetic constants (the tests on the shipped
+//! scenarios are in host-sim's `tests/certificate_runs`: they build their configurations with
+//! host-sim's scenarios).
 
 use super::constants::norm2;
 use super::constants::{BoundConstants, ConfigurationBounds, Extremes, GainBounds, Grid, Knowledge, TrajectoryBounds};
-use super::error_system::FeedforwardKind;
 use super::lyapunov::InitialV;
-use super::paper;
-use nalgebra::{DMatrix, DVector};
-use rand::{RngExt, SeedableRng};
-
-fn random_vector(rng: &mut impl RngExt, n: usize, scale: f64) -> DVector<f64> {
-    DVector::from_fn(n, |_, _| scale * rng.random_range(-1.0..1.0))
-}
+use super::proposition::optimize;
+use crate::error_system::FeedforwardKind;
+use crate::testing::random_vector;
+use nalgebra::DMatrix;
+use rand::SeedableRng;
 
 /// Synthetic constants for testing the certificate's logic on its own.
 fn synthetic(gamma_c: f64) -> (BoundConstants, TrajectoryBounds) {
@@ -39,7 +36,7 @@ fn synthetic(gamma_c: f64) -> (BoundConstants, TrajectoryBounds) {
 #[test]
 fn zeta_is_one_plus_c_and_bounds_the_cross_term() {
     let (k, t) = synthetic(0.4);
-    let cert = paper::optimize(&k, &t, FeedforwardKind::Ff8, &InitialV::ZERO, 1.0);
+    let cert = optimize(&k, &t, FeedforwardKind::Ff8, &InitialV::ZERO, 1.0);
     assert!(cert.certified, "{:?}", cert.worst_condition());
     // Not β/α_M = γ_M (1 + c)/α_M, which the M⁻¹ of (8.7) would give.
     assert_eq!(cert.zeta, 1.0 + cert.c);
@@ -61,11 +58,11 @@ fn region_assumption_is_established_by_sublevel_set_invariance() {
     // With γ_C > 0 the bound of V̇_1 needs ‖Δθ‖ ≤ γ_e: a large initial error must break the
     // certificate through exactly that condition.
     let (k, t) = synthetic(0.4);
-    let small = paper::optimize(&k, &t, FeedforwardKind::Ff8, &InitialV::ZERO, 1.0);
+    let small = optimize(&k, &t, FeedforwardKind::Ff8, &InitialV::ZERO, 1.0);
     assert!(small.certified && small.gamma_e.is_finite());
     let v_bar = small.initial_v.max(small.ultimate_v);
     assert!(v_bar <= small.alpha[0] * small.gamma_e * small.gamma_e);
-    let large = paper::optimize(&k, &t, FeedforwardKind::Ff8, &InitialV { base: 1e9, per_c: 0.0 }, 1.0);
+    let large = optimize(&k, &t, FeedforwardKind::Ff8, &InitialV { base: 1e9, per_c: 0.0 }, 1.0);
     assert!(!large.certified);
     assert_eq!(large.worst_condition().unwrap().name, "region: max(V_2(0), ρ_2/σ_2) ≤ α_1 γ_e²");
     // The closed-form choice of ε: ρ_2/σ_2 = κ (ζρ/(γ − ζχ))².

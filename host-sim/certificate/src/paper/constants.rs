@@ -8,8 +8,8 @@
 //! about joint 1's axis changes no kinetic energy), so its grid skips that joint; gravity's does
 //! not. Matrix-only constants (`α_p, γ_p, α_v, γ_v, γ_D0`) are exact.
 
-use super::coordinates::Coordinates;
-use super::error_system::{ErrorSystem, christoffel_slices, mass_derivatives, mass_matrix};
+use crate::coordinates::Coordinates;
+use crate::error_system::{ErrorSystem, christoffel_slices, dense_r, mass_derivatives, mass_matrix};
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
@@ -308,14 +308,7 @@ pub fn configuration_bounds<const M: usize>(
         }
     }
     // A user R differing from the springs' linear part shifts ∇r̄ by the constant −(R − R_spring).
-    let spring_r = fw_core::RMatrix::spring_linear_part(model);
-    let n = 2 * M;
-    let r_spring = DMatrix::from_fn(n, n, |i, j| match (i < M, j < M) {
-        (true, true) => spring_r.r11[i][j],
-        (true, false) => spring_r.r12[i][j - M],
-        (false, true) => spring_r.r21[i - M][j],
-        (false, false) => spring_r.r22[i - M][j - M],
-    });
+    let r_spring = dense_r(&fw_core::RMatrix::spring_linear_part(model));
     let offset = norm2(&coordinates.form(&(&system.r - r_spring)));
     spring_remainder_gradient += offset;
     ConfigurationBounds {

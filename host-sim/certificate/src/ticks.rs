@@ -1,0 +1,96 @@
+//! What both run checks need of a simulated run, computed once per tick: the desired state, the
+//! error `Δθ`, `Δθ̇`, `M(θ)`, `Ṁ`, Christoffel `C`, the variation `e` of the torque actually
+//! applied (so sampling, quantization and `f32` rounding are in it), deflections and saturation.
+
+use crate::error_system::{Desired, ErrorSystem, mass_matrix};
+use crate::paper::lyapunov::{ErrorState, InitialV};
+use nalgebra::{DMatrix, DVector};
+use plant::closed_loop::TraceRow;
+use plant::trajectory::Sample;
+
+/// Plant state `[θ_l; θ_m; θ̇_l; θ̇_m]` of a trace row.
+pub fn state_of<const M: usize>(row: &TraceRow<M>) -> Vec<f64> {
+    let mut x = Vec::with_capacity(4 * M);
+    x.extend_from_slice(&row.link_angle_rad);
+    x.extend_from_slice(&row.motor_angle_rad);
+    x.extend_from_slice(&row.link_velocity_rad_per_s);
+    x.extend_from_slice(&row.motor_velocity_rad_per_s);
+    x
+}
+
+/// The reference sample of a trace row.
+pub fn reference_of<const M: usize>(row: &TraceRow<M>) -> Sample<M> {
+    Sample {
+        angle_rad: row.link_angle_desired_rad,
+        velocity_rad_per_s: row.link_velocity_desired_rad_per_s,
+        acceleration_rad_per_s2: row.link_acceleration_desired_rad_per_s2,
+    }
+}
+
+/// What the check needs of one tick, computed once and shared by every variant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tick {
+    /// s
+    pub time_s: f64,
+    /// `θ_d, θ̇_d, θ̈_d`.
+    pub desired: Desired,
+    /// `Δθ`.
+    pub angle_error: DVector<f64>,
+    /// `Δθ̇`.
+    pub velocity_error: DVector<f64>,
+    /// `M(θ)`.
+    pub mass: DMatrix<f64>,
+    /// `Ṁ(θ, θ̇)`.
+    pub mass_rate: DMatrix<f64>,
+    /// `C_C(θ, θ̇)`.
+    pub coriolis: DMatrix<f64>,
+    /// `e` of the applied torque.
+    pub perturbation: DVector<f64>,
+    /// Spring deflections `N θ_l − θ_m`, rad.
+    pub deflection_rad: Vec<f64>,
+    /// Any joint saturated.
+    pub saturated: bool,
+}
+
+/// The error-system data of every `stride`-th row of `trace`.
+pub fn ticks<const M: usize>(system: &mut ErrorSystem<'_, M>, trace: &[TraceRow<M>], stride: usize) -> Vec<Tick> {
+    let n = 2 * M;
+    let gear = *system.plant().model().gear_ratio();
+    let to = |a: Vec<Vec<f64>>| DMatrix::from_fn(n, n, |r, c| a[r][c]);
+    trace
+        .iter()
+        .step_by(stride.max(1))
+        .map(|row| {
+            let x = state_of(row);
+            let mut x_rate = vec![0.0; 4 * M];
+            system.plant().derivative(&x, &row.torque_nm, &mut x_rate);
+            let desired = system.desired(&reference_of(row), &x, &x_rate);
+            let (q, qd) = (&x[..n], &x[n..]);
+            let dynamics = system.plant().dynamics();
+            Tick {
+                time_s: row.time_s,
+                angle_error: DVector::from_column_slice(q) - &desired.angle,
+                velocity_error: DVector::from_column_slice(qd) - &desired.velocity,
+                mass: mass_matrix(system.plant(), q),
+                mass_rate: to(dynamics.mass_matrix_rate(q, qd)),
+                coriolis: to(dynamics.coriolis_christoffel(q, qd)),
+                perturbation: system.perturbation(&x, &row.torque_nm, &desired),
+                deflection_rad: (0..M).map(|i| gear[i] * x[i] - x[M + i]).collect(),
+                saturated: row.saturated != 0,
+                desired,
+            }
+        })
+        .collect()
+}
+
+impl Tick {
+    /// The error state `V_1` needs.
+    pub(crate) fn state(&self) -> ErrorState<'_> {
+        ErrorState { mass: &self.mass, angle_error: &self.angle_error, velocity_error: &self.velocity_error }
+    }
+
+    /// `V_1` at this tick as a function of `c`.
+    pub fn initial_v(&self, p: &DMatrix<f64>, dv: &DMatrix<f64>) -> InitialV {
+        InitialV::new(p, dv, &self.state())
+    }
+}
