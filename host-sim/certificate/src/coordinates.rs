@@ -7,7 +7,7 @@
 //! they act on the input `u`). `M'` stays symmetric positive definite, `C'` is the Christoffel
 //! form of `M'` (so `Ṁ' − 2C'` stays skew), `R' + B'K_pB'ᵀ = T⁻¹(R + BK_pBᵀ)T⁻¹` stays positive
 //! definite, and `V_1` (8.19) is the same function of the state: only the norm bounds change.
-//! `certificate::tests` checks each of these numerically.
+//! host-sim's `tests/certificate_runs/paper.rs` checks each of these numerically.
 //!
 //! Motor-side coordinates (`T = I`) are the paper's. Link-side coordinates `[θ_l; θ_m/N]` express
 //! the rotor inertia as the reflected `N²J` and the motor-side reference speed as the link speed,

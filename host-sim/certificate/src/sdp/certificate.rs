@@ -1,0 +1,118 @@
+//! A verified SDP certificate: its numbers, `V` and its envelope, and the initial error of the
+//! run it is for.
+
+use crate::coordinates::Coordinates;
+use crate::error_system::FeedforwardKind;
+use nalgebra::{DMatrix, DVector};
+
+/// The initial error of the run the certificate is for (plant coordinates).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SdpInitial {
+    /// `θ(0)`, rad (for `M(θ(0))`).
+    pub configuration_rad: DVector<f64>,
+    /// `Δθ(0)`.
+    pub angle_error: DVector<f64>,
+    /// `Δθ̇(0)`.
+    pub velocity_error: DVector<f64>,
+}
+
+impl SdpInitial {
+    /// Zero error at configuration `q`.
+    pub fn zero(q: DVector<f64>) -> Self {
+        let n = q.len();
+        Self { configuration_rad: q, angle_error: DVector::zeros(n), velocity_error: DVector::zeros(n) }
+    }
+}
+
+/// A verified SDP certificate.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SdpCertificate {
+    /// Working coordinates of `q`, `pi`, the bounds.
+    pub coordinates: Coordinates,
+    /// `Q` (working coordinates), row-major `n × n`.
+    pub q: Vec<Vec<f64>>,
+    /// `Π` (working coordinates), row-major `n × n`.
+    pub pi: Vec<Vec<f64>>,
+    /// Kinetic weight `μ` (`V = ½ΔθᵀQΔθ + ΔθᵀΠᵀMΔθ̇ + ½μΔθ̇ᵀMΔθ̇`; `V/μ` is (8.19) with `Q/μ`, `Π/μ`).
+    pub kinetic_weight: f64,
+    /// Multipliers `λ_i` of the disturbance components.
+    pub lambda: Vec<f64>,
+    /// Disturbance bounds `w̄_i` (working coordinates, N·m).
+    pub disturbance_bound: Vec<f64>,
+    /// Desired-velocity box `sup|θ̇_dj|` (working coordinates, rad/s).
+    pub desired_velocity_bound: Vec<f64>,
+    /// Region half-widths `γ_j` on `Δθ̇_j` (working coordinates, rad/s; `∞` where `C` does not
+    /// depend on `θ̇_j`).
+    pub region_rad_per_s: Vec<f64>,
+    /// Decay rate `σ`, 1/s.
+    pub sigma_per_s: f64,
+    /// `V(0)`.
+    pub initial_v: f64,
+    /// Ultimate level `V_∞ = Σλ_iw̄_i²/σ`.
+    pub ultimate_v: f64,
+    /// Largest level whose sublevel set lies in the region (`∞` without a region).
+    pub region_level: f64,
+    /// `κ` with `V ≥ ½κ‖Δθ_l‖²` at every configuration.
+    pub kappa: f64,
+    /// Smallest eigenvalue of `H(θ)` over the vertices (`V` positive definite when `> 0`).
+    pub hessian_min_eigenvalue: f64,
+    /// Ultimate bound on `‖Δθ_l‖`, rad.
+    pub ultimate_link_error_bound_rad: f64,
+    /// Bound on `‖Δθ_l‖` for all `t ≥ 0`, rad.
+    pub link_error_bound_rad: f64,
+    /// Worst verified vertex eigenvalue (scaled LMI; negative).
+    pub worst_vertex_eigenvalue: f64,
+    /// Number of vertex LMIs.
+    pub vertices: usize,
+    /// The box parameters.
+    pub parameters: Vec<String>,
+    /// Feedforward.
+    pub feedforward: FeedforwardKind,
+    /// How it was found and checked.
+    pub method: String,
+    /// What it assumes.
+    pub assumptions: Vec<String>,
+    /// Seconds (fit, SDPs, verification).
+    pub solve_time_s: f64,
+    /// SDPs solved.
+    pub sdp_solves: usize,
+}
+
+impl SdpCertificate {
+    /// `Q` as a matrix.
+    pub(super) fn q_matrix(&self) -> DMatrix<f64> {
+        let n = self.q.len();
+        DMatrix::from_fn(n, n, |r, c| self.q[r][c])
+    }
+
+    /// `Π` as a matrix.
+    pub(super) fn pi_matrix(&self) -> DMatrix<f64> {
+        let n = self.pi.len();
+        DMatrix::from_fn(n, n, |r, c| self.pi[r][c])
+    }
+
+    /// `V` at an error state given in plant (motor-side) coordinates: `mass = M(θ)`, `dq = Δθ`,
+    /// `dqd = Δθ̇`.
+    pub fn value(&self, mass: &DMatrix<f64>, dq: &DVector<f64>, dqd: &DVector<f64>) -> f64 {
+        let (x, v, m) =
+            (self.coordinates.displacement(dq), self.coordinates.displacement(dqd), self.coordinates.form(mass));
+        value_working(&self.q_matrix(), &self.pi_matrix(), self.kinetic_weight, &m, &x, &v)
+    }
+
+    /// The envelope `e^{−σt}(V(0) − V_∞) + V_∞`.
+    pub fn envelope(&self, t_s: f64) -> f64 {
+        (-self.sigma_per_s * t_s).exp() * (self.initial_v - self.ultimate_v) + self.ultimate_v
+    }
+}
+
+/// `V` in working coordinates: `x = Δθ'`, `v = Δθ̇'`, `m = M(θ)'`.
+pub(super) fn value_working(
+    q: &DMatrix<f64>,
+    pi: &DMatrix<f64>,
+    mu: f64,
+    m: &DMatrix<f64>,
+    x: &DVector<f64>,
+    v: &DVector<f64>,
+) -> f64 {
+    0.5 * x.dot(&(q * x)) + (pi * x).dot(&(m * v)) + 0.5 * mu * v.dot(&(m * v))
+}

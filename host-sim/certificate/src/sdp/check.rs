@@ -1,0 +1,133 @@
+//! The SDP certificate checked along a simulated run: `V(t)` against the envelope
+//! `e^{−σt}(V(0) − V_∞) + V_∞` and every hypothesis at every tick (`|w_i| ≤ w̄_i` with the `w`
+//! of the applied torque, the region, the desired-velocity box, no saturation). A crossing while
+//! the hypotheses hold is an error ([`SdpEnvelopeViolated`]): a bug in the maths or the code.
+
+use super::certificate::SdpCertificate;
+use crate::error_system::{ErrorSystem, FeedforwardKind};
+use crate::ticks::Tick;
+use nalgebra::DMatrix;
+
+/// The SDP certificate's check along a run: per tick `V`, its envelope, and the hypotheses.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SdpRunCheck {
+    /// Ticks where some `|w_i| > w̄_i`.
+    pub disturbance_violations: usize,
+    /// Largest `|w_i|/w̄_i`.
+    pub worst_disturbance_ratio: f64,
+    /// Ticks outside the region `Σ(Δθ̇_j/γ_j)² ≤ 1`.
+    pub region_violations: usize,
+    /// Ticks with `|θ̇_dj|` above the certificate's box.
+    pub velocity_box_violations: usize,
+    /// Ticks with saturation.
+    pub saturated_ticks: usize,
+    /// All hypotheses held at every tick.
+    pub hypotheses_hold: bool,
+    /// `min_t (envelope − V)/envelope`.
+    pub min_envelope_margin: f64,
+    /// Largest `V/envelope` after one time constant `1/σ`.
+    pub max_envelope_ratio: f64,
+    /// Largest `‖Δθ_l‖` over the second half of the run, rad.
+    pub measured_ultimate_link_error_rad: f64,
+    /// Bound / measured.
+    pub conservatism_ratio: f64,
+}
+
+/// `V` of a certified run crossed its envelope while every hypothesis held.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SdpEnvelopeViolated {
+    /// s
+    pub time_s: f64,
+    /// `V(t)`.
+    pub v: f64,
+    /// Envelope at `t`.
+    pub envelope: f64,
+}
+
+impl std::fmt::Display for SdpEnvelopeViolated {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "SDP-certified run crossed its envelope at t = {:.4} s: V = {:.6e} > {:.6e} with every hypothesis holding",
+            self.time_s, self.v, self.envelope
+        )
+    }
+}
+impl std::error::Error for SdpEnvelopeViolated {}
+
+/// Check `certificate` along `ticks` (from [`crate::ticks::ticks`] with stride 1 or more).
+pub fn check_sdp_run<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    certificate: &SdpCertificate,
+    ticks: &[Tick],
+) -> Result<SdpRunCheck, SdpEnvelopeViolated> {
+    let n = 2 * M;
+    let c = &certificate.coordinates;
+    let mut out = SdpRunCheck {
+        disturbance_violations: 0,
+        worst_disturbance_ratio: 0.0,
+        region_violations: 0,
+        velocity_box_violations: 0,
+        saturated_ticks: 0,
+        hypotheses_hold: true,
+        min_envelope_margin: f64::INFINITY,
+        max_envelope_ratio: 0.0,
+        measured_ultimate_link_error_rad: 0.0,
+        conservatism_ratio: f64::NAN,
+    };
+    let t0 = ticks.first().map_or(0.0, |t| t.time_s);
+    let half = ticks.last().map_or(0.0, |t| 0.5 * (t.time_s + t0));
+    let gradient_weight = if certificate.feedforward == FeedforwardKind::Ff8 { 0.0 } else { 1.0 };
+    let mut values = Vec::with_capacity(ticks.len());
+    for tick in ticks {
+        let q = &tick.desired.angle + &tick.angle_error;
+        let cd = system.plant().dynamics().coriolis_christoffel(q.as_slice(), tick.desired.velocity.as_slice());
+        let cd = DMatrix::from_fn(n, n, |r, k| cd[r][k]);
+        let mut x = q.as_slice().to_vec();
+        x.extend(std::iter::repeat_n(0.0, n));
+        let mut xd = tick.desired.angle.as_slice().to_vec();
+        xd.extend(std::iter::repeat_n(0.0, n));
+        let w = &tick.perturbation + cd * &tick.velocity_error + (system.rbar(&x) - system.rbar(&xd)) * gradient_weight;
+        let w = c.force(&w);
+        let ratio = (0..n).map(|i| w[i].abs() / certificate.disturbance_bound[i]).fold(0.0, f64::max);
+        out.worst_disturbance_ratio = out.worst_disturbance_ratio.max(ratio);
+        out.disturbance_violations += usize::from(ratio > 1.0);
+        let v_err = c.displacement(&tick.velocity_error);
+        let region: f64 = (0..n)
+            .filter(|&j| certificate.region_rad_per_s[j].is_finite())
+            .map(|j| (v_err[j] / certificate.region_rad_per_s[j]).powi(2))
+            .sum();
+        out.region_violations += usize::from(region > 1.0);
+        let vd = c.displacement(&tick.desired.velocity);
+        out.velocity_box_violations += usize::from((0..n).any(|j| {
+            certificate.region_rad_per_s[j].is_finite()
+                && vd[j].abs() > certificate.desired_velocity_bound[j] * (1.0 + 1e-12)
+        }));
+        out.saturated_ticks += usize::from(tick.saturated);
+        let v = certificate.value(&tick.mass, &tick.angle_error, &tick.velocity_error);
+        let link_error = tick.angle_error.rows(0, M).norm();
+        if tick.time_s >= half {
+            out.measured_ultimate_link_error_rad = out.measured_ultimate_link_error_rad.max(link_error);
+        }
+        values.push((tick.time_s, v));
+    }
+    out.hypotheses_hold = out.disturbance_violations == 0
+        && out.region_violations == 0
+        && out.velocity_box_violations == 0
+        && out.saturated_ticks == 0;
+    for (t, v) in values {
+        let envelope = certificate.envelope(t - t0);
+        // Relative to the certificate's own scale (round-off in V, ~1e-31 at a zero error).
+        let margin = (envelope - v) / envelope.max(certificate.ultimate_v).max(f64::MIN_POSITIVE);
+        out.min_envelope_margin = out.min_envelope_margin.min(margin);
+        // After one time constant (at t0 the ratio is 1 by construction).
+        if t - t0 >= 1.0 / certificate.sigma_per_s && envelope > 0.0 {
+            out.max_envelope_ratio = out.max_envelope_ratio.max(v / envelope);
+        }
+        if out.hypotheses_hold && margin < -1e-9 {
+            return Err(SdpEnvelopeViolated { time_s: t, v, envelope });
+        }
+    }
+    out.conservatism_ratio = certificate.ultimate_link_error_bound_rad / out.measured_ultimate_link_error_rad;
+    Ok(out)
+}

@@ -1,0 +1,245 @@
+//! The LMIs of one SDP: the vertices of the parameter box, the decision variables, and the
+//! dissipation matrix `[[S(p) + (σ/2)H(p), ½[Πᵀ; μI]], [·, −Λ]]` of the derivation in [`super`].
+//!
+//! Each feature of [`super::features`] (and each product `a_j × feature` in `C`) is an
+//! independent parameter in its range and every matrix of the LMIs is affine in these
+//! parameters, so LMIs at the `2^k` vertices of the box hold on the whole box.
+
+use super::certificate::value_working;
+use super::error::SdpError;
+use super::features::AffineDynamics;
+use super::options::SdpOptions;
+use super::setup::Setup;
+use nalgebra::{DMatrix, DVector};
+
+/// One box parameter: which matrix it enters and its contribution at `+1`.
+#[derive(Clone, Debug)]
+struct Param {
+    label: String,
+    group: Group,
+    matrix: DMatrix<f64>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Group {
+    Mass,
+    /// `C(θ, θ̇)` in `V̇`'s cubic term.
+    CoriolisActual,
+    /// `C(θ, θ̇_d)` in `e`.
+    CoriolisDesired,
+    Gradient,
+}
+
+/// The matrices of one vertex (working coordinates).
+#[derive(Clone, Debug)]
+pub(super) struct Vertex {
+    /// `M`.
+    pub(super) mass: DMatrix<f64>,
+    /// `C(θ, θ̇)`.
+    pub(super) coriolis_actual: DMatrix<f64>,
+    /// `C(θ, θ̇_d)`.
+    pub(super) coriolis_desired: DMatrix<f64>,
+    /// `Ḡ`, the mean `∇r̄`.
+    pub(super) gradient: DMatrix<f64>,
+}
+
+/// Everything fixed during one SDP.
+#[derive(Debug)]
+pub(super) struct Problem {
+    /// `n = 2m`.
+    pub(super) n: usize,
+    /// `P = R + BK_pBᵀ`.
+    pub(super) p: DMatrix<f64>,
+    /// `D_v = D_0 + BK_vBᵀ`.
+    pub(super) dv: DMatrix<f64>,
+    /// `s_g` (1: FF7 and rigid; 0: FF8).
+    pub(super) gradient_weight: f64,
+    /// The vertex matrices.
+    pub(super) vertices: Vec<Vertex>,
+    /// Distinct `M` vertices (for `H`).
+    pub(super) mass_vertices: Vec<DMatrix<f64>>,
+    /// `w̄`.
+    pub(super) disturbance: DVector<f64>,
+    /// `L`: picks `Δθ_l` out of `z`.
+    pub(super) link: DMatrix<f64>,
+    /// `F`: the region is `‖Fz‖ ≤ 1` (none when `C` depends on no velocity).
+    pub(super) region: Option<DMatrix<f64>>,
+    /// `M(θ(0))`, `Δθ(0)`, `Δθ̇(0)`.
+    pub(super) initial: (DMatrix<f64>, DVector<f64>, DVector<f64>),
+}
+
+/// Decision variables: `Q` (upper triangle), `Π` (all entries), `μ`, `λ`, `ℓ`.
+#[derive(Clone, Debug)]
+pub(super) struct Decision {
+    /// `Q`.
+    pub(super) q: DMatrix<f64>,
+    /// `Π`.
+    pub(super) pi: DMatrix<f64>,
+    /// Kinetic weight `μ > 0` (`V/μ` is in the paper's family; `μ` makes it scale-free).
+    pub(super) mu: f64,
+    /// `λ`.
+    pub(super) lambda: DVector<f64>,
+    /// The level `ℓ`.
+    pub(super) level: f64,
+}
+
+impl Problem {
+    /// The vertex problem of `setup` for region half-widths `region`, and the labels of the
+    /// box parameters.
+    pub(super) fn new(setup: &Setup, region: &[f64], options: &SdpOptions) -> Result<(Self, Vec<String>), SdpError> {
+        let Setup { n, dynamics, labels, coupled, gradient_weight, .. } = setup;
+        let (n, gradient_weight) = (*n, *gradient_weight);
+        let velocity_box = &setup.velocity_box;
+        let actual_box: Vec<f64> =
+            (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] + region[j] } else { 0.0 }).collect();
+        let desired_box: Vec<f64> = (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] } else { 0.0 }).collect();
+        let mut params: Vec<Param> = dynamics
+            .mass
+            .terms
+            .iter()
+            .map(|(f, a)| Param { label: format!("M: {} ∈ ±1", labels[*f]), group: Group::Mass, matrix: a.clone() })
+            .collect();
+        params.extend(vertex_params(dynamics, &actual_box, Group::CoriolisActual, labels));
+        params.extend(vertex_params(dynamics, &desired_box, Group::CoriolisDesired, labels));
+        if gradient_weight > 0.0 {
+            params.extend(dynamics.rbar_gradient.terms.iter().map(|(f, a)| Param {
+                label: format!("∇r̄: {} ∈ ±1", labels[*f]),
+                group: Group::Gradient,
+                matrix: a.clone(),
+            }));
+        }
+        if params.len() > options.max_parameters {
+            return Err(SdpError::TooManyVertices { parameters: params.len(), limit: options.max_parameters });
+        }
+        let vertices: Vec<Vertex> = (0..1usize << params.len())
+            .map(|bits| {
+                let mut v = Vertex {
+                    mass: dynamics.mass.constant.clone(),
+                    coriolis_actual: DMatrix::zeros(n, n),
+                    coriolis_desired: DMatrix::zeros(n, n),
+                    gradient: dynamics.rbar_gradient.constant.clone(),
+                };
+                for (i, prm) in params.iter().enumerate() {
+                    let s = if bits >> i & 1 == 1 { 1.0 } else { -1.0 };
+                    let target = match prm.group {
+                        Group::Mass => &mut v.mass,
+                        Group::CoriolisActual => &mut v.coriolis_actual,
+                        Group::CoriolisDesired => &mut v.coriolis_desired,
+                        Group::Gradient => &mut v.gradient,
+                    };
+                    *target += &prm.matrix * s;
+                }
+                v
+            })
+            .collect();
+        let mass_params: Vec<&Param> = params.iter().filter(|p| p.group == Group::Mass).collect();
+        let mass_vertices: Vec<DMatrix<f64>> = (0..1usize << mass_params.len())
+            .map(|bits| {
+                mass_params.iter().enumerate().fold(dynamics.mass.constant.clone(), |acc, (i, prm)| {
+                    acc + &prm.matrix * if bits >> i & 1 == 1 { 1.0 } else { -1.0 }
+                })
+            })
+            .collect();
+        let region_matrix = if coupled.is_empty() {
+            None
+        } else {
+            Some(DMatrix::from_fn(coupled.len(), 2 * n, |r, c| {
+                if c == n + coupled[r] { 1.0 / region[coupled[r]] } else { 0.0 }
+            }))
+        };
+        let problem = Problem {
+            n,
+            p: setup.p.clone(),
+            dv: setup.dv.clone(),
+            gradient_weight,
+            vertices,
+            mass_vertices,
+            disturbance: setup.w_bar.clone(),
+            link: setup.link.clone(),
+            region: region_matrix,
+            initial: setup.initial_w.clone(),
+        };
+        Ok((problem, params.into_iter().map(|p| p.label).collect()))
+    }
+
+    /// `H(θ)` with `V = ½zᵀHz` at `M(θ) = mass`.
+    pub(super) fn hessian(d: &Decision, mass: &DMatrix<f64>) -> DMatrix<f64> {
+        let n = mass.nrows();
+        let mut h = DMatrix::zeros(2 * n, 2 * n);
+        let cross = mass * &d.pi;
+        h.view_mut((0, 0), (n, n)).copy_from(&d.q);
+        h.view_mut((n, 0), (n, n)).copy_from(&cross);
+        h.view_mut((0, n), (n, n)).copy_from(&cross.transpose());
+        h.view_mut((n, n), (n, n)).copy_from(&(mass * d.mu));
+        h
+    }
+
+    /// `[[S + (σ/2)H, ½[Πᵀ; I]], [·, −Λ]]` at vertex `v`.
+    pub(super) fn dissipation(&self, d: &Decision, v: &Vertex, sigma: f64, lambda_scale: f64) -> DMatrix<f64> {
+        let n = self.n;
+        let sym = |a: &DMatrix<f64>| (a + a.transpose()) * 0.5;
+        let pit = d.pi.transpose();
+        let g = &v.gradient * self.gradient_weight;
+        let a11 = -(&pit * &self.p) - &pit * &g;
+        let mu = d.mu;
+        let a12 = &d.q - &self.p * mu - &pit * &self.dv + &pit * v.coriolis_actual.transpose()
+            - &pit * &v.coriolis_desired
+            - g.transpose() * mu;
+        let a22 = &pit * &v.mass - (&self.dv + &v.coriolis_desired) * mu;
+        let h = Self::hessian(d, &v.mass);
+        let mut l = DMatrix::zeros(3 * n, 3 * n);
+        l.view_mut((0, 0), (n, n)).copy_from(&sym(&a11));
+        l.view_mut((0, n), (n, n)).copy_from(&(&a12 * 0.5));
+        l.view_mut((n, 0), (n, n)).copy_from(&(a12.transpose() * 0.5));
+        l.view_mut((n, n), (n, n)).copy_from(&sym(&a22));
+        let mut z = l.view((0, 0), (2 * n, 2 * n)).clone_owned();
+        z += h * (0.5 * sigma);
+        l.view_mut((0, 0), (2 * n, 2 * n)).copy_from(&z);
+        l.view_mut((0, 2 * n), (n, n)).copy_from(&(&d.pi.transpose() * 0.5));
+        l.view_mut((2 * n, 0), (n, n)).copy_from(&(&d.pi * 0.5));
+        for i in 0..n {
+            l[(n + i, 2 * n + i)] = 0.5 * mu;
+            l[(2 * n + i, n + i)] = 0.5 * mu;
+            l[(2 * n + i, 2 * n + i)] = -lambda_scale * d.lambda[i];
+        }
+        l
+    }
+
+    /// `V(0)`.
+    pub(super) fn initial_v(&self, d: &Decision) -> f64 {
+        let (m, x, v) = &self.initial;
+        value_working(&d.q, &d.pi, d.mu, m, x, v)
+    }
+
+    /// `V_∞ = Σλ_iw̄_i²/σ`.
+    pub(super) fn ultimate_v(&self, d: &Decision, sigma: f64) -> f64 {
+        d.lambda.iter().zip(self.disturbance.iter()).map(|(l, w)| l * w * w).sum::<f64>() / sigma
+    }
+}
+
+/// The parameters of `C(θ, a)` for velocities `|a_j| ≤ velocity_box[j]`: one per nonzero
+/// constant part or feature term of each Christoffel slice.
+fn vertex_params(dynamics: &AffineDynamics, velocity_box: &[f64], group: Group, labels: &[String]) -> Vec<Param> {
+    let mut out = Vec::new();
+    let tag = if group == Group::CoriolisActual { "θ̇" } else { "θ̇_d" };
+    for (j, slice) in dynamics.christoffel.iter().enumerate() {
+        if velocity_box[j] == 0.0 {
+            continue;
+        }
+        if slice.constant.amax() > 0.0 {
+            out.push(Param {
+                label: format!("{tag}{} ∈ ±{:.3}", j + 1, velocity_box[j]),
+                group,
+                matrix: &slice.constant * velocity_box[j],
+            });
+        }
+        for (f, a) in &slice.terms {
+            out.push(Param {
+                label: format!("{tag}{}·{} ∈ ±{:.3}", j + 1, labels[*f], velocity_box[j]),
+                group,
+                matrix: a * velocity_box[j],
+            });
+        }
+    }
+    out
+}

@@ -1,0 +1,38 @@
+//! The search effort and margins of an SDP certification.
+
+/// Search effort and margins.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SdpOptions {
+    /// `σ` grid (1/s), log spaced, before the golden-section refinement.
+    pub sigma_grid_per_s: Vec<f64>,
+    /// Golden-section iterations on `log σ` around the best grid point.
+    pub golden_iterations: usize,
+    /// Region half-widths `γ_j` tried, as multiples of `max(sup|θ̇_dj|, min_region_rad_per_s)`
+    /// (the feasible `σ` range narrows as the region shrinks; every factor is searched).
+    pub region_factors: Vec<f64>,
+    /// Floor of the region scale, rad/s.
+    pub min_region_rad_per_s: f64,
+    /// Relative widening of each `w̄_i` (time sampling of the suprema, controller sampling).
+    pub disturbance_margin: f64,
+    /// Relative margin `δ` the SDP is solved with (`σ(1+δ)`, `(1−δ)Λ`).
+    pub solve_margin: f64,
+    /// Largest fit residual, relative to the matrix's largest entry.
+    pub fit_tolerance: f64,
+    /// Largest number of box parameters (2^k vertex LMIs).
+    pub max_parameters: usize,
+}
+
+impl Default for SdpOptions {
+    fn default() -> Self {
+        Self {
+            sigma_grid_per_s: (0..=8).map(|k| 10f64.powf(2.0 * k as f64 / 8.0)).collect(),
+            golden_iterations: 4,
+            region_factors: vec![40.0, 12.0, 4.0, 1.5],
+            min_region_rad_per_s: 0.05,
+            disturbance_margin: 0.05,
+            solve_margin: 1e-4,
+            fit_tolerance: 1e-9,
+            max_parameters: 10,
+        }
+    }
+}

@@ -1,0 +1,155 @@
+//! What every SDP of one certification shares: the method's applicability (linear springs, the
+//! controller's `R` their linear part), the affine fit of [`super::features`], the a-priori
+//! disturbance bound `w̄` (the structure of `e` in [`super`]), the desired-velocity box, and the
+//! plant's matrices in working (link-side) coordinates.
+
+use super::certificate::SdpInitial;
+use super::error::SdpError;
+use super::features::{AffineDynamics, Feature, Parametrization, affine_dynamics};
+use super::options::SdpOptions;
+use crate::coordinates::Coordinates;
+use crate::error_system::{Desired, ErrorSystem, FeedforwardKind, dense_r, mass_matrix};
+use nalgebra::{DMatrix, DVector};
+
+/// What every SDP of one certification shares (working coordinates).
+#[derive(Debug)]
+pub(super) struct Setup {
+    /// `n = 2m`.
+    pub(super) n: usize,
+    /// Working coordinates (link side).
+    pub(super) coordinates: Coordinates,
+    /// `M`, `C^(j)`, `∇r̄` affine in the features.
+    pub(super) dynamics: AffineDynamics,
+    /// Feature labels.
+    pub(super) labels: Vec<String>,
+    /// `w̄` (widened by the disturbance margin).
+    pub(super) w_bar: DVector<f64>,
+    /// `sup|θ̇_dj|`.
+    pub(super) velocity_box: Vec<f64>,
+    /// Velocity coordinates `C` depends on: the region is needed on those.
+    pub(super) coupled: Vec<usize>,
+    /// `s_g`.
+    pub(super) gradient_weight: f64,
+    /// `P`.
+    pub(super) p: DMatrix<f64>,
+    /// `D_v`.
+    pub(super) dv: DMatrix<f64>,
+    /// `L`: picks `Δθ_l` out of `z`.
+    pub(super) link: DMatrix<f64>,
+    /// `M(θ(0))`, `Δθ(0)`, `Δθ̇(0)`.
+    pub(super) initial_w: (DMatrix<f64>, DVector<f64>, DVector<f64>),
+}
+
+impl Setup {
+    /// Check that the method applies to `system`, fit its dynamics and bound `w̄` over `desired`.
+    pub(super) fn new<const M: usize>(
+        system: &ErrorSystem<'_, M>,
+        desired: &[Desired],
+        initial: &SdpInitial,
+        options: &SdpOptions,
+    ) -> Result<Self, SdpError> {
+        let n = 2 * M;
+        let plant = system.plant();
+        let model = plant.model();
+        for (i, spring) in model.springs().iter().enumerate() {
+            if [-0.05, -1e-3, 1e-3, 0.05].iter().any(|d| spring.nonlinear_remainder(*d).0 != 0.0) {
+                return Err(SdpError::Unsupported(format!("joint {i} has a nonlinear spring")));
+            }
+        }
+        let r_spring = dense_r(&fw_core::RMatrix::spring_linear_part(model));
+        if (&system.r - r_spring).amax() > 1e-9 * system.r.amax() {
+            return Err(SdpError::Unsupported("the controller's R is not the springs' linear part".into()));
+        }
+        if desired.is_empty() {
+            return Err(SdpError::Unsupported("no desired-state samples".into()));
+        }
+        let gear = *model.gear_ratio();
+        let coordinates = Coordinates::link_side(&gear);
+        let parametrization = Parametrization::planar(M);
+        let dynamics = affine_dynamics(system, &coordinates, &parametrization, options.fit_tolerance)?;
+        let labels: Vec<String> = parametrization.features.iter().map(Feature::label).collect();
+        let w_bar = disturbance_bounds(system, &coordinates, &dynamics, desired) * (1.0 + options.disturbance_margin);
+        let velocity_box: Vec<f64> = (0..n)
+            .map(|j| desired.iter().map(|d| (d.velocity[j] * coordinates.scale[j]).abs()).fold(0.0, f64::max))
+            .collect();
+        // Velocity coordinates C depends on: the region is needed on those.
+        let coupled: Vec<usize> = (0..n)
+            .filter(|&j| dynamics.christoffel[j].constant.amax() > 0.0 || !dynamics.christoffel[j].terms.is_empty())
+            .collect();
+        let gradient_weight = if system.kind == FeedforwardKind::Ff8 { 0.0 } else { 1.0 };
+        let p = coordinates.form(&system.p);
+        let dv = coordinates.form(&system.dv);
+        let link = DMatrix::from_fn(M, 2 * n, |r, c| if r == c { 1.0 } else { 0.0 });
+        let initial_w = (
+            coordinates.form(&mass_matrix(plant, initial.configuration_rad.as_slice())),
+            coordinates.displacement(&initial.angle_error),
+            coordinates.displacement(&initial.velocity_error),
+        );
+        Ok(Self {
+            n,
+            coordinates,
+            dynamics,
+            labels,
+            w_bar,
+            velocity_box,
+            coupled,
+            gradient_weight,
+            p,
+            dv,
+            link,
+            initial_w,
+        })
+    }
+
+    /// Region half-widths `γ_j` for a factor.
+    pub(super) fn region(&self, factor: f64, options: &SdpOptions) -> Vec<f64> {
+        (0..self.n)
+            .map(|j| {
+                if self.coupled.contains(&j) {
+                    factor * self.velocity_box[j].max(options.min_region_rad_per_s)
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect()
+    }
+}
+
+/// A priori `w̄_i` (working coordinates): sup over the desired samples and every configuration.
+fn disturbance_bounds<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    coordinates: &Coordinates,
+    dynamics: &AffineDynamics,
+    desired: &[Desired],
+) -> DVector<f64> {
+    let n = 2 * M;
+    let d0 = coordinates.form(&system.d0);
+    let mut bound = DVector::<f64>::zeros(n);
+    let k = dynamics.parametrization.features.len();
+    for d in desired {
+        let (qd, qdd) = (coordinates.displacement(&d.velocity), coordinates.displacement(&d.acceleration));
+        // w = a_0 + Σ_k φ_k a_k, sup over φ ∈ [−1,1]^k = |a_0| + Σ|a_k|.
+        let mut parts = vec![DVector::<f64>::zeros(n); k + 1];
+        parts[0] -= &dynamics.mass.constant * &qdd + &d0 * &qd;
+        for (f, a) in &dynamics.mass.terms {
+            parts[f + 1] -= a * &qdd;
+        }
+        for (j, slice) in dynamics.christoffel.iter().enumerate() {
+            parts[0] -= &slice.constant * &qd * qd[j];
+            for (f, a) in &slice.terms {
+                parts[f + 1] -= a * &qd * qd[j];
+            }
+        }
+        if system.kind == FeedforwardKind::Rigid {
+            // − r̄(θ_d) − Rθ_d, exact at the sample.
+            let mut x = d.angle.as_slice().to_vec();
+            x.extend(std::iter::repeat_n(0.0, n));
+            parts[0] -= coordinates.force(&(system.rbar(&x) + &system.r * &d.angle));
+        }
+        for i in 0..n {
+            let s: f64 = parts.iter().map(|p| p[i].abs()).sum();
+            bound[i] = bound[i].max(s);
+        }
+    }
+    bound + coordinates.force(&system.coulomb_nm)
+}

@@ -1,0 +1,119 @@
+//! The exact check that makes a solver's candidate a certificate, independent of the solver:
+//! every vertex LMI re-assembled from the candidate's `Q`, `Π`, `μ`, `λ` at the nominal `σ` must
+//! have a negative largest eigenvalue beyond rounding (after a Jacobi congruence scaling); `κ` and
+//! the region level are recomputed (Cholesky, eigenvalues) and `max(V(0), V_∞) ≤ ℓ` is checked
+//! with those values. [`reverify`] repeats it from a certificate's numbers alone.
+
+use super::certificate::{SdpCertificate, SdpInitial};
+use super::error::SdpError;
+use super::lmi::{Decision, Problem};
+use super::options::SdpOptions;
+use super::setup::Setup;
+use crate::error_system::{Desired, ErrorSystem};
+use nalgebra::{DMatrix, DVector};
+
+/// `λ_max(D A D)` with `D = diag(1/sqrt|A_ii|)` (a congruence: same inertia as `A`), and the
+/// rounding tolerance of that eigenvalue.
+fn scaled_max_eigenvalue(a: &DMatrix<f64>) -> (f64, f64) {
+    let n = a.nrows();
+    let d: Vec<f64> = (0..n).map(|i| 1.0 / a[(i, i)].abs().max(f64::MIN_POSITIVE).sqrt()).collect();
+    let s = DMatrix::from_fn(n, n, |r, c| a[(r, c)] * d[r] * d[c]);
+    let s = (&s + s.transpose()) * 0.5;
+    let eig = s.clone().symmetric_eigen();
+    let max = eig.eigenvalues.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (max, 64.0 * f64::EPSILON * s.norm() * n as f64)
+}
+
+/// Largest `k` with `H − k·GᵀG ⪰ 0`: `1/λ_max(G H⁻¹ Gᵀ)` (needs `H ≻ 0`).
+pub(super) fn max_multiple(h: &DMatrix<f64>, g: &DMatrix<f64>) -> Option<f64> {
+    let ch = h.clone().cholesky()?;
+    let x = ch.solve(&g.transpose());
+    let s = g * x;
+    let s = (&s + s.transpose()) * 0.5;
+    let top = s.symmetric_eigen().eigenvalues.iter().copied().fold(0.0, f64::max);
+    Some(if top > 0.0 { 1.0 / top } else { f64::INFINITY })
+}
+
+/// Verified numbers of a candidate.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Verified {
+    /// Largest scaled vertex eigenvalue (negative).
+    pub(super) worst_eigenvalue: f64,
+    /// `κ` with `H(θ) ⪰ κLᵀL` at every `M` vertex.
+    pub(super) kappa: f64,
+    /// Largest level whose sublevel set lies in the region.
+    pub(super) region_level: f64,
+    /// Smallest eigenvalue of `H(θ)` over the `M` vertices.
+    pub(super) hessian_min: f64,
+    /// `V(0)`.
+    pub(super) initial_v: f64,
+    /// `V_∞`.
+    pub(super) ultimate_v: f64,
+}
+
+/// Check candidate `d` of `problem` at `σ = sigma` exactly (module docs).
+pub(super) fn verify(problem: &Problem, d: &Decision, sigma: f64) -> Result<Verified, String> {
+    let mut worst = f64::NEG_INFINITY;
+    for (i, v) in problem.vertices.iter().enumerate() {
+        let l = problem.dissipation(d, v, sigma, 1.0);
+        let (top, tol) = scaled_max_eigenvalue(&l);
+        worst = worst.max(top);
+        if top > -tol {
+            return Err(format!("vertex {i}: λ_max = {top:.3e} (scaled) is not below −{tol:.1e}"));
+        }
+    }
+    let mut kappa = f64::INFINITY;
+    let mut region_level = f64::INFINITY;
+    let mut hessian_min = f64::INFINITY;
+    for m in &problem.mass_vertices {
+        let h = Problem::hessian(d, m);
+        let e = h.clone().symmetric_eigen().eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
+        hessian_min = hessian_min.min(e);
+        kappa = kappa.min(max_multiple(&h, &problem.link).ok_or("H(θ) is not positive definite")?);
+        if let Some(f) = &problem.region {
+            // V ≤ ℓ ⇒ ‖Fz‖² ≤ 2ℓ λ_max(F H⁻¹ Fᵀ) ≤ 1.
+            region_level = region_level.min(0.5 * max_multiple(&h, f).ok_or("H(θ) is not positive definite")?);
+        }
+    }
+    let initial_v = problem.initial_v(d);
+    let ultimate_v = problem.ultimate_v(d, sigma);
+    if d.lambda.iter().any(|l| *l < 0.0) {
+        return Err("negative multiplier".into());
+    }
+    let top = initial_v.max(ultimate_v);
+    if top > region_level * (1.0 - 1e-9) {
+        return Err(format!("max(V(0), V_∞) = {top:.4e} exceeds the region level {region_level:.4e}"));
+    }
+    Ok(Verified { worst_eigenvalue: worst, kappa, region_level, hessian_min, initial_v, ultimate_v })
+}
+
+/// Re-verify `certificate` from scratch: rebuild the vertex LMIs for its region from `system`,
+/// `desired` and `initial`, and check its `Q`, `Π`, `μ`, `λ` at its `σ` by exact eigenvalues,
+/// recomputing `κ`, the region level and `V_∞`; errors unless every check passes and the
+/// recomputed ultimate bound matches the certificate's.
+pub fn reverify<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    desired: &[Desired],
+    initial: &SdpInitial,
+    certificate: &SdpCertificate,
+    options: &SdpOptions,
+) -> Result<(), SdpError> {
+    let setup = Setup::new(system, desired, initial, options)?;
+    let (problem, _) = Problem::new(&setup, &certificate.region_rad_per_s, options)?;
+    let d = Decision {
+        q: certificate.q_matrix(),
+        pi: certificate.pi_matrix(),
+        mu: certificate.kinetic_weight,
+        lambda: DVector::from_column_slice(&certificate.lambda),
+        level: 0.0,
+    };
+    let v = verify(&problem, &d, certificate.sigma_per_s).map_err(SdpError::Verification)?;
+    let bound = (2.0 * v.ultimate_v / v.kappa).sqrt();
+    if bound > certificate.ultimate_link_error_bound_rad * (1.0 + 1e-9) {
+        return Err(SdpError::Verification(format!(
+            "recomputed ultimate bound {bound:.6e} rad exceeds the stated {:.6e} rad",
+            certificate.ultimate_link_error_bound_rad
+        )));
+    }
+    Ok(())
+}
