@@ -126,25 +126,25 @@ fn paths_named(code: &str, children: &BTreeSet<String>) -> Vec<Vec<String>> {
             k += 1;
         }
         let tree: String = chars[i..k].iter().collect();
-        let mut prefix = if children.contains(&word) { vec!["self".to_string()] } else { Vec::new() };
-        expand(&tree, &mut prefix, &mut out);
+        let prefix = if children.contains(&word) { vec!["self".to_string()] } else { Vec::new() };
+        expand(&tree, &prefix, &mut out);
         i = k.max(j);
     }
     out
 }
 
-fn expand(tree: &str, prefix: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+fn expand(tree: &str, prefix: &[String], out: &mut Vec<Vec<String>>) {
     let tree: String = tree.chars().filter(|c| !c.is_whitespace()).collect();
     match tree.find('{') {
         None => {
-            let mut p = prefix.clone();
+            let mut p = prefix.to_vec();
             p.extend(tree.split("::").filter(|s| !s.is_empty() && *s != "*").map(str::to_string));
             out.push(p);
         }
         Some(open) => {
             let head = &tree[..open];
             let inner = &tree[open + 1..tree.rfind('}').unwrap_or(tree.len())];
-            let mut p = prefix.clone();
+            let mut p = prefix.to_vec();
             p.extend(head.split("::").filter(|s| !s.is_empty()).map(str::to_string));
             let (mut depth, mut start) = (0, 0);
             let chars: Vec<char> = inner.chars().collect();
@@ -154,7 +154,7 @@ fn expand(tree: &str, prefix: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
                     '}' => depth -= 1,
                     ',' if depth == 0 => {
                         let part: String = chars[start..k].iter().collect();
-                        expand(&part, &mut p.clone(), out);
+                        expand(&part, &p, out);
                         start = k + 1;
                     }
                     _ => {}
@@ -162,7 +162,7 @@ fn expand(tree: &str, prefix: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
             }
             let part: String = chars[start..].iter().collect();
             if !part.is_empty() {
-                expand(&part, &mut p.clone(), out);
+                expand(&part, &p, out);
             }
         }
     }
