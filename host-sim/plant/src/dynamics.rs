@@ -51,7 +51,7 @@ fn add6(a: &mut M6<f64>, b: &M6<f64>) {
 }
 
 /// A symmetric rotor's inertia about its centre: `J_t (1 − a aᵀ) + J a aᵀ`.
-fn rotor_inertia(axis: &[f64; 3], axial: f64, transverse: f64) -> [[f64; 3]; 3] {
+pub(crate) fn rotor_inertia(axis: &[f64; 3], axial: f64, transverse: f64) -> [[f64; 3]; 3] {
     core::array::from_fn(|i| {
         core::array::from_fn(|j| {
             let aa = axis[i] * axis[j];

@@ -12,6 +12,7 @@
 //! - [`trajectory`]: reference trajectories.
 //! - [`closed_loop`]: the sampled-data loop (zero-order hold, encoder quantization, noise, delay)
 //!   calling the real `Controller::step`, or any [`closed_loop::Stepper`].
+//! - [`mjcf`]: the plant as a MuJoCo model, for the comparison in `benches/mujoco/`.
 //! - [`testing`]: arm fixtures built in code, shared with other crates' tests.
 //! - [`with_joint_count!`]: dispatch on an arm's joint count to a const-generic function.
 
@@ -20,6 +21,7 @@ pub mod closed_loop;
 pub mod dynamics;
 pub mod integrate;
 pub mod load;
+pub mod mjcf;
 pub mod plant;
 pub mod spatial;
 #[doc(hidden)]
