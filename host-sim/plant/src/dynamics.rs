@@ -14,6 +14,10 @@ use fw_core::Real;
 use fw_core::gravity::rpy_to_rotation;
 use fw_core::scalar::{Dual, Lift};
 
+/// The most bodies [`Dynamics::mass_matrix_and_bias_into`] handles: two per joint of the largest
+/// arm fw-core supports (7 joints).
+pub const MAX_BODIES: usize = 14;
+
 /// One body of the kinematic tree.
 #[derive(Clone, Debug, PartialEq)]
 struct TreeBody {
@@ -204,12 +208,28 @@ impl Dynamics {
     pub fn inverse_dynamics_generic<T: Lift<f64>>(&self, q: &[T], qd: &[T], qdd: &[T], with_gravity: bool) -> Vec<T> {
         let n = self.bodies.len();
         let up = self.up_transforms::<T>(q);
-        let g = self.gravity_m_per_s2;
-        // Gravity as a fictitious base acceleration −g.
-        let a_base: V6<T> = if with_gravity { [0.0, 0.0, 0.0, -g[0], -g[1], -g[2]] } else { [0.0; 6] }.map(T::lift);
         let mut v: Vec<V6<T>> = vec![[T::ZERO; 6]; n];
         let mut a: Vec<V6<T>> = vec![[T::ZERO; 6]; n];
         let mut f: Vec<V6<T>> = vec![[T::ZERO; 6]; n];
+        let mut tau = vec![T::ZERO; n];
+        self.rnea(&up, qd, qdd, with_gravity, (&mut v, &mut a, &mut f), &mut tau);
+        tau
+    }
+
+    /// Recursive Newton–Euler over the joint transforms `up`, with scratch `(v, a, f)`.
+    fn rnea<T: Lift<f64>>(
+        &self,
+        up: &[Transform<T>],
+        qd: &[T],
+        qdd: &[T],
+        with_gravity: bool,
+        (v, a, f): (&mut [V6<T>], &mut [V6<T>], &mut [V6<T>]),
+        tau: &mut [T],
+    ) {
+        let n = self.bodies.len();
+        let g = self.gravity_m_per_s2;
+        // Gravity as a fictitious base acceleration −g.
+        let a_base: V6<T> = if with_gravity { [0.0, 0.0, 0.0, -g[0], -g[1], -g[2]] } else { [0.0; 6] }.map(T::lift);
         for i in 0..n {
             let s = Self::motion_subspace::<T>(&self.bodies[i].axis);
             let (vp, ap) = match self.bodies[i].parent {
@@ -225,7 +245,6 @@ impl Dynamics {
             let vxiv = spatial::cross_force(&v[i], &iv);
             f[i] = core::array::from_fn(|k| ia[k] + vxiv[k]);
         }
-        let mut tau = vec![T::ZERO; n];
         for i in (0..n).rev() {
             let s = Self::motion_subspace::<T>(&self.bodies[i].axis);
             tau[i] = dot6(&s, &f[i]);
@@ -236,7 +255,69 @@ impl Dynamics {
                 }
             }
         }
-        tau
+    }
+
+    /// `M(q)` (row-major into `mass[..n²]`) and `C(q, q̇) q̇` (into `bias[..n]`) in `f64`, without
+    /// allocating and with the joint transforms computed once for both: the plant's right-hand
+    /// side. The same floating-point operations as [`Self::mass_matrix`] and [`Self::bias`] in the
+    /// same order, except the products with the structural zeros of the spatial transforms, which
+    /// can change at most the sign of an exact zero (a test checks the values bit for bit).
+    /// `mass` may be a column-major matrix's storage (`M` is symmetric). Returns `false`, touching
+    /// nothing, for a tree of more than [`MAX_BODIES`] bodies.
+    pub fn mass_matrix_and_bias_into(&self, q: &[f64], qd: &[f64], mass: &mut [f64], bias: &mut [f64]) -> bool {
+        // Scratch arrays of exactly the tree's size (zeroing unused room costs as much as a body).
+        match self.bodies.len() {
+            2 => self.mass_matrix_and_bias_sized::<2>(q, qd, mass, bias),
+            4 => self.mass_matrix_and_bias_sized::<4>(q, qd, mass, bias),
+            6 => self.mass_matrix_and_bias_sized::<6>(q, qd, mass, bias),
+            8 => self.mass_matrix_and_bias_sized::<8>(q, qd, mass, bias),
+            10 => self.mass_matrix_and_bias_sized::<10>(q, qd, mass, bias),
+            12 => self.mass_matrix_and_bias_sized::<12>(q, qd, mass, bias),
+            14 => self.mass_matrix_and_bias_sized::<14>(q, qd, mass, bias),
+            _ => return false,
+        }
+        true
+    }
+
+    fn mass_matrix_and_bias_sized<const N: usize>(&self, q: &[f64], qd: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        let n = N;
+        let up: [Transform<f64>; N] = core::array::from_fn(|i| {
+            let b = &self.bodies[i];
+            let rot = spatial::axis_angle(&b.axis, q[i]);
+            let joint = Transform { e: core::array::from_fn(|r| core::array::from_fn(|c| rot[c][r])), r: [0.0; 3] };
+            b.tree.then(&joint)
+        });
+        // CRBA (as `mass_matrix_generic`).
+        let mut composite: [M6<f64>; N] = core::array::from_fn(|i| self.bodies[i].inertia);
+        for i in (0..n).rev() {
+            if let Some(p) = self.bodies[i].parent {
+                let back = spatial::inertia_back_transform(&up[i], &composite[i]);
+                for r in 0..6 {
+                    for c in 0..6 {
+                        composite[p][r][c] += back[r][c];
+                    }
+                }
+            }
+        }
+        mass[..n * n].fill(0.0);
+        for i in 0..n {
+            let s_i = Self::motion_subspace::<f64>(&self.bodies[i].axis);
+            let mut f = spatial::mul6(&composite[i], &s_i);
+            mass[i * n + i] = dot6(&s_i, &f);
+            let mut j = i;
+            while let Some(p) = self.bodies[j].parent {
+                f = up[j].force_back(&f);
+                j = p;
+                let s_j = Self::motion_subspace::<f64>(&self.bodies[j].axis);
+                let mij = dot6(&s_j, &f);
+                mass[i * n + j] = mij;
+                mass[j * n + i] = mij;
+            }
+        }
+        // RNEA with q̈ = 0, no gravity (as `bias`).
+        let zero = [0.0; N];
+        let (mut v, mut a, mut f) = ([[0.0; 6]; N], [[0.0; 6]; N], [[0.0; 6]; N]);
+        self.rnea(&up, qd, &zero, false, (&mut v, &mut a, &mut f), &mut bias[..n]);
     }
 
     /// `C(q, q̇) q̇` (centrifugal, Coriolis and gyroscopic forces), by RNEA with `q̈ = 0`.

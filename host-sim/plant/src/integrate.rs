@@ -20,16 +20,29 @@ fn axpy(out: &mut [f64], x: &[f64], terms: &[(f64, &[f64])]) {
 
 /// One classical Runge–Kutta step of size `h` (4 evaluations).
 pub fn rk4_step<S: System>(sys: &S, t: f64, x: &mut [f64], h: f64) {
+    /// States up to this size (every arm of up to 8 joints) keep the stages on the stack.
+    const STACK: usize = 32;
     let n = sys.dim();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    sys.rhs(t, x, &mut k1);
-    axpy(&mut tmp, x, &[(0.5 * h, &k1)]);
-    sys.rhs(t + 0.5 * h, &tmp, &mut k2);
-    axpy(&mut tmp, x, &[(0.5 * h, &k2)]);
-    sys.rhs(t + 0.5 * h, &tmp, &mut k3);
-    axpy(&mut tmp, x, &[(h, &k3)]);
-    sys.rhs(t + h, &tmp, &mut k4);
+    if n <= STACK {
+        let mut stages = [[0.0; STACK]; 5];
+        let [k1, k2, k3, k4, tmp] = &mut stages;
+        rk4_stages(sys, t, x, h, [&mut k1[..n], &mut k2[..n], &mut k3[..n], &mut k4[..n], &mut tmp[..n]]);
+    } else {
+        let mut stages: Vec<Vec<f64>> = (0..5).map(|_| vec![0.0; n]).collect();
+        let [k1, k2, k3, k4, tmp] = &mut stages[..] else { unreachable!() };
+        rk4_stages(sys, t, x, h, [k1, k2, k3, k4, tmp]);
+    }
+}
+
+fn rk4_stages<S: System>(sys: &S, t: f64, x: &mut [f64], h: f64, [k1, k2, k3, k4, tmp]: [&mut [f64]; 5]) {
+    let n = x.len();
+    sys.rhs(t, x, k1);
+    axpy(tmp, x, &[(0.5 * h, k1)]);
+    sys.rhs(t + 0.5 * h, tmp, k2);
+    axpy(tmp, x, &[(0.5 * h, k2)]);
+    sys.rhs(t + 0.5 * h, tmp, k3);
+    axpy(tmp, x, &[(h, k3)]);
+    sys.rhs(t + h, tmp, k4);
     for i in 0..n {
         x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }

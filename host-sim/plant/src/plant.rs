@@ -6,7 +6,7 @@
 //! so an `O(n)` articulated-body solve would buy nothing here.
 
 use crate::arm::{Arm, Drive};
-use crate::dynamics::Dynamics;
+use crate::dynamics::{Dynamics, MAX_BODIES};
 use crate::integrate::System;
 use fw_core::{ArmModel, ConfigError};
 
@@ -17,6 +17,15 @@ pub const COULOMB_SMOOTHING_RAD_PER_S: f64 = 1e-3;
 /// The smoothed Coulomb friction `F_c tanh(v / v_s)`, N·m, of level `coulomb_nm` at velocity `v`.
 pub fn coulomb_friction_nm(velocity_rad_per_s: f64, coulomb_nm: f64) -> f64 {
     coulomb_nm * (velocity_rad_per_s / COULOMB_SMOOTHING_RAD_PER_S).tanh()
+}
+
+type SolverBuffers = (Option<nalgebra::DMatrix<f64>>, nalgebra::DVector<f64>);
+
+std::thread_local! {
+    /// The mass matrix and right-hand side of [`Plant::derivative`]'s solve, kept per thread so
+    /// that no step allocates.
+    static SOLVER: std::cell::RefCell<SolverBuffers> =
+        std::cell::RefCell::new((None, nalgebra::DVector::zeros(0)));
 }
 
 /// Plant state `x = [θ_l; θ_m; θ̇_l; θ̇_m]` (length `4m`).
@@ -120,7 +129,57 @@ impl<const M: usize> Plant<M> {
     }
 
     /// `ẋ` for motor torques `u` (N·m, motor side).
+    ///
+    /// `M` and `C q̇` come from [`Dynamics::mass_matrix_and_bias_into`] and the factorization
+    /// reuses a per-thread buffer, so no allocation happens; the floating-point operations are
+    /// [`Self::derivative_reference`]'s (a test checks bit for bit).
     pub fn derivative(&self, x: &[f64], u_nm: &[f64; M], dx: &mut [f64]) {
+        let n = 2 * M;
+        if n > MAX_BODIES {
+            return self.derivative_reference(x, u_nm, dx);
+        }
+        let (ql, qm, _, qd) = Self::split(x);
+        let g = self.model.gravity().torques(&ql);
+        let k = self.model.spring_torques_nm(&ql, &qm);
+        let gear = self.model.gear_ratio();
+        let mut bias = [0.0; MAX_BODIES];
+        SOLVER.with(|cell| {
+            let mut buffers = cell.borrow_mut();
+            let (matrix, rhs) = &mut *buffers;
+            let mut a = match matrix.take() {
+                Some(m) if m.nrows() == n => m,
+                _ => nalgebra::DMatrix::zeros(n, n),
+            };
+            if rhs.nrows() != n {
+                *rhs = nalgebra::DVector::zeros(n);
+            }
+            // Symmetric: row-major is column-major.
+            self.dynamics.mass_matrix_and_bias_into(&x[..n], &x[n..], a.as_mut_slice(), &mut bias);
+            for i in 0..M {
+                let d = &self.drives[i];
+                let (link_friction, motor_friction) = (
+                    d.link_viscous_nm_s_per_rad * qd[i] + coulomb_friction_nm(qd[i], d.link_coulomb_nm),
+                    d.motor_viscous_nm_s_per_rad * qd[M + i] + coulomb_friction_nm(qd[M + i], d.motor_coulomb_nm),
+                );
+                // As `derivative_reference`: u − bias − friction − gravity − spring.
+                rhs[i] = 0.0 - bias[i] - link_friction - g[i] - gear[i] * k[i];
+                rhs[M + i] = u_nm[i] - bias[M + i] - motor_friction - 0.0 - -k[i];
+            }
+            match nalgebra::Cholesky::new(a) {
+                Some(ch) => {
+                    ch.solve_mut(rhs);
+                    *matrix = Some(ch.unpack_dirty());
+                }
+                None => rhs.fill(f64::NAN),
+            }
+            dx[..n].copy_from_slice(&x[n..]);
+            dx[n..2 * n].copy_from_slice(rhs.as_slice());
+        });
+    }
+
+    /// [`Self::derivative`] computed through [`Self::forces`] (allocating): the reference the
+    /// fast path is checked against.
+    pub fn derivative_reference(&self, x: &[f64], u_nm: &[f64; M], dx: &mut [f64]) {
         let f = self.forces(x);
         let n = 2 * M;
         let mass = nalgebra::DMatrix::from_fn(n, n, |r, c| f.mass_matrix[r][c]);
@@ -194,7 +253,7 @@ impl<const M: usize> System for Held<'_, M> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::arm::RotorMounting;
+    use crate::arm::{Arm, RotorMounting};
     use crate::integrate::{Dopri54, rk4_step};
     use crate::testing::{planar2, spatial3};
 
@@ -206,6 +265,44 @@ mod tests {
             x[3 * M + i] = -20.0 + 15.0 * i as f64; // motor velocities
         }
         x
+    }
+
+    fn fast_path_is_bit_identical<const M: usize>(arm: &Arm) {
+        let plant = Plant::<M>::new(arm).unwrap();
+        for seed in 0..20 {
+            let s = seed as f64;
+            let x: Vec<f64> = (0..4 * M)
+                .map(|i| {
+                    let scale = if i < 2 * M { 2.0 } else { 30.0 };
+                    scale * f64::sin(1.7 * s + 0.9 * i as f64 + 0.3)
+                })
+                .collect();
+            let u: [f64; M] = core::array::from_fn(|i| f64::cos(s + i as f64));
+            let (mut fast, mut reference) = (vec![0.0; 4 * M], vec![0.0; 4 * M]);
+            plant.derivative(&x, &u, &mut fast);
+            plant.derivative_reference(&x, &u, &mut reference);
+            for i in 0..4 * M {
+                assert_eq!(fast[i].to_bits(), reference[i].to_bits(), "{} seed {seed} [{i}]", arm.name);
+            }
+        }
+    }
+
+    #[test]
+    fn the_allocation_free_derivative_is_bit_identical_to_the_reference() {
+        for name in crate::load::SHIPPED_ARMS {
+            let arm = crate::load::load_named(name).unwrap();
+            match arm.joint_count() {
+                1 => fast_path_is_bit_identical::<1>(&arm),
+                2 => fast_path_is_bit_identical::<2>(&arm),
+                3 => fast_path_is_bit_identical::<3>(&arm),
+                6 => fast_path_is_bit_identical::<6>(&arm),
+                n => panic!("{n}"),
+            }
+        }
+        for mounting in [RotorMounting::PrecedingLink, RotorMounting::Inertial] {
+            fast_path_is_bit_identical::<3>(&spatial3(mounting));
+            fast_path_is_bit_identical::<2>(&planar2(mounting));
+        }
     }
 
     #[test]

@@ -155,6 +155,66 @@ pub fn inertia_back<T: Real>(x: &M6<T>, inertia: &M6<T>) -> M6<T> {
     out
 }
 
+/// [`inertia_back`]`(&x.matrix(), inertia)` without forming the 6×6 matrix and without the
+/// products with its zero upper-right block: the same sums in the same order otherwise, so the
+/// same values (up to the sign of an exact zero).
+pub fn inertia_back_transform(x: &Transform<f64>, inertia: &M6<f64>) -> M6<f64> {
+    let e = &x.e;
+    let r = &x.r;
+    // The lower-left block of `x.matrix()`: column j is `E (−(r × e_j))`, whose zero component
+    // is skipped (as `motion` computes it, the other two terms in their order).
+    let lower: M3<f64> = core::array::from_fn(|i| {
+        [
+            e[i][1] * -r[2] + e[i][2] * r[1],
+            e[i][0] * r[2] + e[i][2] * -r[0],
+            e[i][0] * -r[1] + e[i][1] * r[0],
+        ]
+    });
+    let mut xm = [[0.0; 6]; 6];
+    for i in 0..3 {
+        for j in 0..3 {
+            xm[i][j] = e[i][j];
+            xm[i + 3][j] = lower[i][j];
+            xm[i + 3][j + 3] = e[i][j];
+        }
+    }
+    let mut ix = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..3 {
+            let mut acc = 0.0;
+            for k in 0..6 {
+                acc += inertia[i][k] * xm[k][j];
+            }
+            ix[i][j] = acc;
+        }
+        for j in 3..6 {
+            let mut acc = 0.0;
+            for k in 3..6 {
+                acc += inertia[i][k] * xm[k][j];
+            }
+            ix[i][j] = acc;
+        }
+    }
+    let mut out = [[0.0; 6]; 6];
+    for j in 0..6 {
+        for i in 0..3 {
+            let mut acc = 0.0;
+            for k in 0..6 {
+                acc += xm[k][i] * ix[k][j];
+            }
+            out[i][j] = acc;
+        }
+        for i in 3..6 {
+            let mut acc = 0.0;
+            for k in 3..6 {
+                acc += xm[k][i] * ix[k][j];
+            }
+            out[i][j] = acc;
+        }
+    }
+    out
+}
+
 /// Spatial cross product for motion vectors, `v ×m`.
 pub fn cross_motion<T: Real>(v: &V6<T>, m: &V6<T>) -> V6<T> {
     let w = [v[0], v[1], v[2]];
