@@ -18,6 +18,9 @@ use fw_core::scalar::{Dual, Lift};
 /// arm fw-core supports (7 joints).
 pub const MAX_BODIES: usize = 14;
 
+/// Velocities, accelerations and forces of the bodies, RNEA's scratch.
+type RneaScratch<'a, T> = (&'a mut [V6<T>], &'a mut [V6<T>], &'a mut [V6<T>]);
+
 /// One body of the kinematic tree.
 #[derive(Clone, Debug, PartialEq)]
 struct TreeBody {
@@ -36,6 +39,10 @@ pub struct Dynamics {
     joints: usize,
     bodies: Vec<TreeBody>,
     gravity_m_per_s2: [f64; 3],
+    /// For a rotor on a preceding link: its inertia in the parent's frame, which does not depend
+    /// on the rotor angle (a symmetric rotor with its mass on its axis looks the same at every
+    /// angle). Used by [`Dynamics::mass_matrix_and_bias_into_constant_rotors`].
+    rotor_in_parent: Vec<Option<M6<f64>>>,
 }
 
 fn identity3() -> [[f64; 3]; 3] {
@@ -121,7 +128,13 @@ impl Dynamics {
                 }
             }
         }
-        Self { joints: m, bodies, gravity_m_per_s2: arm.gravity_m_per_s2 }
+        let rotor_in_parent = (0..bodies.len())
+            .map(|i| {
+                let b = &bodies[i];
+                (i >= m && b.parent.is_some()).then(|| spatial::inertia_back(&b.tree.matrix(), &b.inertia))
+            })
+            .collect();
+        Self { joints: m, bodies, gravity_m_per_s2: arm.gravity_m_per_s2, rotor_in_parent }
     }
 
     /// Number of coordinates `n = 2m`.
@@ -223,7 +236,7 @@ impl Dynamics {
         qd: &[T],
         qdd: &[T],
         with_gravity: bool,
-        (v, a, f): (&mut [V6<T>], &mut [V6<T>], &mut [V6<T>]),
+        (v, a, f): RneaScratch<'_, T>,
         tau: &mut [T],
     ) {
         let n = self.bodies.len();
@@ -266,20 +279,44 @@ impl Dynamics {
     /// nothing, for a tree of more than [`MAX_BODIES`] bodies.
     pub fn mass_matrix_and_bias_into(&self, q: &[f64], qd: &[f64], mass: &mut [f64], bias: &mut [f64]) -> bool {
         // Scratch arrays of exactly the tree's size (zeroing unused room costs as much as a body).
+        self.mass_matrix_and_bias_dispatch(q, qd, mass, bias, false)
+    }
+
+    /// [`Self::mass_matrix_and_bias_into`] with each rotor's contribution to its link's composite
+    /// inertia taken as the constant it is instead of transforming it at the rotor angle: 6
+    /// fewer spatial transforms of an inertia on puma6, the same `M` up to round-off (not bit for bit).
+    pub fn mass_matrix_and_bias_into_constant_rotors(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        mass: &mut [f64],
+        bias: &mut [f64],
+    ) -> bool {
+        self.mass_matrix_and_bias_dispatch(q, qd, mass, bias, true)
+    }
+
+    fn mass_matrix_and_bias_dispatch(&self, q: &[f64], qd: &[f64], m: &mut [f64], b: &mut [f64], rotors: bool) -> bool {
         match self.bodies.len() {
-            2 => self.mass_matrix_and_bias_sized::<2>(q, qd, mass, bias),
-            4 => self.mass_matrix_and_bias_sized::<4>(q, qd, mass, bias),
-            6 => self.mass_matrix_and_bias_sized::<6>(q, qd, mass, bias),
-            8 => self.mass_matrix_and_bias_sized::<8>(q, qd, mass, bias),
-            10 => self.mass_matrix_and_bias_sized::<10>(q, qd, mass, bias),
-            12 => self.mass_matrix_and_bias_sized::<12>(q, qd, mass, bias),
-            14 => self.mass_matrix_and_bias_sized::<14>(q, qd, mass, bias),
+            2 => self.mass_matrix_and_bias_sized::<2>(q, qd, m, b, rotors),
+            4 => self.mass_matrix_and_bias_sized::<4>(q, qd, m, b, rotors),
+            6 => self.mass_matrix_and_bias_sized::<6>(q, qd, m, b, rotors),
+            8 => self.mass_matrix_and_bias_sized::<8>(q, qd, m, b, rotors),
+            10 => self.mass_matrix_and_bias_sized::<10>(q, qd, m, b, rotors),
+            12 => self.mass_matrix_and_bias_sized::<12>(q, qd, m, b, rotors),
+            14 => self.mass_matrix_and_bias_sized::<14>(q, qd, m, b, rotors),
             _ => return false,
         }
         true
     }
 
-    fn mass_matrix_and_bias_sized<const N: usize>(&self, q: &[f64], qd: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+    fn mass_matrix_and_bias_sized<const N: usize>(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        mass: &mut [f64],
+        bias: &mut [f64],
+        constant_rotors: bool,
+    ) {
         let n = N;
         let up: [Transform<f64>; N] = core::array::from_fn(|i| {
             let b = &self.bodies[i];
@@ -291,7 +328,10 @@ impl Dynamics {
         let mut composite: [M6<f64>; N] = core::array::from_fn(|i| self.bodies[i].inertia);
         for i in (0..n).rev() {
             if let Some(p) = self.bodies[i].parent {
-                let back = spatial::inertia_back_transform(&up[i], &composite[i]);
+                let back = match &self.rotor_in_parent[i] {
+                    Some(constant) if constant_rotors => *constant,
+                    _ => spatial::inertia_back_transform(&up[i], &composite[i]),
+                };
                 for r in 0..6 {
                     for c in 0..6 {
                         composite[p][r][c] += back[r][c];

@@ -61,6 +61,21 @@ pub struct Plant<const M: usize> {
     dynamics: Dynamics,
     model: ArmModel<f64, M>,
     drives: [Drive; M],
+    solver: Solver,
+}
+
+/// How [`Plant::derivative`] solves `M q̈ = f`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// Cholesky of the full `2m × 2m` mass matrix: bit for bit the reference
+    /// ([`Plant::derivative_reference`]). The default.
+    #[default]
+    Full,
+    /// Faster, equal up to round-off: the rotors' composite inertias as the constants they are,
+    /// and the Schur complement onto the link coordinates. The rotor block `M_22 = diag(J)` is
+    /// constant and diagonal, so `(M_11 − M_12 J⁻¹ M_21) θ̈_l = f_l − M_12 J⁻¹ f_m` needs one
+    /// `m × m` Cholesky, then `θ̈_m = J⁻¹ (f_m − M_21 θ̈_l)`.
+    LinkSchur,
 }
 
 /// Generalized forces acting on the plant at a state, for checking a model (`host-sim dynamics`).
@@ -83,7 +98,23 @@ impl<const M: usize> Plant<M> {
     pub fn new(arm: &Arm) -> Result<Self, PlantError> {
         let spec = arm.arm_model_spec::<M>().ok_or(PlantError::JointCount { arm: arm.joint_count(), requested: M })?;
         let model = spec.validate().map_err(PlantError::Model)?;
-        Ok(Self { dynamics: Dynamics::new(arm), model, drives: core::array::from_fn(|i| arm.joints[i].drive) })
+        Ok(Self {
+            dynamics: Dynamics::new(arm),
+            model,
+            drives: core::array::from_fn(|i| arm.joints[i].drive),
+            solver: Solver::Full,
+        })
+    }
+
+    /// The plant solving with `solver`.
+    pub fn with_solver(mut self, solver: Solver) -> Self {
+        self.solver = solver;
+        self
+    }
+
+    /// How the plant solves for the accelerations.
+    pub fn solver(&self) -> Solver {
+        self.solver
     }
 
     /// The fw-core model the plant uses (the controller is configured from the same spec).
@@ -154,7 +185,13 @@ impl<const M: usize> Plant<M> {
                 *rhs = nalgebra::DVector::zeros(n);
             }
             // Symmetric: row-major is column-major.
-            self.dynamics.mass_matrix_and_bias_into(&x[..n], &x[n..], a.as_mut_slice(), &mut bias);
+            let (q, q_rate) = (&x[..n], &x[n..]);
+            match self.solver {
+                Solver::Full => self.dynamics.mass_matrix_and_bias_into(q, q_rate, a.as_mut_slice(), &mut bias),
+                Solver::LinkSchur => {
+                    self.dynamics.mass_matrix_and_bias_into_constant_rotors(q, q_rate, a.as_mut_slice(), &mut bias)
+                }
+            };
             for i in 0..M {
                 let d = &self.drives[i];
                 let (link_friction, motor_friction) = (
@@ -165,12 +202,17 @@ impl<const M: usize> Plant<M> {
                 rhs[i] = 0.0 - bias[i] - link_friction - g[i] - gear[i] * k[i];
                 rhs[M + i] = u_nm[i] - bias[M + i] - motor_friction - 0.0 - -k[i];
             }
-            match nalgebra::Cholesky::new(a) {
-                Some(ch) => {
-                    ch.solve_mut(rhs);
-                    *matrix = Some(ch.unpack_dirty());
+            if self.solver == Solver::LinkSchur {
+                link_schur_solve::<M>(&a, rhs);
+                *matrix = Some(a);
+            } else {
+                match nalgebra::Cholesky::new(a) {
+                    Some(ch) => {
+                        ch.solve_mut(rhs);
+                        *matrix = Some(ch.unpack_dirty());
+                    }
+                    None => rhs.fill(f64::NAN),
                 }
-                None => rhs.fill(f64::NAN),
             }
             dx[..n].copy_from_slice(&x[n..]);
             dx[n..2 * n].copy_from_slice(rhs.as_slice());
@@ -229,6 +271,45 @@ impl<const M: usize> Plant<M> {
             x[M + i] = n[i] * link_angle_rad[i] - d;
         }
         x
+    }
+}
+
+/// Solve `M q̈ = f` in place of `f` (see [`Solver::LinkSchur`]).
+fn link_schur_solve<const M: usize>(mass: &nalgebra::DMatrix<f64>, f: &mut nalgebra::DVector<f64>) {
+    let mut s = nalgebra::SMatrix::<f64, M, M>::zeros();
+    let j: [f64; M] = core::array::from_fn(|i| mass[(M + i, M + i)]);
+    // B = M_12 (link rows, rotor columns); S = M_11 − B J⁻¹ Bᵀ, g = f_l − B J⁻¹ f_m.
+    let b_over_j = |r: usize, c: usize| mass[(r, M + c)] / j[c];
+    let mut g = [0.0; M];
+    for r in 0..M {
+        for c in 0..=r {
+            let mut v = mass[(r, c)];
+            for k in 0..M {
+                v -= b_over_j(r, k) * mass[(c, M + k)];
+            }
+            s[(r, c)] = v;
+            s[(c, r)] = v;
+        }
+        let mut v = f[r];
+        for k in 0..M {
+            v -= b_over_j(r, k) * f[M + k];
+        }
+        g[r] = v;
+    }
+    let mut link = nalgebra::SVector::<f64, M>::from(g);
+    match nalgebra::Cholesky::new(s) {
+        Some(ch) => ch.solve_mut(&mut link),
+        None => return f.fill(f64::NAN),
+    }
+    for c in 0..M {
+        let mut v = f[M + c];
+        for r in 0..M {
+            v -= mass[(r, M + c)] * link[r];
+        }
+        f[M + c] = v / j[c];
+    }
+    for r in 0..M {
+        f[r] = link[r];
     }
 }
 
@@ -302,6 +383,62 @@ mod tests {
         for mounting in [RotorMounting::PrecedingLink, RotorMounting::Inertial] {
             fast_path_is_bit_identical::<3>(&spatial3(mounting));
             fast_path_is_bit_identical::<2>(&planar2(mounting));
+        }
+    }
+
+    fn link_schur_agrees<const M: usize>(arm: &Arm) -> (f64, f64) {
+        let full = Plant::<M>::new(arm).unwrap();
+        let schur = full.clone().with_solver(Solver::LinkSchur);
+        // Accelerations on random states, relative to the largest.
+        let mut worst_rel = 0.0f64;
+        for seed in 0..20 {
+            let s = seed as f64;
+            let x: Vec<f64> = (0..4 * M)
+                .map(|i| (if i < 2 * M { 2.0 } else { 30.0 }) * f64::sin(1.7 * s + 0.9 * i as f64 + 0.3))
+                .collect();
+            let u: [f64; M] = core::array::from_fn(|i| f64::cos(s + i as f64));
+            let (mut a, mut b) = (vec![0.0; 4 * M], vec![0.0; 4 * M]);
+            full.derivative(&x, &u, &mut a);
+            schur.derivative(&x, &u, &mut b);
+            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            worst_rel = (0..4 * M).fold(worst_rel, |w, i| w.max((a[i] - b[i]).abs() / scale));
+        }
+        // 0.1 s of motion at the plant's step (RK4, 25 µs): link angles.
+        let mut xa = full.equilibrium(&core::array::from_fn(|i| 0.3 * (i as f64 + 1.0).sin()));
+        for i in 0..M {
+            xa[M + i] += 0.002 * (i as f64 + 1.0);
+            xa[2 * M + i] = 0.5 - 0.15 * i as f64;
+            xa[3 * M + i] = 20.0 - 7.0 * i as f64;
+        }
+        let mut xb = xa.clone();
+        let torque = core::array::from_fn(|i| 0.05 * (1.0 - 0.3 * i as f64));
+        let (ha, hb) = (Held { plant: &full, torque_nm: torque }, Held { plant: &schur, torque_nm: torque });
+        let mut worst_angle = 0.0f64;
+        for k in 0..4000 {
+            rk4_step(&ha, k as f64 * 25e-6, &mut xa, 25e-6);
+            rk4_step(&hb, k as f64 * 25e-6, &mut xb, 25e-6);
+            worst_angle = (0..M).fold(worst_angle, |w, i| w.max((xa[i] - xb[i]).abs()));
+        }
+        (worst_rel, worst_angle)
+    }
+
+    #[test]
+    fn the_link_schur_solver_agrees_with_the_full_cholesky_to_round_off() {
+        for name in crate::load::SHIPPED_ARMS {
+            let arm = crate::load::load_named(name).unwrap();
+            let (rel, angle) = match arm.joint_count() {
+                1 => link_schur_agrees::<1>(&arm),
+                2 => link_schur_agrees::<2>(&arm),
+                3 => link_schur_agrees::<3>(&arm),
+                6 => link_schur_agrees::<6>(&arm),
+                n => panic!("{n}"),
+            };
+            println!("{name}: max |Δq̈| / max |q̈| = {rel:.1e}, 0.1 s max |Δθ_l| = {angle:.1e} rad");
+            assert!(rel < 1e-11 && angle < 1e-11, "{name}: {rel:e} {angle:e}");
+        }
+        for mounting in [RotorMounting::PrecedingLink, RotorMounting::Inertial] {
+            let (rel, angle) = link_schur_agrees::<3>(&spatial3(mounting));
+            assert!(rel < 1e-11 && angle < 1e-11, "spatial3 {mounting:?}: {rel:e} {angle:e}");
         }
     }
 

@@ -164,11 +164,7 @@ pub fn inertia_back_transform(x: &Transform<f64>, inertia: &M6<f64>) -> M6<f64> 
     // The lower-left block of `x.matrix()`: column j is `E (−(r × e_j))`, whose zero component
     // is skipped (as `motion` computes it, the other two terms in their order).
     let lower: M3<f64> = core::array::from_fn(|i| {
-        [
-            e[i][1] * -r[2] + e[i][2] * r[1],
-            e[i][0] * r[2] + e[i][2] * -r[0],
-            e[i][0] * -r[1] + e[i][1] * r[0],
-        ]
+        [e[i][1] * -r[2] + e[i][2] * r[1], e[i][0] * r[2] + e[i][2] * -r[0], e[i][0] * -r[1] + e[i][1] * r[0]]
     });
     let mut xm = [[0.0; 6]; 6];
     for i in 0..3 {
