@@ -13,7 +13,7 @@ use plant::closed_loop::{self, Integrator, Sensors, Timing};
 use plant::integrate::rk4_step;
 use plant::load::{SHIPPED_ARMS, load_named};
 use plant::mjcf;
-use plant::plant::{Held, Plant, PlantState};
+use plant::plant::{Held, Plant, PlantState, Solver};
 use plant::trajectory::{PointToPoint, Trajectory};
 use std::hint::black_box;
 
@@ -31,8 +31,12 @@ fn moving_state<const M: usize>(plant: &Plant<M>) -> PlantState {
     x
 }
 
-fn plant_rows<const M: usize>(c: &mut Criterion, name: &str, arm: &Arm) {
-    let plant = Plant::<M>::new(arm).unwrap();
+fn plant_rows<const M: usize>(c: &mut Criterion, name: &str, arm: &Arm, solver: Solver) {
+    let plant = Plant::<M>::new(arm).unwrap().with_solver(solver);
+    let name = &match solver {
+        Solver::Full => name.to_string(),
+        Solver::LinkSchur => format!("{name}+link-schur"),
+    };
     let x0 = moving_state(&plant);
     let torque: [f64; M] = core::array::from_fn(|i| 0.05 * (1.0 - 0.3 * i as f64));
     let mut dx = vec![0.0; 4 * M];
@@ -53,15 +57,18 @@ fn shipped(c: &mut Criterion) {
     for &name in SHIPPED_ARMS {
         let arm = load_named(name).unwrap();
         match arm.joint_count() {
-            1 => plant_rows::<1>(c, name, &arm),
-            2 => plant_rows::<2>(c, name, &arm),
-            3 => plant_rows::<3>(c, name, &arm),
-            6 => plant_rows::<6>(c, name, &arm),
+            1 => plant_rows::<1>(c, name, &arm, Solver::Full),
+            2 => plant_rows::<2>(c, name, &arm, Solver::Full),
+            3 => plant_rows::<3>(c, name, &arm, Solver::Full),
+            6 => plant_rows::<6>(c, name, &arm, Solver::Full),
             n => panic!("{name}: {n} joints"),
         }
     }
     // The arm MuJoCo runs (springs linearized, inertias MuJoCo accepts: `plant::mjcf::comparable`).
-    plant_rows::<6>(c, "puma6-mujoco", &mjcf::comparable(&load_named("puma6").unwrap()).0);
+    // The opt-in solver on puma6 (equal to round-off, not bit for bit).
+    let mujoco_arm = mjcf::comparable(&load_named("puma6").unwrap()).0;
+    plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Solver::Full);
+    plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Solver::LinkSchur);
 }
 
 /// puma6's controller, trajectory and integrator, read from its shipped scenario.
@@ -110,17 +117,19 @@ fn puma6_loop() -> (Config<6>, Trajectory<6>, Timing) {
 
 fn closed_loop_puma6(c: &mut Criterion) {
     let arm = load_named("puma6").unwrap();
-    let plant = Plant::<6>::new(&arm).unwrap();
     let (config, trajectory, timing) = puma6_loop();
     let ticks = (timing.duration_s / timing.sample_period_s).round() as u64;
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10).throughput(Throughput::Elements(ticks));
-    g.bench_function("puma6_f32_10kHz_rk4x4_0.1s", |b| {
-        b.iter(|| {
-            let mut controller: fw_core::Controller<f32, 6> = config.validate().unwrap();
-            closed_loop::run(&plant, &mut controller, &trajectory, &timing, &Sensors::default(), |_| {}).unwrap()
-        })
-    });
+    for (suffix, solver) in [("", Solver::Full), ("+link-schur", Solver::LinkSchur)] {
+        let plant = Plant::<6>::new(&arm).unwrap().with_solver(solver);
+        g.bench_function(format!("puma6_f32_10kHz_rk4x4_0.1s{suffix}"), |b| {
+            b.iter(|| {
+                let mut controller: fw_core::Controller<f32, 6> = config.validate().unwrap();
+                closed_loop::run(&plant, &mut controller, &trajectory, &timing, &Sensors::default(), |_| {}).unwrap()
+            })
+        });
+    }
     g.finish();
 }
 

@@ -29,7 +29,9 @@ echo "==> criterion: plant" >&2
 cargo bench -q -p plant --bench plant -- 'puma6-mujoco|closed_loop' "$@" >&2
 
 echo "==> MuJoCo" >&2
-mujoco_json=$("$venv/bin/python" "$here/mujoco_bench.py" "$model" | tee /dev/stderr | tail -n 1)
+mujoco_out=$("$venv/bin/python" "$here/mujoco_bench.py" "$model") || { echo "$mujoco_out" >&2; exit 1; }
+echo "$mujoco_out" >&2
+mujoco_json=$(echo "$mujoco_out" | tail -n 1)
 
 python3 - "$target/criterion" "$mujoco_json" <<'EOF'
 import json, os, sys
@@ -37,20 +39,26 @@ crit, mj = sys.argv[1], json.loads(sys.argv[2])
 def est(path):
     e = json.load(open(os.path.join(crit, path, "new", "estimates.json")))
     return e["median"]["point_estimate"] / 1e3  # µs
-rhs = est("rhs/puma6-mujoco")
-step = est("rk4_step/puma6-mujoco")
-loop = est("closed_loop/puma6_f32_10kHz_rk4x4_0.1s")
+rows = []
+for suffix, label in [("", "default solver"), ("+link-schur", "`Solver::LinkSchur`")]:
+    rows.append((label, est("rhs/puma6-mujoco" + suffix), est("rk4_step/puma6-mujoco" + suffix),
+                 est("closed_loop/puma6_f32_10kHz_rk4x4_0.1s" + suffix)))
 ticks = 1000
-tick_us = loop / ticks
 print()
 print(f"puma6 (12 DOF; MuJoCo {mj['version']}; equivalence: max|ΔM|/max|M| = {mj['mass_rel']:.1e}, "
       f"free response over 50 ms max|Δθ_l| = {mj['free_link_rad']:.1e} rad)")
 print()
-print("| quantity | plant (median) | MuJoCo (median) | plant / MuJoCo |")
+fwd, mjs = mj["forward_us_median"], mj["step_us_median"]
+print("| quantity | plant | MuJoCo | plant / MuJoCo |")
 print("|---|---|---|---|")
-print(f"| right-hand side (`Plant::derivative` / `mj_forward`) | {rhs:.2f} µs | {mj['forward_us_median']:.2f} µs | {rhs / mj['forward_us_median']:.2f} |")
-print(f"| one RK4 step, 25 µs (`rk4_step` / `mj_step`) | {step:.2f} µs | {mj['step_us_median']:.2f} µs | {step / mj['step_us_median']:.2f} |")
-print(f"| closed loop, one 10 kHz tick (4 RK4 steps + f32 controller) | {tick_us:.2f} µs | {4 * mj['step_us_median']:.2f} µs (4 `mj_step`, no controller) | {tick_us / (4 * mj['step_us_median']):.2f} |")
-print(f"| closed-loop real-time factor at 10 kHz | {100.0 / tick_us:.2f} | {100.0 / (4 * mj['step_us_median']):.2f} | |")
+for label, rhs, step, loop in rows:
+    tick_us = loop / ticks
+    print(f"| right-hand side, {label} (`Plant::derivative` / `mj_forward`) | {rhs:.2f} µs | {fwd:.2f} µs | {rhs / fwd:.2f} |")
+    print(f"| one RK4 step of 25 µs, {label} (`rk4_step` / `mj_step`) | {step:.2f} µs | {mjs:.2f} µs | {step / mjs:.2f} |")
+    print(f"| closed-loop 10 kHz tick, {label} (4 RK4 steps + f32 controller / 4 `mj_step`) | {tick_us:.2f} µs | {4 * mjs:.2f} µs | {tick_us / (4 * mjs):.2f} |")
+    print(f"| closed-loop real-time factor, {label} | {100.0 / tick_us:.2f} | {100.0 / (4 * mjs):.2f} (no controller) | |")
+print()
+print("medians of criterion's samples and of the MuJoCo repeats; closed loop: puma6 with its harmonic-drive springs, "
+      "0.1 s from the scenario's start, ideal sensors")
 sys.exit(0 if mj["ok"] else 1)
 EOF
