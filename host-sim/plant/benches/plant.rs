@@ -7,15 +7,16 @@
 //! `cargo bench -p plant --bench plant [-- <filter>]`
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use fw_core::{Config, FeedforwardSpec, Limits, VelocityFeedbackSpec};
 use plant::arm::Arm;
-use plant::closed_loop::{self, Integrator, Sensors, Timing};
+use plant::closed_loop::{self, Sensors};
 use plant::integrate::rk4_step;
 use plant::load::{SHIPPED_ARMS, load_named};
 use plant::mjcf;
 use plant::plant::{Held, Plant, PlantState, Solver};
-use plant::trajectory::{PointToPoint, Trajectory};
 use std::hint::black_box;
+
+mod common;
+use common::puma6_loop;
 
 /// RK4 step of the comparison (10 kHz control, 4 substeps).
 const STEP_S: f64 = 25e-6;
@@ -36,6 +37,7 @@ fn plant_rows<const M: usize>(c: &mut Criterion, name: &str, arm: &Arm, solver: 
     let name = &match solver {
         Solver::Full => name.to_string(),
         Solver::LinkSchur => format!("{name}+link-schur"),
+        Solver::Reference => format!("{name}+reference"),
     };
     let x0 = moving_state(&plant);
     let torque: [f64; M] = core::array::from_fn(|i| 0.05 * (1.0 - 0.3 * i as f64));
@@ -69,59 +71,18 @@ fn shipped(c: &mut Criterion) {
     let mujoco_arm = mjcf::comparable(&load_named("puma6").unwrap()).0;
     plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Solver::Full);
     plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Solver::LinkSchur);
-}
-
-/// puma6's controller, trajectory and integrator, read from its shipped scenario.
-fn puma6_loop() -> (Config<6>, Trajectory<6>, Timing) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/puma6.toml");
-    let s: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let arm = load_named(s["arm"].as_str().unwrap()).unwrap();
-    let c = s["controller"].as_table().unwrap();
-    let floats = |v: &toml::Value| -> Vec<f64> {
-        v.as_array().unwrap().iter().map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)).unwrap()).collect()
-    };
-    let kp = floats(&c["position_gain_nm_per_rad"]);
-    let kv: Vec<VelocityFeedbackSpec> = c["velocity_feedback"].clone().try_into().unwrap();
-    let rate = c["sample_rate_hz"].as_integer().map(|i| i as f64).or(c["sample_rate_hz"].as_float()).unwrap();
-    let t = s["trajectory"].as_table().unwrap();
-    let waypoints: Vec<[f64; 6]> =
-        t["waypoints_rad"].as_array().unwrap().iter().map(|w| floats(w).try_into().unwrap()).collect();
-    let trajectory = Trajectory::PointToPoint(PointToPoint {
-        waypoints_rad: waypoints,
-        move_s: t["move_s"].as_float().unwrap(),
-        hold_s: t["hold_s"].as_float().unwrap(),
-        speed_scale: 1.0,
-    });
-    let substeps = s["integrator"]["substeps"].as_integer().unwrap() as usize;
-    let model = arm.arm_model_spec::<6>().unwrap();
-    let n = model.gear_ratio;
-    let (angle, velocity) = (std::f64::consts::TAU, 20.0);
-    let config = Config {
-        model,
-        feedforward: FeedforwardSpec::Ff7,
-        position_gain_nm_per_rad: core::array::from_fn(|i| kp[i]),
-        velocity_feedback: core::array::from_fn(|i| kv[i]),
-        sample_period_s: 1.0 / rate,
-        limits: Limits {
-            torque_limit_nm: core::array::from_fn(|i| arm.joints[i].drive.torque_limit_nm),
-            link_angle_limit_rad: [angle; 6],
-            link_velocity_limit_rad_per_s: [velocity; 6],
-            motor_angle_limit_rad: core::array::from_fn(|i| n[i] * (angle + 1.0)),
-            motor_velocity_limit_rad_per_s: core::array::from_fn(|i| 2.0 * n[i] * velocity),
-        },
-        plant_link_damping_nm_s_per_rad: Some(core::array::from_fn(|i| arm.joints[i].drive.link_viscous_nm_s_per_rad)),
-    };
-    let timing = Timing { duration_s: 0.1, sample_period_s: 1.0 / rate, integrator: Integrator::Rk4 { substeps } };
-    (config, trajectory, timing)
+    // The implementation before the allocation-free path, for a before/after in the same run.
+    plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Solver::Reference);
 }
 
 fn closed_loop_puma6(c: &mut Criterion) {
     let arm = load_named("puma6").unwrap();
-    let (config, trajectory, timing) = puma6_loop();
+    let (config, trajectory, timing) = puma6_loop(0.1);
     let ticks = (timing.duration_s / timing.sample_period_s).round() as u64;
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10).throughput(Throughput::Elements(ticks));
-    for (suffix, solver) in [("", Solver::Full), ("+link-schur", Solver::LinkSchur)] {
+    for (suffix, solver) in [("", Solver::Full), ("+link-schur", Solver::LinkSchur), ("+reference", Solver::Reference)]
+    {
         let plant = Plant::<6>::new(&arm).unwrap().with_solver(solver);
         g.bench_function(format!("puma6_f32_10kHz_rk4x4_0.1s{suffix}"), |b| {
             b.iter(|| {

@@ -1,10 +1,10 @@
 //! A fixed amount of plant work, for instruction counts (`valgrind --tool=callgrind`), which do
 //! not depend on the machine's load the way wall time does: `steps` RK4 steps of 25 µs of a
-//! shipped arm from a moving state with the `full` (default) or `link-schur` solver, printing a
+//! shipped arm from a moving state with the `full` (default), `link-schur` or `reference` solver, printing a
 //! checksum of the final state.
 //!
 //! `cargo build --profile bench -p plant --example plant_steps &&
-//!  valgrind --tool=callgrind target/release/examples/plant_steps puma6 1000 [full|link-schur]`
+//!  valgrind --tool=callgrind target/release/examples/plant_steps puma6 1000 [full|link-schur|reference]`
 
 use plant::integrate::rk4_step;
 use plant::load::load_named;
@@ -32,7 +32,8 @@ fn main() {
     let solver = match args.get(2).map(String::as_str) {
         None | Some("full") => Solver::Full,
         Some("link-schur") => Solver::LinkSchur,
-        Some(other) => panic!("solver {other}: full or link-schur"),
+        Some("reference") => Solver::Reference,
+        Some(other) => panic!("solver {other}: full, link-schur or reference"),
     };
     let arm = load_named(name).unwrap_or_else(|e| panic!("{e}"));
     let n = arm.joint_count();

@@ -76,6 +76,9 @@ pub enum Solver {
     /// constant and diagonal, so `(M_11 − M_12 J⁻¹ M_21) θ̈_l = f_l − M_12 J⁻¹ f_m` needs one
     /// `m × m` Cholesky, then `θ̈_m = J⁻¹ (f_m − M_21 θ̈_l)`.
     LinkSchur,
+    /// [`Plant::derivative_reference`]: the implementation before the allocation-free path,
+    /// through [`Plant::forces`], for comparisons.
+    Reference,
 }
 
 /// Generalized forces acting on the plant at a state, for checking a model (`host-sim dynamics`).
@@ -166,7 +169,7 @@ impl<const M: usize> Plant<M> {
     /// [`Self::derivative_reference`]'s (a test checks bit for bit).
     pub fn derivative(&self, x: &[f64], u_nm: &[f64; M], dx: &mut [f64]) {
         let n = 2 * M;
-        if n > MAX_BODIES {
+        if n > MAX_BODIES || self.solver == Solver::Reference {
             return self.derivative_reference(x, u_nm, dx);
         }
         let (ql, qm, _, qd) = Self::split(x);
@@ -187,7 +190,9 @@ impl<const M: usize> Plant<M> {
             // Symmetric: row-major is column-major.
             let (q, q_rate) = (&x[..n], &x[n..]);
             match self.solver {
-                Solver::Full => self.dynamics.mass_matrix_and_bias_into(q, q_rate, a.as_mut_slice(), &mut bias),
+                Solver::Full | Solver::Reference => {
+                    self.dynamics.mass_matrix_and_bias_into(q, q_rate, a.as_mut_slice(), &mut bias)
+                }
                 Solver::LinkSchur => {
                     self.dynamics.mass_matrix_and_bias_into_constant_rotors(q, q_rate, a.as_mut_slice(), &mut bias)
                 }
