@@ -1,5 +1,6 @@
 //! The plant's cost: the right-hand side `ẋ = f(x, u)` and one classical RK4 step (25 µs) for
-//! every shipped arm, and the closed loop at 10 kHz with fw-core's `f32` controller (puma6,
+//! every shipped arm (default solver), the same for each `Solver` on the arm MuJoCo runs, and
+//! the closed loop at 10 kHz with fw-core's `f32` controller (puma6,
 //! 0.1 s, 4 RK4 substeps per tick, gains and trajectory from `host-sim/scenarios/puma6.toml`):
 //! criterion's throughput there is control ticks per second, its real-time factor
 //! `ticks/s / 10 000`. `benches/mujoco/compare.sh` runs the puma6 rows beside MuJoCo.
@@ -32,13 +33,14 @@ fn moving_state<const M: usize>(plant: &Plant<M>) -> PlantState {
     x
 }
 
-fn plant_rows<const M: usize>(c: &mut Criterion, name: &str, arm: &Arm, solver: Solver) {
-    let plant = Plant::<M>::new(arm).unwrap().with_solver(solver);
-    let name = &match solver {
-        Solver::Full => name.to_string(),
-        Solver::LinkSchur => format!("{name}+link-schur"),
-        Solver::Reference => format!("{name}+reference"),
+/// Rows of `arm` with `solver` (`None`: the default, unsuffixed).
+fn plant_rows<const M: usize>(c: &mut Criterion, name: &str, arm: &Arm, solver: Option<Solver>) {
+    let plant = Plant::<M>::new(arm).unwrap();
+    let (plant, name) = match solver {
+        None => (plant, name.to_string()),
+        Some(s) => (plant.with_solver(s), format!("{name}+{}", suffix(s))),
     };
+    let name = &name;
     let x0 = moving_state(&plant);
     let torque: [f64; M] = core::array::from_fn(|i| 0.05 * (1.0 - 0.3 * i as f64));
     let mut dx = vec![0.0; 4 * M];
@@ -59,20 +61,31 @@ fn shipped(c: &mut Criterion) {
     for &name in SHIPPED_ARMS {
         let arm = load_named(name).unwrap();
         match arm.joint_count() {
-            1 => plant_rows::<1>(c, name, &arm, Solver::Full),
-            2 => plant_rows::<2>(c, name, &arm, Solver::Full),
-            3 => plant_rows::<3>(c, name, &arm, Solver::Full),
-            6 => plant_rows::<6>(c, name, &arm, Solver::Full),
+            1 => plant_rows::<1>(c, name, &arm, None),
+            2 => plant_rows::<2>(c, name, &arm, None),
+            3 => plant_rows::<3>(c, name, &arm, None),
+            6 => plant_rows::<6>(c, name, &arm, None),
             n => panic!("{name}: {n} joints"),
         }
     }
     // The arm MuJoCo runs (springs linearized, inertias MuJoCo accepts: `plant::mjcf::comparable`).
-    // The opt-in solver on puma6 (equal to round-off, not bit for bit).
+    // The arm MuJoCo runs (springs linearized, inertias MuJoCo accepts: `plant::mjcf::comparable`),
+    // with every solver; `reference` is the implementation before the allocation-free path, for
+    // a before/after in the same run.
     let mujoco_arm = mjcf::comparable(&load_named("puma6").unwrap()).0;
-    plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Solver::Full);
-    plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Solver::LinkSchur);
-    // The implementation before the allocation-free path, for a before/after in the same run.
-    plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Solver::Reference);
+    for solver in SOLVERS {
+        plant_rows::<6>(c, "puma6-mujoco", &mujoco_arm, Some(solver));
+    }
+}
+
+const SOLVERS: [Solver; 3] = [Solver::Full, Solver::LinkSchur, Solver::Reference];
+
+fn suffix(solver: Solver) -> &'static str {
+    match solver {
+        Solver::Full => "full",
+        Solver::LinkSchur => "link-schur",
+        Solver::Reference => "reference",
+    }
 }
 
 fn closed_loop_puma6(c: &mut Criterion) {

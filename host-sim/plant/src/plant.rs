@@ -1,9 +1,11 @@
 //! The full flexible-joint plant (3.1): `M(q) q̈ + C(q, q̇) q̇ + D(q̇) + r(q) = B u`, with
 //! `q = [θ_l; θ_m]`, `r = [g_l + N k_1; −k_1]` from fw-core's model, `B = [0; I]`.
 //!
-//! Forward dynamics: `M` by CRBA, `C q̇` by RNEA, then a Cholesky solve. With `n = 2m ≤ 14`
-//! coordinates the `O(n³)` factorization is a few hundred flops and is exact up to round-off,
-//! so an `O(n)` articulated-body solve would buy nothing here.
+//! Forward dynamics: `M` by CRBA, `C q̇` by RNEA (sharing the joint transforms, without
+//! allocating), then a Cholesky solve: by default ([`Solver::LinkSchur`]) of the `m × m` Schur
+//! complement onto the link coordinates, the rotor block `diag(J)` being constant. With
+//! `n = 2m ≤ 14` coordinates the factorization is a few hundred flops and exact up to
+//! round-off, so an `O(n)` articulated-body solve would buy little here.
 
 use crate::arm::{Arm, Drive};
 use crate::dynamics::{Dynamics, MAX_BODIES};
@@ -68,13 +70,14 @@ pub struct Plant<const M: usize> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Solver {
     /// Cholesky of the full `2m × 2m` mass matrix: bit for bit the reference
-    /// ([`Plant::derivative_reference`]). The default.
-    #[default]
+    /// ([`Plant::derivative_reference`]).
     Full,
-    /// Faster, equal up to round-off: the rotors' composite inertias as the constants they are,
+    /// The default: faster than [`Solver::Full`] and equal to it up to round-off (the demo's
+    /// tables print the same bytes): the rotors' composite inertias as the constants they are,
     /// and the Schur complement onto the link coordinates. The rotor block `M_22 = diag(J)` is
     /// constant and diagonal, so `(M_11 − M_12 J⁻¹ M_21) θ̈_l = f_l − M_12 J⁻¹ f_m` needs one
     /// `m × m` Cholesky, then `θ̈_m = J⁻¹ (f_m − M_21 θ̈_l)`.
+    #[default]
     LinkSchur,
     /// [`Plant::derivative_reference`]: the implementation before the allocation-free path,
     /// through [`Plant::forces`], for comparisons.
@@ -105,7 +108,7 @@ impl<const M: usize> Plant<M> {
             dynamics: Dynamics::new(arm),
             model,
             drives: core::array::from_fn(|i| arm.joints[i].drive),
-            solver: Solver::Full,
+            solver: Solver::default(),
         })
     }
 
@@ -165,8 +168,9 @@ impl<const M: usize> Plant<M> {
     /// `ẋ` for motor torques `u` (N·m, motor side).
     ///
     /// `M` and `C q̇` come from [`Dynamics::mass_matrix_and_bias_into`] and the factorization
-    /// reuses a per-thread buffer, so no allocation happens; the floating-point operations are
-    /// [`Self::derivative_reference`]'s (a test checks bit for bit).
+    /// reuses a per-thread buffer, so no allocation happens. With [`Solver::Full`] the
+    /// floating-point operations are [`Self::derivative_reference`]'s (a test checks bit for
+    /// bit); the default [`Solver::LinkSchur`] differs from it by round-off.
     pub fn derivative(&self, x: &[f64], u_nm: &[f64; M], dx: &mut [f64]) {
         let n = 2 * M;
         if n > MAX_BODIES || self.solver == Solver::Reference {
@@ -354,7 +358,7 @@ mod tests {
     }
 
     fn fast_path_is_bit_identical<const M: usize>(arm: &Arm) {
-        let plant = Plant::<M>::new(arm).unwrap();
+        let plant = Plant::<M>::new(arm).unwrap().with_solver(Solver::Full);
         for seed in 0..20 {
             let s = seed as f64;
             let x: Vec<f64> = (0..4 * M)
@@ -374,7 +378,7 @@ mod tests {
     }
 
     #[test]
-    fn the_allocation_free_derivative_is_bit_identical_to_the_reference() {
+    fn the_full_solver_is_bit_identical_to_the_reference() {
         for name in crate::load::SHIPPED_ARMS {
             let arm = crate::load::load_named(name).unwrap();
             match arm.joint_count() {
@@ -392,7 +396,7 @@ mod tests {
     }
 
     fn link_schur_agrees<const M: usize>(arm: &Arm) -> (f64, f64) {
-        let full = Plant::<M>::new(arm).unwrap();
+        let full = Plant::<M>::new(arm).unwrap().with_solver(Solver::Full);
         let schur = full.clone().with_solver(Solver::LinkSchur);
         // Accelerations on random states, relative to the largest.
         let mut worst_rel = 0.0f64;
