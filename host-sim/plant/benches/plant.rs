@@ -94,10 +94,9 @@ fn closed_loop_puma6(c: &mut Criterion) {
     let ticks = (timing.duration_s / timing.sample_period_s).round() as u64;
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10).throughput(Throughput::Elements(ticks));
-    for (suffix, solver) in [("", Solver::Full), ("+link-schur", Solver::LinkSchur), ("+reference", Solver::Reference)]
-    {
+    for solver in SOLVERS {
         let plant = Plant::<6>::new(&arm).unwrap().with_solver(solver);
-        g.bench_function(format!("puma6_f32_10kHz_rk4x4_0.1s{suffix}"), |b| {
+        g.bench_function(format!("puma6_f32_10kHz_rk4x4_0.1s+{}", suffix(solver)), |b| {
             b.iter(|| {
                 let mut controller: fw_core::Controller<f32, 6> = config.validate().unwrap();
                 closed_loop::run(&plant, &mut controller, &trajectory, &timing, &Sensors::default(), |_| {}).unwrap()
