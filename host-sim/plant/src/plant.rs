@@ -2,8 +2,8 @@
 //! `q = [θ_l; θ_m]`, `r = [g_l + N k_1; −k_1]` from fw-core's model, `B = [0; I]`.
 //!
 //! Forward dynamics: `M` by CRBA, `C q̇` by RNEA (sharing the joint transforms, without
-//! allocating), then a Cholesky solve: by default ([`Solver::LinkSchur`]) of the `m × m` Schur
-//! complement onto the link coordinates, the rotor block `diag(J)` being constant. With
+//! allocating), then a Cholesky solve of `M` or, opt-in ([`Solver::LinkSchur`]), of the `m × m`
+//! Schur complement onto the link coordinates, the rotor block `diag(J)` being constant. With
 //! `n = 2m ≤ 14` coordinates the factorization is a few hundred flops and exact up to
 //! round-off, so an `O(n)` articulated-body solve would buy little here.
 
@@ -69,15 +69,17 @@ pub struct Plant<const M: usize> {
 /// How [`Plant::derivative`] solves `M q̈ = f`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Solver {
-    /// Cholesky of the full `2m × 2m` mass matrix: bit for bit the reference
+    /// The default: Cholesky of the full `2m × 2m` mass matrix, bit for bit the reference
     /// ([`Plant::derivative_reference`]).
+    #[default]
     Full,
-    /// The default: faster than [`Solver::Full`] and equal to it up to round-off (the demo's
-    /// tables print the same bytes): the rotors' composite inertias as the constants they are,
-    /// and the Schur complement onto the link coordinates. The rotor block `M_22 = diag(J)` is
+    /// Faster than [`Solver::Full`] (about 1.25× per RK4 step on puma6) and equal to it up to
+    /// round-off, so opt-in: the `f32` controller's rounding turns the round-off into a changed
+    /// last printed digit of the demo's table (puma6, cascaded, final error 6.2983 → 6.2984 mrad).
+    /// The rotors' composite inertias are used as the constants they are, and `M q̈ = f` is
+    /// solved by the Schur complement onto the link coordinates. The rotor block `M_22 = diag(J)` is
     /// constant and diagonal, so `(M_11 − M_12 J⁻¹ M_21) θ̈_l = f_l − M_12 J⁻¹ f_m` needs one
     /// `m × m` Cholesky, then `θ̈_m = J⁻¹ (f_m − M_21 θ̈_l)`.
-    #[default]
     LinkSchur,
     /// [`Plant::derivative_reference`]: the implementation before the allocation-free path,
     /// through [`Plant::forces`], for comparisons.
@@ -168,9 +170,9 @@ impl<const M: usize> Plant<M> {
     /// `ẋ` for motor torques `u` (N·m, motor side).
     ///
     /// `M` and `C q̇` come from [`Dynamics::mass_matrix_and_bias_into`] and the factorization
-    /// reuses a per-thread buffer, so no allocation happens. With [`Solver::Full`] the
-    /// floating-point operations are [`Self::derivative_reference`]'s (a test checks bit for
-    /// bit); the default [`Solver::LinkSchur`] differs from it by round-off.
+    /// reuses a per-thread buffer, so no allocation happens. With the default [`Solver::Full`]
+    /// the floating-point operations are [`Self::derivative_reference`]'s (a test checks bit for
+    /// bit); [`Solver::LinkSchur`] differs from it by round-off.
     pub fn derivative(&self, x: &[f64], u_nm: &[f64; M], dx: &mut [f64]) {
         let n = 2 * M;
         if n > MAX_BODIES || self.solver == Solver::Reference {

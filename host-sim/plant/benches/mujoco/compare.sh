@@ -40,7 +40,7 @@ def est(path):
     e = json.load(open(os.path.join(crit, path, "new", "estimates.json")))
     return e["median"]["point_estimate"] / 1e3  # µs
 rows = []
-for suffix, label in [("+reference", "before (`Solver::Reference`)"), ("+full", "`Solver::Full`"), ("+link-schur", "`Solver::LinkSchur` (default)")]:
+for suffix, label in [("+reference", "before (`Solver::Reference`)"), ("+full", "`Solver::Full` (default)"), ("+link-schur", "`Solver::LinkSchur` (opt-in)")]:
     rows.append((label, est("rhs/puma6-mujoco" + suffix), est("rk4_step/puma6-mujoco" + suffix),
                  est("closed_loop/puma6_f32_10kHz_rk4x4_0.1s" + suffix)))
 ticks = 1000
