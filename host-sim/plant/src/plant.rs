@@ -1,12 +1,14 @@
 //! The full flexible-joint plant (3.1): `M(q) q̈ + C(q, q̇) q̇ + D(q̇) + r(q) = B u`, with
 //! `q = [θ_l; θ_m]`, `r = [g_l + N k_1; −k_1]` from fw-core's model, `B = [0; I]`.
 //!
-//! Forward dynamics: `M` by CRBA, `C q̇` by RNEA, then a Cholesky solve. With `n = 2m ≤ 14`
-//! coordinates the `O(n³)` factorization is a few hundred flops and is exact up to round-off,
-//! so an `O(n)` articulated-body solve would buy nothing here.
+//! Forward dynamics: `M` by CRBA, `C q̇` by RNEA (sharing the joint transforms, without
+//! allocating), then a Cholesky solve of `M` or, opt-in ([`Solver::LinkSchur`]), of the `m × m`
+//! Schur complement onto the link coordinates, the rotor block `diag(J)` being constant. With
+//! `n = 2m ≤ 14` coordinates the factorization is a few hundred flops and exact up to
+//! round-off, so an `O(n)` articulated-body solve would buy little here.
 
 use crate::arm::{Arm, Drive};
-use crate::dynamics::Dynamics;
+use crate::dynamics::{Dynamics, MAX_BODIES};
 use crate::integrate::System;
 use fw_core::{ArmModel, ConfigError};
 
@@ -17,6 +19,15 @@ pub const COULOMB_SMOOTHING_RAD_PER_S: f64 = 1e-3;
 /// The smoothed Coulomb friction `F_c tanh(v / v_s)`, N·m, of level `coulomb_nm` at velocity `v`.
 pub fn coulomb_friction_nm(velocity_rad_per_s: f64, coulomb_nm: f64) -> f64 {
     coulomb_nm * (velocity_rad_per_s / COULOMB_SMOOTHING_RAD_PER_S).tanh()
+}
+
+type SolverBuffers = (Option<nalgebra::DMatrix<f64>>, nalgebra::DVector<f64>);
+
+std::thread_local! {
+    /// The mass matrix and right-hand side of [`Plant::derivative`]'s solve, kept per thread so
+    /// that no step allocates.
+    static SOLVER: std::cell::RefCell<SolverBuffers> =
+        std::cell::RefCell::new((None, nalgebra::DVector::zeros(0)));
 }
 
 /// Plant state `x = [θ_l; θ_m; θ̇_l; θ̇_m]` (length `4m`).
@@ -52,6 +63,27 @@ pub struct Plant<const M: usize> {
     dynamics: Dynamics,
     model: ArmModel<f64, M>,
     drives: [Drive; M],
+    solver: Solver,
+}
+
+/// How [`Plant::derivative`] solves `M q̈ = f`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// The default: Cholesky of the full `2m × 2m` mass matrix, bit for bit the reference
+    /// ([`Plant::derivative_reference`]).
+    #[default]
+    Full,
+    /// Faster than [`Solver::Full`] (about 1.25× per RK4 step on puma6) and equal to it up to
+    /// round-off, so opt-in: the `f32` controller's rounding turns the round-off into a changed
+    /// last printed digit of the demo's table (puma6, cascaded, final error 6.2983 → 6.2984 mrad).
+    /// The rotors' composite inertias are used as the constants they are, and `M q̈ = f` is
+    /// solved by the Schur complement onto the link coordinates. The rotor block `M_22 = diag(J)` is
+    /// constant and diagonal, so `(M_11 − M_12 J⁻¹ M_21) θ̈_l = f_l − M_12 J⁻¹ f_m` needs one
+    /// `m × m` Cholesky, then `θ̈_m = J⁻¹ (f_m − M_21 θ̈_l)`.
+    LinkSchur,
+    /// [`Plant::derivative_reference`]: the implementation before the allocation-free path,
+    /// through [`Plant::forces`], for comparisons.
+    Reference,
 }
 
 /// Generalized forces acting on the plant at a state, for checking a model (`host-sim dynamics`).
@@ -74,7 +106,23 @@ impl<const M: usize> Plant<M> {
     pub fn new(arm: &Arm) -> Result<Self, PlantError> {
         let spec = arm.arm_model_spec::<M>().ok_or(PlantError::JointCount { arm: arm.joint_count(), requested: M })?;
         let model = spec.validate().map_err(PlantError::Model)?;
-        Ok(Self { dynamics: Dynamics::new(arm), model, drives: core::array::from_fn(|i| arm.joints[i].drive) })
+        Ok(Self {
+            dynamics: Dynamics::new(arm),
+            model,
+            drives: core::array::from_fn(|i| arm.joints[i].drive),
+            solver: Solver::default(),
+        })
+    }
+
+    /// The plant solving with `solver`.
+    pub fn with_solver(mut self, solver: Solver) -> Self {
+        self.solver = solver;
+        self
+    }
+
+    /// How the plant solves for the accelerations.
+    pub fn solver(&self) -> Solver {
+        self.solver
     }
 
     /// The fw-core model the plant uses (the controller is configured from the same spec).
@@ -120,7 +168,71 @@ impl<const M: usize> Plant<M> {
     }
 
     /// `ẋ` for motor torques `u` (N·m, motor side).
+    ///
+    /// `M` and `C q̇` come from [`Dynamics::mass_matrix_and_bias_into`] and the factorization
+    /// reuses a per-thread buffer, so no allocation happens. With the default [`Solver::Full`]
+    /// the floating-point operations are [`Self::derivative_reference`]'s (a test checks bit for
+    /// bit); [`Solver::LinkSchur`] differs from it by round-off.
     pub fn derivative(&self, x: &[f64], u_nm: &[f64; M], dx: &mut [f64]) {
+        let n = 2 * M;
+        if n > MAX_BODIES || self.solver == Solver::Reference {
+            return self.derivative_reference(x, u_nm, dx);
+        }
+        let (ql, qm, _, qd) = Self::split(x);
+        let g = self.model.gravity().torques(&ql);
+        let k = self.model.spring_torques_nm(&ql, &qm);
+        let gear = self.model.gear_ratio();
+        let mut bias = [0.0; MAX_BODIES];
+        SOLVER.with(|cell| {
+            let mut buffers = cell.borrow_mut();
+            let (matrix, rhs) = &mut *buffers;
+            let mut a = match matrix.take() {
+                Some(m) if m.nrows() == n => m,
+                _ => nalgebra::DMatrix::zeros(n, n),
+            };
+            if rhs.nrows() != n {
+                *rhs = nalgebra::DVector::zeros(n);
+            }
+            // Symmetric: row-major is column-major.
+            let (q, q_rate) = (&x[..n], &x[n..]);
+            match self.solver {
+                Solver::Full | Solver::Reference => {
+                    self.dynamics.mass_matrix_and_bias_into(q, q_rate, a.as_mut_slice(), &mut bias)
+                }
+                Solver::LinkSchur => {
+                    self.dynamics.mass_matrix_and_bias_into_constant_rotors(q, q_rate, a.as_mut_slice(), &mut bias)
+                }
+            };
+            for i in 0..M {
+                let d = &self.drives[i];
+                let (link_friction, motor_friction) = (
+                    d.link_viscous_nm_s_per_rad * qd[i] + coulomb_friction_nm(qd[i], d.link_coulomb_nm),
+                    d.motor_viscous_nm_s_per_rad * qd[M + i] + coulomb_friction_nm(qd[M + i], d.motor_coulomb_nm),
+                );
+                // As `derivative_reference`: u − bias − friction − gravity − spring.
+                rhs[i] = 0.0 - bias[i] - link_friction - g[i] - gear[i] * k[i];
+                rhs[M + i] = u_nm[i] - bias[M + i] - motor_friction - 0.0 - -k[i];
+            }
+            if self.solver == Solver::LinkSchur {
+                link_schur_solve::<M>(&a, rhs);
+                *matrix = Some(a);
+            } else {
+                match nalgebra::Cholesky::new(a) {
+                    Some(ch) => {
+                        ch.solve_mut(rhs);
+                        *matrix = Some(ch.unpack_dirty());
+                    }
+                    None => rhs.fill(f64::NAN),
+                }
+            }
+            dx[..n].copy_from_slice(&x[n..]);
+            dx[n..2 * n].copy_from_slice(rhs.as_slice());
+        });
+    }
+
+    /// [`Self::derivative`] computed through [`Self::forces`] (allocating): the reference the
+    /// fast path is checked against.
+    pub fn derivative_reference(&self, x: &[f64], u_nm: &[f64; M], dx: &mut [f64]) {
         let f = self.forces(x);
         let n = 2 * M;
         let mass = nalgebra::DMatrix::from_fn(n, n, |r, c| f.mass_matrix[r][c]);
@@ -173,6 +285,45 @@ impl<const M: usize> Plant<M> {
     }
 }
 
+/// Solve `M q̈ = f` in place of `f` (see [`Solver::LinkSchur`]).
+fn link_schur_solve<const M: usize>(mass: &nalgebra::DMatrix<f64>, f: &mut nalgebra::DVector<f64>) {
+    let mut s = nalgebra::SMatrix::<f64, M, M>::zeros();
+    let j: [f64; M] = core::array::from_fn(|i| mass[(M + i, M + i)]);
+    // B = M_12 (link rows, rotor columns); S = M_11 − B J⁻¹ Bᵀ, g = f_l − B J⁻¹ f_m.
+    let b_over_j = |r: usize, c: usize| mass[(r, M + c)] / j[c];
+    let mut g = [0.0; M];
+    for r in 0..M {
+        for c in 0..=r {
+            let mut v = mass[(r, c)];
+            for k in 0..M {
+                v -= b_over_j(r, k) * mass[(c, M + k)];
+            }
+            s[(r, c)] = v;
+            s[(c, r)] = v;
+        }
+        let mut v = f[r];
+        for k in 0..M {
+            v -= b_over_j(r, k) * f[M + k];
+        }
+        g[r] = v;
+    }
+    let mut link = nalgebra::SVector::<f64, M>::from(g);
+    match nalgebra::Cholesky::new(s) {
+        Some(ch) => ch.solve_mut(&mut link),
+        None => return f.fill(f64::NAN),
+    }
+    for c in 0..M {
+        let mut v = f[M + c];
+        for r in 0..M {
+            v -= mass[(r, M + c)] * link[r];
+        }
+        f[M + c] = v / j[c];
+    }
+    for r in 0..M {
+        f[r] = link[r];
+    }
+}
+
 /// The plant with motor torques held constant (zero-order hold between controller ticks).
 #[derive(Debug)]
 pub struct Held<'a, const M: usize> {
@@ -194,7 +345,7 @@ impl<const M: usize> System for Held<'_, M> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::arm::RotorMounting;
+    use crate::arm::{Arm, RotorMounting};
     use crate::integrate::{Dopri54, rk4_step};
     use crate::testing::{planar2, spatial3};
 
@@ -206,6 +357,100 @@ mod tests {
             x[3 * M + i] = -20.0 + 15.0 * i as f64; // motor velocities
         }
         x
+    }
+
+    fn fast_path_is_bit_identical<const M: usize>(arm: &Arm) {
+        let plant = Plant::<M>::new(arm).unwrap().with_solver(Solver::Full);
+        for seed in 0..20 {
+            let s = seed as f64;
+            let x: Vec<f64> = (0..4 * M)
+                .map(|i| {
+                    let scale = if i < 2 * M { 2.0 } else { 30.0 };
+                    scale * f64::sin(1.7 * s + 0.9 * i as f64 + 0.3)
+                })
+                .collect();
+            let u: [f64; M] = core::array::from_fn(|i| f64::cos(s + i as f64));
+            let (mut fast, mut reference) = (vec![0.0; 4 * M], vec![0.0; 4 * M]);
+            plant.derivative(&x, &u, &mut fast);
+            plant.derivative_reference(&x, &u, &mut reference);
+            for i in 0..4 * M {
+                assert_eq!(fast[i].to_bits(), reference[i].to_bits(), "{} seed {seed} [{i}]", arm.name);
+            }
+        }
+    }
+
+    #[test]
+    fn the_full_solver_is_bit_identical_to_the_reference() {
+        for name in crate::load::SHIPPED_ARMS {
+            let arm = crate::load::load_named(name).unwrap();
+            match arm.joint_count() {
+                1 => fast_path_is_bit_identical::<1>(&arm),
+                2 => fast_path_is_bit_identical::<2>(&arm),
+                3 => fast_path_is_bit_identical::<3>(&arm),
+                6 => fast_path_is_bit_identical::<6>(&arm),
+                n => panic!("{n}"),
+            }
+        }
+        for mounting in [RotorMounting::PrecedingLink, RotorMounting::Inertial] {
+            fast_path_is_bit_identical::<3>(&spatial3(mounting));
+            fast_path_is_bit_identical::<2>(&planar2(mounting));
+        }
+    }
+
+    fn link_schur_agrees<const M: usize>(arm: &Arm) -> (f64, f64) {
+        let full = Plant::<M>::new(arm).unwrap().with_solver(Solver::Full);
+        let schur = full.clone().with_solver(Solver::LinkSchur);
+        // Accelerations on random states, relative to the largest.
+        let mut worst_rel = 0.0f64;
+        for seed in 0..20 {
+            let s = seed as f64;
+            let x: Vec<f64> = (0..4 * M)
+                .map(|i| (if i < 2 * M { 2.0 } else { 30.0 }) * f64::sin(1.7 * s + 0.9 * i as f64 + 0.3))
+                .collect();
+            let u: [f64; M] = core::array::from_fn(|i| f64::cos(s + i as f64));
+            let (mut a, mut b) = (vec![0.0; 4 * M], vec![0.0; 4 * M]);
+            full.derivative(&x, &u, &mut a);
+            schur.derivative(&x, &u, &mut b);
+            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            worst_rel = (0..4 * M).fold(worst_rel, |w, i| w.max((a[i] - b[i]).abs() / scale));
+        }
+        // 0.1 s of motion at the plant's step (RK4, 25 µs): link angles.
+        let mut xa = full.equilibrium(&core::array::from_fn(|i| 0.3 * (i as f64 + 1.0).sin()));
+        for i in 0..M {
+            xa[M + i] += 0.002 * (i as f64 + 1.0);
+            xa[2 * M + i] = 0.5 - 0.15 * i as f64;
+            xa[3 * M + i] = 20.0 - 7.0 * i as f64;
+        }
+        let mut xb = xa.clone();
+        let torque = core::array::from_fn(|i| 0.05 * (1.0 - 0.3 * i as f64));
+        let (ha, hb) = (Held { plant: &full, torque_nm: torque }, Held { plant: &schur, torque_nm: torque });
+        let mut worst_angle = 0.0f64;
+        for k in 0..4000 {
+            rk4_step(&ha, k as f64 * 25e-6, &mut xa, 25e-6);
+            rk4_step(&hb, k as f64 * 25e-6, &mut xb, 25e-6);
+            worst_angle = (0..M).fold(worst_angle, |w, i| w.max((xa[i] - xb[i]).abs()));
+        }
+        (worst_rel, worst_angle)
+    }
+
+    #[test]
+    fn the_link_schur_solver_agrees_with_the_full_cholesky_to_round_off() {
+        for name in crate::load::SHIPPED_ARMS {
+            let arm = crate::load::load_named(name).unwrap();
+            let (rel, angle) = match arm.joint_count() {
+                1 => link_schur_agrees::<1>(&arm),
+                2 => link_schur_agrees::<2>(&arm),
+                3 => link_schur_agrees::<3>(&arm),
+                6 => link_schur_agrees::<6>(&arm),
+                n => panic!("{n}"),
+            };
+            println!("{name}: max |Δq̈| / max |q̈| = {rel:.1e}, 0.1 s max |Δθ_l| = {angle:.1e} rad");
+            assert!(rel < 1e-11 && angle < 1e-11, "{name}: {rel:e} {angle:e}");
+        }
+        for mounting in [RotorMounting::PrecedingLink, RotorMounting::Inertial] {
+            let (rel, angle) = link_schur_agrees::<3>(&spatial3(mounting));
+            assert!(rel < 1e-11 && angle < 1e-11, "spatial3 {mounting:?}: {rel:e} {angle:e}");
+        }
     }
 
     #[test]
