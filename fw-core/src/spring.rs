@@ -244,6 +244,36 @@ impl SpringLaw<f64> {
         }
     }
 
+    /// The deflections `|δ| ≤` this over which the law is exactly its linear part `K δ` (`K` the
+    /// slope at zero), decided from the law's data, not from samples: `f64::INFINITY` for a law
+    /// that is linear everywhere (the linear law, a cubic with `K_3 = 0`, a harmonic drive with
+    /// `K1 = K2 = K3`), `0` for a hardening cubic, and the start of the first corner blend for a
+    /// harmonic drive. A certificate that assumes a linear spring holds only inside this range.
+    pub fn linear_range_rad(&self) -> f64 {
+        match *self {
+            SpringLaw::Linear { .. } => f64::INFINITY,
+            SpringLaw::CubicHardening { cubic_nm_per_rad3, .. } => {
+                if cubic_nm_per_rad3 == 0.0 {
+                    f64::INFINITY
+                } else {
+                    0.0
+                }
+            }
+            SpringLaw::PiecewiseLinear(p) => {
+                let k = p.stiffness_nm_per_rad[0];
+                p.pieces[1..]
+                    .iter()
+                    .find(|q| q.curvature_nm_per_rad2 != 0.0 || q.stiffness_nm_per_rad != k)
+                    .map_or(f64::INFINITY, |q| q.start_rad)
+            }
+        }
+    }
+
+    /// Whether the law is `K δ` at every deflection ([`Self::linear_range_rad`] is unbounded).
+    pub fn is_linear(&self) -> bool {
+        self.linear_range_rad() == f64::INFINITY
+    }
+
     /// Convert the (validated) law to the controller's scalar.
     pub fn cast<S: Real>(&self) -> SpringLaw<S> {
         let c = S::from_f64;
@@ -610,5 +640,45 @@ mod tests {
         .to_motor_side(N, 2)
         .unwrap_err();
         assert_eq!(e, ConfigError::SpringBreakpointsNotIncreasing { joint: 2 });
+    }
+
+    #[test]
+    fn linear_range_is_decided_from_the_law() {
+        let linear = SpringSpec::Linear { stiffness_link_side_nm_per_rad: 1e4 }.to_motor_side(N, 0).unwrap();
+        assert!(linear.is_linear() && linear.linear_range_rad() == f64::INFINITY);
+        assert_eq!(cubic().linear_range_rad(), 0.0);
+        let flat_cubic =
+            SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad: 2.0e4, cubic_link_side_nm_per_rad3: 0.0 }
+                .to_motor_side(N, 0)
+                .unwrap();
+        assert!(flat_cubic.is_linear());
+        let same = |k: f64| SpringSpec::HarmonicDrive {
+            k1_link_side_nm_per_rad: 3.1e4,
+            k2_link_side_nm_per_rad: k,
+            k3_link_side_nm_per_rad: k,
+            t1_link_side_nm: 14.0,
+            t2_link_side_nm: 48.0,
+        };
+        assert!(same(3.1e4).to_motor_side(N, 0).unwrap().is_linear());
+        // The law: the first corner lies beyond 0.05 motor-rad, where sampling saw none.
+        let late = SpringSpec::HarmonicDrive {
+            k1_link_side_nm_per_rad: 54e3,
+            k2_link_side_nm_per_rad: 67e3,
+            k3_link_side_nm_per_rad: 86e3,
+            t1_link_side_nm: 29.0,
+            t2_link_side_nm: 108.0,
+        }
+        .to_motor_side(120.0, 0)
+        .unwrap();
+        for h in [harmonic(), late, same(5.0e4).to_motor_side(N, 0).unwrap()] {
+            let range = h.linear_range_rad();
+            assert!(!h.is_linear() && range > 0.0 && range.is_finite());
+            // Exactly linear inside, not beyond: the range is the law's, not an estimate.
+            for f in [0.0, 0.3, 0.999_999] {
+                assert_eq!(h.nonlinear_remainder(f * range).0, 0.0, "{h:?} at {f}");
+            }
+            assert_ne!(h.nonlinear_remainder(1.001 * range).0, 0.0, "{h:?}");
+        }
+        assert!(late.linear_range_rad() > 0.05);
     }
 }

@@ -62,6 +62,22 @@ pub enum NotApplicable {
     },
     /// The controller configuration does not validate.
     Config(fw_core::ConfigError),
+    /// The controller's model (its `Config::model`, or the link damping it was validated against)
+    /// differs from the plant's. The error equation, and FF7's `w̄`, assume they are equal: a
+    /// model error would be a disturbance no bound contains, so the certificate refuses.
+    ModelMismatch {
+        /// The differing field of `ArmModelSpec` (or `Config`).
+        field: &'static str,
+        /// Its joint (`None` for arm-wide data such as the gravity vector).
+        joint: Option<usize>,
+    },
+    /// The trace's tick spacing is not the controller's sample period.
+    SamplePeriodMismatch {
+        /// `Config::sample_period_s`, s.
+        config_s: f64,
+        /// Mean spacing of the trace's ticks, s.
+        trace_s: f64,
+    },
 }
 
 impl std::fmt::Display for NotApplicable {
@@ -72,6 +88,18 @@ impl std::fmt::Display for NotApplicable {
                 "joint {joint} uses a lead/lag C_v: Proposition 8.1 (and so the certificate) covers static K_v only"
             ),
             Self::Config(e) => write!(f, "controller configuration: {e}"),
+            Self::ModelMismatch { field, joint } => {
+                let at = joint.map_or(String::new(), |j| format!(" of joint {j}"));
+                write!(
+                    f,
+                    "the controller's model differs from the plant's ({field}{at}): the certificate assumes exact \
+                     parameters and has no model-error term, so it refuses"
+                )
+            }
+            Self::SamplePeriodMismatch { config_s, trace_s } => write!(
+                f,
+                "the trace's ticks are {trace_s:.6e} s apart but the controller's sample period is {config_s:.6e} s"
+            ),
         }
     }
 }
@@ -109,6 +137,9 @@ pub struct ErrorSystem<'a, const M: usize> {
     pub kv: [f64; M],
     /// Coulomb friction levels `F_c` (link rows, motor rows), N·m: `‖D_1(θ̇)‖ ≤ ‖F_c‖`.
     pub coulomb_nm: DVector<f64>,
+    /// The controller's sample period `Config::sample_period_s`, s (what the certificate states
+    /// as its sampling; [`crate::certify_run`] checks that the trace ran at it).
+    pub sample_period_s: f64,
     /// The same controller code in dual numbers: `θ_md` and its time derivative exactly.
     desired: Controller<Dual<f64>, M>,
 }
@@ -125,6 +156,7 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
                 }
             }
         }
+        model_mismatch(plant, config)?;
         let n = 2 * M;
         let r = dense_r(&config.r_matrix(plant.model()));
         let b = DMatrix::from_fn(n, M, |i, j| if i == M + j { 1.0 } else { 0.0 });
@@ -155,7 +187,20 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
             ..*config
         };
         let desired = config.validate::<Dual<f64>>().map_err(NotApplicable::Config)?;
-        Ok(Self { plant, kind: FeedforwardKind::of(&config.feedforward), r, b, d0, p, dv, kp, kv, coulomb_nm, desired })
+        Ok(Self {
+            plant,
+            kind: FeedforwardKind::of(&config.feedforward),
+            r,
+            b,
+            d0,
+            p,
+            dv,
+            kp,
+            kv,
+            coulomb_nm,
+            sample_period_s: config.sample_period_s,
+            desired,
+        })
     }
 
     /// The plant.
@@ -233,6 +278,48 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
             - rbar
             - &self.r * &desired.angle
     }
+}
+
+/// `Err` naming the first field where the controller's model differs from the plant's: gear
+/// ratios, spring laws, the gravity table (link masses, centres of mass, rotor masses, joint
+/// origins and axes, the gravity vector) and the link damping the configuration states. Exact
+/// comparison of the validated models: both are built from one `ArmModelSpec` in every shipped
+/// scenario, so any difference is a real model error.
+pub fn model_mismatch<const M: usize>(plant: &Plant<M>, config: &Config<M>) -> Result<(), NotApplicable> {
+    let mine = config.model.validate().map_err(NotApplicable::Config)?;
+    let theirs = plant.model();
+    let mismatch = |field, joint| Err(NotApplicable::ModelMismatch { field, joint });
+    for i in 0..M {
+        if mine.gear_ratio()[i] != theirs.gear_ratio()[i] {
+            return mismatch("gear_ratio", Some(i));
+        }
+        if mine.springs()[i] != theirs.springs()[i] {
+            return mismatch("springs", Some(i));
+        }
+        let (a, b) = (&mine.gravity().joints()[i], &theirs.gravity().joints()[i]);
+        let fields = [
+            ("link_mass_kg", a.link_mass_kg != b.link_mass_kg),
+            ("link_com_m", a.link_com_m != b.link_com_m),
+            ("rotor_mass_kg", a.rotor_mass_kg != b.rotor_mass_kg),
+            ("origin_xyz_m", a.origin_m != b.origin_m),
+            ("origin_rpy_rad/axis", a.fixed_rotation != b.fixed_rotation),
+        ];
+        if let Some((field, _)) = fields.iter().find(|(_, differs)| *differs) {
+            return mismatch(field, Some(i));
+        }
+        if let Some(d) = config.plant_link_damping_nm_s_per_rad
+            && d[i] != plant.drives()[i].link_viscous_nm_s_per_rad
+        {
+            return mismatch("plant_link_damping_nm_s_per_rad", Some(i));
+        }
+    }
+    if mine.gravity() != theirs.gravity() {
+        return mismatch("gravity_m_per_s2", None);
+    }
+    if mine != *theirs {
+        return mismatch("model", None);
+    }
+    Ok(())
 }
 
 /// The Christoffel slices `C^(i)` with `C(q, w) = Σ_i w_i C^(i)`:

@@ -23,11 +23,14 @@
 //! cover.
 
 pub mod coordinates;
+pub mod envelope;
 pub mod error_system;
 mod options;
 pub mod paper;
 pub mod report;
 pub mod sdp;
+#[cfg(test)]
+mod soundness_tests;
 #[doc(hidden)]
 pub mod testing;
 pub mod ticks;
@@ -53,8 +56,11 @@ pub struct CheckedVariant {
 pub struct RunCertificate {
     /// Feedforward.
     pub feedforward: error_system::FeedforwardKind,
-    /// A priori (FF7, rigid) or a posteriori (FF8) trajectory bounds.
+    /// A priori (FF7, rigid) or a posteriori (FF8) trajectory bounds: the one value every
+    /// printer labels the run's certificates with ([`Knowledge::label`]).
     pub knowledge: Knowledge,
+    /// The controller's sample period the run ticked at, s (checked against the trace).
+    pub sample_period_s: f64,
     /// One per coordinate system.
     pub variants: Vec<CheckedVariant>,
     /// The SDP certificate and its check, when requested.
@@ -117,12 +123,20 @@ pub fn certify_run<const M: usize>(
 ) -> Result<RunCertificate, CertifyError> {
     let start = std::time::Instant::now();
     let mut system = ErrorSystem::new(plant, config).map_err(CertifyError::NotApplicable)?;
+    if let (Some(first), Some(last)) = (trace.first(), trace.last())
+        && trace.len() > 1
+    {
+        let trace_s = (last.time_s - first.time_s) / (trace.len() - 1) as f64;
+        if (trace_s - system.sample_period_s).abs() > 1e-9 * system.sample_period_s {
+            return Err(CertifyError::NotApplicable(error_system::NotApplicable::SamplePeriodMismatch {
+                config_s: system.sample_period_s,
+                trace_s,
+            }));
+        }
+    }
     let stride = if M <= 2 { 1 } else { 10 };
     let ticks = ticks::ticks(&mut system, trace, stride);
-    let knowledge = match system.kind {
-        error_system::FeedforwardKind::Ff8 => Knowledge::APosteriori,
-        _ => Knowledge::APriori,
-    };
+    let knowledge = Knowledge::of(system.kind);
     let desired: Vec<Desired> = ticks.iter().map(|t| t.desired.clone()).collect();
     let initial = ticks.first().map_or(InitialV::ZERO, |t| t.initial_v(&system.p, &system.dv));
     let variants = paper_variants(&system, &desired, knowledge, &initial, options);
@@ -159,6 +173,7 @@ pub fn certify_run<const M: usize>(
     Ok(RunCertificate {
         feedforward: system.kind,
         knowledge,
+        sample_period_s: system.sample_period_s,
         variants: checked,
         sdp,
         check_stride: stride,

@@ -30,6 +30,8 @@ pub fn summary_json(run: &RunOutput) -> serde_json::Value {
                 serde_json::json!({
                     "coordinates": cert.coordinates,
                     "certified": cert.certified,
+                    // Sampled configuration suprema: an estimate, not a proof.
+                    "verdict": if cert.certified { certificate::report::PAPER_CERTIFIED } else { "no" },
                     "worst_condition": cert.worst_condition().map(|w| serde_json::json!({
                         "name": w.name, "lhs": w.lhs, "rhs": w.rhs,
                     })),
@@ -47,6 +49,8 @@ pub fn summary_json(run: &RunOutput) -> serde_json::Value {
         serde_json::json!({
             "feedforward": c.feedforward.label(),
             "trajectory_bounds": c.knowledge,
+            "basis": c.knowledge.label(),
+            "sample_period_s": c.sample_period_s,
             "variants": variants,
         })
     });

@@ -159,6 +159,6 @@ pub fn certificate_table(rows: &[DemoRow], sweep: Option<&[SweepRow]>) -> String
             }
         }
     }
-    out += certificate::report::ASSUMPTIONS;
+    out += &certificate::report::assumptions(rows.iter().filter_map(|r| r.run.certificate.as_ref()));
     out
 }

@@ -14,6 +14,7 @@
 use super::lyapunov::PaperLyapunov;
 use super::proposition::PaperCertificate;
 use crate::coordinates::Coordinates;
+use crate::envelope;
 use crate::ticks::Tick;
 use nalgebra::DMatrix;
 
@@ -77,6 +78,9 @@ pub struct RunCheck {
     pub hypotheses_hold: bool,
     /// `min_t (envelope − V_2)/envelope` (negative: crossed).
     pub min_envelope_margin: f64,
+    /// Ticks above the envelope by at most [`crate::envelope::ENVELOPE_RELATIVE_TOLERANCE`]
+    /// (round-off; larger crossings are errors).
+    pub round_off_envelope_crossings: usize,
     /// Largest `‖Δθ_l‖` over the second half of the run, rad (the measured ultimate error).
     pub measured_ultimate_link_error_rad: f64,
     /// The certificate's ultimate bound on `‖Δθ_l‖`, rad.
@@ -115,6 +119,7 @@ pub fn check_run(
         saturated_ticks: 0,
         hypotheses_hold: true,
         min_envelope_margin: f64::INFINITY,
+        round_off_envelope_crossings: 0,
         measured_ultimate_link_error_rad: 0.0,
         certified_ultimate_link_error_rad: certificate.ultimate_link_error_bound_rad,
         conservatism_ratio: f64::NAN,
@@ -167,11 +172,16 @@ pub fn check_run(
         }
         if certificate.certified {
             let envelope = certificate.envelope(r.time_s - t0);
-            // Relative slack for round-off in V (a sum of terms up to γ_p‖Δθ‖²).
-            let margin = (envelope - r.v) / envelope.abs().max(f64::MIN_POSITIVE);
+            // Relative slack for round-off in V (a sum of terms up to γ_p‖Δθ‖²): crate::envelope.
+            let margin = envelope::relative_margin(r.v, envelope, envelope);
             check.min_envelope_margin = check.min_envelope_margin.min(margin);
-            if check.hypotheses_hold && margin < -1e-9 {
-                return Err(EnvelopeViolated { time_s: r.time_s, v: r.v, envelope });
+            match envelope::judge(margin) {
+                envelope::Crossing::None => {}
+                envelope::Crossing::RoundOff => check.round_off_envelope_crossings += 1,
+                envelope::Crossing::Crossed if check.hypotheses_hold => {
+                    return Err(EnvelopeViolated { time_s: r.time_s, v: r.v, envelope });
+                }
+                envelope::Crossing::Crossed => {}
             }
         }
     }

@@ -185,6 +185,25 @@ pub enum Knowledge {
     APosteriori,
 }
 
+impl Knowledge {
+    /// Of a feedforward: the one place that decides it (FF8's `θ_md` depends on the measured
+    /// link angle, so its trajectory bounds and `w̄` are taken from the run).
+    pub fn of(kind: crate::error_system::FeedforwardKind) -> Self {
+        match kind {
+            crate::error_system::FeedforwardKind::Ff8 => Self::APosteriori,
+            _ => Self::APriori,
+        }
+    }
+
+    /// What every printer shows.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::APriori => "a priori",
+            Self::APosteriori => "a posteriori",
+        }
+    }
+}
+
 /// `γ_d = sup ‖θ̇_d‖`, `γ_dd = sup ‖θ̈_d‖` (in the coordinates), and `sup ‖R θ_d‖`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct TrajectoryBounds {
@@ -296,8 +315,8 @@ pub fn configuration_bounds<const M: usize>(
         let spring = &model.springs()[i];
         let static_deflection = spring.inverse(gravity_stats[2 + i].sup() / n_gear[i], 0.0).deflection_rad.abs();
         let range = (2.0 * static_deflection).max(1e-6);
-        // A linear spring has no remainder anywhere: no deflection range to assume.
-        let linear = matches!(spring, fw_core::SpringLaw::Linear { .. });
+        // A spring linear everywhere (decided from its law) has no remainder: no range to assume.
+        let linear = spring.is_linear();
         deflection_range_rad.push(if linear { f64::INFINITY } else { range });
         let v2 = (n_gear[i] / coordinates.scale[i]).powi(2) + coordinates.scale[M + i].powi(-2);
         for k in 0..=2000 {

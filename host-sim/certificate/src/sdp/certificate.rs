@@ -72,6 +72,8 @@ pub struct SdpCertificate {
     pub method: String,
     /// What it assumes.
     pub assumptions: Vec<String>,
+    /// A priori (FF7, rigid) or a posteriori (FF8: its `θ̇_d` box and `w̄` come from the run).
+    pub knowledge: crate::paper::constants::Knowledge,
     /// Seconds (fit, SDPs, verification).
     pub solve_time_s: f64,
     /// SDPs solved.

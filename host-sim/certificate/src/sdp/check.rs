@@ -4,6 +4,7 @@
 //! the hypotheses hold is an error ([`SdpEnvelopeViolated`]): a bug in the maths or the code.
 
 use super::certificate::SdpCertificate;
+use crate::envelope;
 use crate::error_system::{ErrorSystem, FeedforwardKind};
 use crate::ticks::Tick;
 use nalgebra::DMatrix;
@@ -25,6 +26,9 @@ pub struct SdpRunCheck {
     pub hypotheses_hold: bool,
     /// `min_t (envelope − V)/envelope`.
     pub min_envelope_margin: f64,
+    /// Ticks above the envelope by at most [`crate::envelope::ENVELOPE_RELATIVE_TOLERANCE`]
+    /// (round-off; larger crossings are errors).
+    pub round_off_envelope_crossings: usize,
     /// Largest `V/envelope` after one time constant `1/σ`.
     pub max_envelope_ratio: f64,
     /// Largest `‖Δθ_l‖` over the second half of the run, rad.
@@ -71,6 +75,7 @@ pub fn check_sdp_run<const M: usize>(
         saturated_ticks: 0,
         hypotheses_hold: true,
         min_envelope_margin: f64::INFINITY,
+        round_off_envelope_crossings: 0,
         max_envelope_ratio: 0.0,
         measured_ultimate_link_error_rad: 0.0,
         conservatism_ratio: f64::NAN,
@@ -118,13 +123,15 @@ pub fn check_sdp_run<const M: usize>(
     for (t, v) in values {
         let envelope = certificate.envelope(t - t0);
         // Relative to the certificate's own scale (round-off in V, ~1e-31 at a zero error).
-        let margin = (envelope - v) / envelope.max(certificate.ultimate_v).max(f64::MIN_POSITIVE);
+        let margin = envelope::relative_margin(v, envelope, envelope.max(certificate.ultimate_v));
         out.min_envelope_margin = out.min_envelope_margin.min(margin);
+        let crossing = envelope::judge(margin);
+        out.round_off_envelope_crossings += usize::from(crossing == envelope::Crossing::RoundOff);
         // After one time constant (at t0 the ratio is 1 by construction).
         if t - t0 >= 1.0 / certificate.sigma_per_s && envelope > 0.0 {
             out.max_envelope_ratio = out.max_envelope_ratio.max(v / envelope);
         }
-        if out.hypotheses_hold && margin < -1e-9 {
+        if out.hypotheses_hold && crossing == envelope::Crossing::Crossed {
             return Err(SdpEnvelopeViolated { time_s: t, v, envelope });
         }
     }

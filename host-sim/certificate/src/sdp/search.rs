@@ -10,7 +10,8 @@ use super::options::SdpOptions;
 use super::setup::Setup;
 use super::solve::{Scaling, solve};
 use super::verify::{Verified, verify};
-use crate::error_system::{Desired, ErrorSystem, FeedforwardKind};
+use crate::error_system::{Desired, ErrorSystem};
+use crate::paper::constants::Knowledge;
 use nalgebra::DMatrix;
 
 /// Find, verify and return the SDP certificate for `system` along the desired-state samples
@@ -117,7 +118,8 @@ pub fn certify<const M: usize>(
                 parameters.len(),
                 setup.labels.join(", "),
             ),
-            assumptions: assumptions(system.kind, options),
+            knowledge: Knowledge::of(system.kind),
+            assumptions: assumptions(system, options),
             solve_time_s: 0.0,
             sdp_solves: 0,
         });
@@ -129,20 +131,32 @@ pub fn certify<const M: usize>(
 }
 
 /// What an SDP certificate assumes (listed in it).
-fn assumptions(kind: FeedforwardKind, options: &SdpOptions) -> Vec<String> {
+fn assumptions<const M: usize>(system: &ErrorSystem<'_, M>, options: &SdpOptions) -> Vec<String> {
+    let knowledge = Knowledge::of(system.kind);
     vec![
-        "continuous-time loop: the 10 kHz sampling, quantization and f32 rounding are covered only as far as the \
-         disturbance margin covers them (the run check tests |w_i| ≤ w̄_i with the applied torque)"
+        format!(
+            "continuous-time loop: the {} sampling, quantization and f32 rounding are covered only as far as the \
+             disturbance margin covers them (the run check tests |w_i| ≤ w̄_i with the applied torque)",
+            crate::report::rate_label(system.sample_period_s)
+        ),
+        "exact plant parameters (the controller's model is the plant's, checked field by field), static K_v, no \
+         torque saturation"
             .into(),
-        "exact plant parameters (the controller's model is the plant's), static K_v, no torque saturation".into(),
-        "linear springs with the controller's R their linear part (r̄ = gravity)".into(),
+        "springs linear at every deflection (decided from the law) with the controller's R their linear part \
+         (r̄ = gravity)"
+            .into(),
         "M, the Christoffel slices and ∇r̄ affine in the stated trigonometric features (fit checked at random \
          configurations); features treated as independent in [−1, 1]"
             .into(),
         format!(
-            "desired-state suprema (θ̇_d box, w̄) over the time samples, widened by {:.0} % ({})",
+            "desired-state suprema (θ̇_d box, w̄) over the time samples, widened by {:.0} % ({}{})",
             100.0 * options.disturbance_margin,
-            if kind == FeedforwardKind::Ff8 { "FF8: the run's own ticks, an a-posteriori bound" } else { "a priori" }
+            knowledge.label(),
+            if knowledge == Knowledge::APosteriori { ": FF8's are the run's own ticks" } else { "" }
+        ),
+        format!(
+            "envelope crossings up to {:.0e} of the certificate's level counted as round-off",
+            crate::envelope::ENVELOPE_RELATIVE_TOLERANCE
         ),
     ]
 }

@@ -51,9 +51,10 @@ impl Setup {
         let n = 2 * M;
         let plant = system.plant();
         let model = plant.model();
-        for (i, spring) in model.springs().iter().enumerate() {
-            if [-0.05, -1e-3, 1e-3, 0.05].iter().any(|d| spring.nonlinear_remainder(*d).0 != 0.0) {
-                return Err(SdpError::Unsupported(format!("joint {i} has a nonlinear spring")));
+        // Linear from the law itself (a harmonic drive's first corner may lie beyond any sample).
+        for (joint, spring) in model.springs().iter().enumerate() {
+            if !spring.is_linear() {
+                return Err(SdpError::NeedsDeflectionRange { joint, linear_range_rad: spring.linear_range_rad() });
             }
         }
         let r_spring = dense_r(&fw_core::RMatrix::spring_linear_part(model));

@@ -39,6 +39,19 @@ pub struct SpeedLimit {
     pub controller: ControllerKind,
     /// The largest certified speed scale (`None`: not certified even at the slowest).
     pub speed_scale: Option<f64>,
+    /// `a priori` or `a posteriori`, from the rows' certificates (FF8: a posteriori).
+    pub basis: Option<String>,
+}
+
+impl SpeedLimit {
+    /// `×v`, `none`, with the basis when it is a posteriori (`×1 (a posteriori)`).
+    pub fn shown(&self) -> String {
+        let v = self.speed_scale.map_or("none".into(), |v| format!("×{v}"));
+        match self.basis.as_deref() {
+            Some(b) if b != "a priori" => format!("{v} ({b})"),
+            _ => v,
+        }
+    }
 }
 
 /// The largest swept speed scale up to which every point of (scenario, controller) is certified
@@ -53,7 +66,12 @@ pub fn certified_speed_limits(rows: &[SweepRow], method: Method) -> Vec<SpeedLim
         let Some(certified) = method.certified(r) else { continue };
         let same = out.last().is_some_and(|l| l.scenario == r.scenario && l.controller == r.controller);
         if !same {
-            out.push(SpeedLimit { scenario: r.scenario.clone(), controller: r.controller, speed_scale: None });
+            out.push(SpeedLimit {
+                scenario: r.scenario.clone(),
+                controller: r.controller,
+                speed_scale: None,
+                basis: r.certificate_basis.clone(),
+            });
             stopped = false;
         }
         if let Some(limit) = out.last_mut().map(|l| &mut l.speed_scale) {
@@ -99,6 +117,8 @@ mod tests {
             sdp_bound_rad: None,
             sdp_sigma_per_s: None,
             elapsed_s: 0.0,
+            certificate_basis: certified
+                .map(|_| if controller == ControllerKind::Ff8 { "a posteriori" } else { "a priori" }.to_string()),
         }
     }
 
@@ -116,9 +136,18 @@ mod tests {
             SweepRow { gravity_scale: 2.0, ..row("s", Ff8, 2.0, Some(true)) },
             SweepRow { sdp_certified: Some(true), ..row("s", Rigid, 1.0, Some(false)) },
         ];
-        let limit = |controller, speed_scale| SpeedLimit { scenario: "s".into(), controller, speed_scale };
+        let limit = |controller, speed_scale| SpeedLimit {
+            scenario: "s".into(),
+            controller,
+            speed_scale,
+            basis: Some(if controller == Ff8 { "a posteriori" } else { "a priori" }.into()),
+        };
         let limits = certified_speed_limits(&rows, Method::Paper);
         assert_eq!(limits, vec![limit(Ff7, None), limit(Ff8, Some(1.0)), limit(Rigid, None)]);
         assert_eq!(certified_speed_limits(&rows, Method::Sdp), vec![limit(Rigid, Some(1.0))]);
+        // FF8's limit is printed as a posteriori, the others bare (a priori).
+        assert_eq!(limits[1].shown(), "×1 (a posteriori)");
+        assert_eq!(limits[0].shown(), "none");
+        assert_eq!(limit(Ff7, Some(0.5)).shown(), "×0.5");
     }
 }

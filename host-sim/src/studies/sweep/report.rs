@@ -16,7 +16,7 @@ pub fn summary_md(rows: &[SweepRow]) -> String {
 pub fn summary_markdown(rows: &[SweepRow]) -> String {
     use ControllerKind::{Cascaded, Ff1, Ff7, Ff8};
     let mut out = String::from(
-        "| scenario | controller | certified speed limit, paper | certified speed limit, SDP |\n|---|---|---|---|\n",
+        "| scenario | controller | basis | certified speed limit, paper | certified speed limit, SDP |\n|---|---|---|---|---|\n",
     );
     let paper = certified_speed_limits(rows, Method::Paper);
     let sdp = certified_speed_limits(rows, Method::Sdp);
@@ -28,9 +28,10 @@ pub fn summary_markdown(rows: &[SweepRow]) -> String {
     for l in &paper {
         let other = limit_of(&sdp, &l.scenario, l.controller).map(|l| &l.speed_scale);
         out += &format!(
-            "| {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} |\n",
             l.scenario,
             l.controller.label(),
+            l.basis.as_deref().unwrap_or("-"),
             show(Some(&l.speed_scale)),
             show(other)
         );

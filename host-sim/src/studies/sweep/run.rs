@@ -59,6 +59,10 @@ pub struct SweepRow {
     pub sdp_sigma_per_s: Option<f64>,
     /// Seconds for the run and its certificate.
     pub elapsed_s: f64,
+    /// `a priori` or `a posteriori` (FF8): the certificate's [`certificate::RunCertificate`]
+    /// knowledge label; empty without a certificate (and in CSVs written before the column).
+    #[serde(default)]
+    pub certificate_basis: Option<String>,
 }
 
 /// What a sweep produced: a row per point run, and the points that do not apply (FF1 on an arm
@@ -118,6 +122,7 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
                 sdp_bound_rad: sdp_found.map(|(c, _)| c.ultimate_link_error_bound_rad),
                 sdp_sigma_per_s: sdp_found.map(|(c, _)| c.sigma_per_s),
                 elapsed_s: start.elapsed().as_secs_f64(),
+                certificate_basis: run.certificate.as_ref().map(|c| c.knowledge.label().to_string()),
             };
             progress();
             Ok(Outcome::Row(Box::new(row)))
