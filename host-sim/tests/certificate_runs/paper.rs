@@ -424,3 +424,57 @@ fn lead_lag_feedback_is_outside_proposition_8_1() {
     let e = ErrorSystem::new(&plant, &config).unwrap_err();
     assert!(e.to_string().contains("static K_v"), "{e}");
 }
+
+#[test]
+fn printed_rows_say_a_priori_for_ff7_and_a_posteriori_for_ff8_and_certified_paper_rows_say_estimate() {
+    let arm = load_named("spong1").unwrap();
+    let plant = Plant::<1>::new(&arm).unwrap();
+    let options =
+        certificate::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: false };
+    for (ff, basis, other) in
+        [(ControllerKind::Ff7, "a priori", "a posteriori"), (ControllerKind::Ff8, "a posteriori", "a priori")]
+    {
+        let (config, trajectory) = scenario::<1>("spong1", ff, &arm);
+        let trace = short_run(&plant, &config, &trajectory, 0.5);
+        let run = certificate::certify_run(&plant, &config, &trace, &options).unwrap();
+        let lines = certificate::report::lines("spong1", &run);
+        assert_eq!(lines.lines().count(), run.variants.len());
+        for line in lines.lines() {
+            assert!(line.contains(&format!(" {basis} ")) && !line.contains(other), "{ff:?}: {line}");
+            // The paper certificate's suprema are sampled: never a bare "yes".
+            assert!(!line.ends_with("  yes"), "{line}");
+        }
+        let certified = run.variants.iter().filter(|v| v.variant.certificate.certified).count();
+        assert_eq!(lines.matches(certificate::report::PAPER_CERTIFIED).count(), certified, "{lines}");
+        if ff == ControllerKind::Ff8 {
+            assert!(certified > 0, "spong1 FF8 is paper-certified: {lines}");
+        }
+        // The JSON carries the same label.
+        let json = serde_json::to_value(&run).unwrap();
+        assert_eq!(json["knowledge"], if ff == ControllerKind::Ff8 { "a-posteriori" } else { "a-priori" });
+    }
+}
+
+#[test]
+fn a_plant_heavier_than_the_controllers_model_is_refused_and_the_exact_one_is_certified() {
+    let arm = load_named("spong1").unwrap();
+    let (config, trajectory) = scenario::<1>("spong1", ControllerKind::Ff8, &arm);
+    let options =
+        certificate::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: false };
+    let exact = Plant::<1>::new(&arm).unwrap();
+    let run = certificate::certify_run(&exact, &config, &short_run(&exact, &config, &trajectory, 0.5), &options);
+    assert!(run.unwrap().variants.iter().any(|v| v.variant.certificate.certified));
+    let mut heavy_arm = arm.clone();
+    heavy_arm.joints[0].link.mass_kg *= 1.1;
+    let heavy = Plant::<1>::new(&heavy_arm).unwrap();
+    let trace = short_run(&heavy, &config, &trajectory, 0.5);
+    let err = certificate::certify_run(&heavy, &config, &trace, &options).unwrap_err();
+    assert_eq!(
+        err,
+        certificate::CertifyError::NotApplicable(certificate::error_system::NotApplicable::ModelMismatch {
+            field: "link_mass_kg",
+            joint: Some(0)
+        })
+    );
+    assert!(err.to_string().contains("link_mass_kg of joint 0"), "{err}");
+}

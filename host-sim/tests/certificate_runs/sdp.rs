@@ -277,3 +277,42 @@ fn speed_scan() {
         }
     }
 }
+
+#[test]
+fn an_envelope_crossing_beyond_the_named_tolerance_is_reported_and_round_off_is_counted() {
+    use certificate::envelope::ENVELOPE_RELATIVE_TOLERANCE;
+    let c = certify_and_check::<1>("spong1", ControllerKind::Ff8, 1.0, 1.5);
+    let (plant, config, _) = scenario::<1>("spong1", ControllerKind::Ff8, 1.0);
+    let system = ErrorSystem::new(&plant, &config).unwrap();
+    // The comparison's scale at t0 (the check's: the envelope or V_∞, whichever is larger).
+    let scale = c.cert.envelope(0.0).max(c.cert.ultimate_v);
+    // Tick 0 with its velocity error pushed along the motor axis until V(0) exceeds the envelope
+    // by f × tolerance × scale (V is increasing in the push: bisection).
+    let pushed = |f: f64| {
+        let target = c.cert.envelope(0.0) + f * ENVELOPE_RELATIVE_TOLERANCE * scale;
+        let t0 = &c.ticks[0];
+        let at = |s: f64| {
+            let mut dqd = t0.velocity_error.clone();
+            dqd[1] += s;
+            dqd
+        };
+        let value = |s: f64| c.cert.value(&t0.mass, &t0.angle_error, &at(s));
+        let (mut lo, mut hi) = (0.0, 1.0);
+        while value(hi) < target {
+            hi *= 2.0;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if value(mid) < target { lo = mid } else { hi = mid }
+        }
+        let mut ticks = c.ticks.clone();
+        ticks[0].velocity_error = at(hi);
+        ticks
+    };
+    let ok = check_sdp_run(&system, &c.cert, &pushed(0.5)).unwrap();
+    assert!(ok.hypotheses_hold && ok.round_off_envelope_crossings >= 1, "{ok:?}");
+    assert!(ok.min_envelope_margin < 0.0 && ok.min_envelope_margin >= -ENVELOPE_RELATIVE_TOLERANCE, "{ok:?}");
+    let err = check_sdp_run(&system, &c.cert, &pushed(2.0)).unwrap_err();
+    assert_eq!(err.time_s, c.ticks[0].time_s);
+    assert!(err.v > err.envelope, "{err}");
+}
