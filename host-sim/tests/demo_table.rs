@@ -1,6 +1,8 @@
 //! The demo's printed tables are a contract: the layout refactor (and any change that claims to
 //! keep behaviour) must print them byte for byte as recorded from main at 08ed523
-//! (`cargo run --profile test -p host-sim -- demo --no-sweep`, stdout).
+//! (`cargo run --profile test -p host-sim -- demo --no-sweep`, stdout); re-recorded on branch
+//! cert-sound for the certificate table's labels only (the `basis` column, the paper verdict
+//! "estimate", the assumptions paragraph with the run's rate): every number is unchanged.
 
 use std::process::Command;
 
