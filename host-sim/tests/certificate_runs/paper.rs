@@ -99,6 +99,9 @@ fn planar2_config(plant: &Plant<2>) -> Config<2> {
     let arm = load_named("planar2").unwrap();
     let (mut config, _) = scenario::<2>("planar2", ControllerKind::Ff7, &arm);
     config.model = plant_spec(plant, &planar2_fixture(RotorMounting::PrecedingLink));
+    // The controller's stated link damping is the fixture's too (the certificate refuses a
+    // configuration whose model differs from the plant's).
+    config.plant_link_damping_nm_s_per_rad = Some(plant.drives().map(|d| d.link_viscous_nm_s_per_rad));
     config
 }
 
