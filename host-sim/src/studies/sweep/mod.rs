@@ -60,6 +60,9 @@ mod tests {
         assert!(ff1.max_link_error_rad < ff8.max_link_error_rad / 10.0, "{ff1:?} vs {ff8:?}");
         assert!(summary_markdown(&merged).contains("| spong1 | ×0.5 |"));
         assert_eq!(ff8.paper_certified, Some(true), "{ff8:?}");
+        // The basis survives the CSV round trip and is printed beside FF8's speed limit.
+        assert_eq!(ff8.certificate_basis.as_deref(), Some("a posteriori"), "{ff8:?}");
+        assert!(summary_markdown(&merged).contains("| spong1 | FF8 | a posteriori | ×0.5 |"));
         assert!(
             merged.iter().filter(|r| r.controller == ControllerKind::Cascaded).all(|r| r.paper_certified.is_none())
         );
