@@ -14,13 +14,17 @@
 //!   certificates).
 //! - [`coordinates`]: constant diagonal changes of coordinates (motor side, link side, scaled).
 //! - [`ticks`]: what both run checks need of each tick of a run, computed once.
+//! - [`envelope`]: the named tolerance of the envelope comparison both run checks use.
 //! - [`report`]: the certificate table `host-sim demo` prints.
 //!
 //! What it assumes, stated in every report: the continuous-time loop (the firmware is sampled at
-//! the tick rate; the run check evaluates the hypotheses at the ticks only), exact plant
-//! parameters (the controller's model is the plant's), configuration suprema from a sampled grid,
-//! static `K_v`, no torque saturation, spring deflections inside the range the spring bounds
-//! cover.
+//! the run's tick rate, the controller's `sample_period_s`, checked against the trace; the run
+//! check evaluates the hypotheses at the ticks only), exact plant parameters (the controller's
+//! model is the plant's: [`error_system::model_mismatch`] refuses otherwise), configuration
+//! suprema from a sampled grid (so the paper certificate's verdict is an estimate), static `K_v`,
+//! no torque saturation, spring deflections inside the range the spring bounds cover. FF8's
+//! certificates are a posteriori ([`paper::constants::Knowledge`], the one label every printer
+//! shows).
 
 pub mod coordinates;
 pub mod envelope;
