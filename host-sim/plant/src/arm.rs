@@ -58,6 +58,17 @@ pub struct Drive {
     pub link_encoder_counts_per_rev: Option<u32>,
 }
 
+/// A joint's range as the URDF gives it.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct JointLimits {
+    /// `[lower, upper]`, rad (`None`: continuous, or a revolute joint without `<limit>`).
+    pub position_rad: Option<[f64; 2]>,
+    /// `effort`, N·m at the link (`None`: not given).
+    pub effort_nm: Option<f64>,
+    /// `velocity`, rad/s (`None`: not given).
+    pub velocity_rad_per_s: Option<f64>,
+}
+
 /// One revolute joint with the link it moves and its drive.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
@@ -73,6 +84,8 @@ pub struct Joint {
     pub link: Inertial,
     /// The drive.
     pub drive: Drive,
+    /// Position, effort and velocity limits (the URDF's, tightened by the drives file).
+    pub limits: JointLimits,
 }
 
 /// A serial elastic-joint arm.

@@ -4,7 +4,8 @@
 //! against them. No board crate, no BLAS.
 //!
 //! - [`load`]: arms as robotics users write them, a URDF plus a drives file (TOML) keyed by
-//!   joint name; five arms ship in `host-sim/arms/`. [`arm`]: the parsed arm.
+//!   joint name; six arms ship in `host-sim/arms/` (embedded). [`urdf`]: a published URDF
+//!   reduced to the driven chain (base/tip, fixed and locked joints merged). [`arm`]: the parsed arm.
 //! - [`spatial`], [`dynamics`], [`plant`]: the tree of link and rotor bodies (Featherstone's
 //!   spatial algebra), `M(q)`, Christoffel `C(q, q̇)`, and the full plant (3.1) with fw-core's
 //!   springs and gravity and viscous + Coulomb friction on both sides of every spring.
@@ -27,6 +28,7 @@ pub mod spatial;
 #[doc(hidden)]
 pub mod testing;
 pub mod trajectory;
+pub mod urdf;
 
 /// Call `$f::<M>($args)` for the arm's joint count `M` (1..=7), or evaluate `$none` otherwise.
 #[macro_export]

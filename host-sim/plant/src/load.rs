@@ -1,12 +1,17 @@
 //! Loading an arm as robotics users write it: a URDF of the links and a drives file (TOML)
 //! keyed by URDF joint name.
 //!
-//! The URDF must describe a serial chain of revolute (or continuous) joints; fixed joints are
-//! merged into their parent link (their inertia is combined, later joint origins re-expressed).
-//! Errors name the file, the field and, where the parser knows it, the line.
+//! The URDF may be a published robot description (frames, meshes, a gripper): [`crate::urdf`]
+//! reduces it to the serial chain picked by `[chain]` in the drives file (or `--base`/`--tip`),
+//! locking the joints off it. URDF joint limits become the arm's link-angle limits (the drives
+//! file may tighten them). Errors name the file, the field and, where known, the line.
+//!
+//! The shipped arms are embedded in the library (`include_str!`), so a binary finds them
+//! wherever it runs; a directory of the same name is preferred where a caller says where to
+//! look first ([`resolve`]).
 
-use crate::arm::{Arm, Drive, Inertial, Joint, RotorMounting};
-use fw_core::gravity::rpy_to_rotation;
+use crate::arm::{Arm, Drive, Joint, JointLimits, RotorMounting};
+use crate::urdf::{Chain, ChainSelection};
 use fw_core::{ConfigError, SpringSpec};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -28,7 +33,7 @@ impl std::fmt::Display for LoadError {
 }
 impl std::error::Error for LoadError {}
 
-fn err(file: &Path, message: impl Into<String>) -> LoadError {
+pub(crate) fn err(file: &Path, message: impl Into<String>) -> LoadError {
     LoadError { file: file.to_path_buf(), message: message.into() }
 }
 
@@ -42,7 +47,25 @@ struct DrivesFile {
     /// Gravity in the base frame, m/s² (default `[0, 0, -9.81]`).
     #[serde(default = "default_gravity")]
     gravity_m_per_s2: [f64; 3],
+    /// Which chain of the URDF the drives move (default: the root to the end of the one branch
+    /// with revolute joints) and where joints off it are locked.
+    #[serde(default)]
+    chain: ChainSection,
     joints: BTreeMap<String, DriveEntry>,
+}
+
+/// `[chain]` of the drives file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct ChainSection {
+    base: Option<String>,
+    tip: Option<String>,
+    /// Positions of joints off the chain, rad (m for prismatic); unlisted: 0.
+    #[serde(default)]
+    locked: BTreeMap<String, f64>,
+    /// Links whose inertia may violate the triangle inequalities (hand-made models only).
+    #[serde(default)]
+    accept_impossible_inertia: Vec<String>,
 }
 
 fn default_gravity() -> [f64; 3] {
@@ -70,181 +93,91 @@ struct DriveEntry {
     torque_limit_nm: f64,
     motor_encoder_counts_per_rev: Option<u32>,
     link_encoder_counts_per_rev: Option<u32>,
+    /// `[lower, upper]` link angle, rad: tightens the URDF's limits.
+    link_angle_limits_rad: Option<[f64; 2]>,
 }
 
-type Mat3 = [[f64; 3]; 3];
+pub use crate::urdf::rotation_to_rpy;
 
-fn matmul(a: &Mat3, b: &Mat3) -> Mat3 {
-    core::array::from_fn(|i| core::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
-}
-fn transpose(a: &Mat3) -> Mat3 {
-    core::array::from_fn(|i| core::array::from_fn(|j| a[j][i]))
-}
-fn matvec(a: &Mat3, v: &[f64; 3]) -> [f64; 3] {
-    core::array::from_fn(|i| (0..3).map(|k| a[i][k] * v[k]).sum())
-}
-
-/// Inverse of [`rpy_to_rotation`] (`R = R_z(y) R_y(p) R_x(r)`).
-pub fn rotation_to_rpy(r: &Mat3) -> [f64; 3] {
-    let pitch = (-r[2][0]).clamp(-1.0, 1.0).asin();
-    if r[2][0].abs() < 1.0 - 1e-12 {
-        [r[2][1].atan2(r[2][2]), pitch, r[1][0].atan2(r[0][0])]
-    } else {
-        // Gimbal lock: put everything in roll.
-        [(-r[1][2]).atan2(r[1][1]), pitch, 0.0]
-    }
+/// `--base`/`--tip` given by a caller; they win over the drives file's `[chain]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChainOverride {
+    /// Base link.
+    pub base: Option<String>,
+    /// Tip link.
+    pub tip: Option<String>,
 }
 
-/// Mass properties of a URDF link in its own frame.
-fn link_inertial(link: &urdf_rs::Link) -> Inertial {
-    let i = &link.inertial;
-    let r = rpy_to_rotation(*i.origin.rpy);
-    let t = &i.inertia;
-    let local = [[t.ixx, t.ixy, t.ixz], [t.ixy, t.iyy, t.iyz], [t.ixz, t.iyz, t.izz]];
-    Inertial {
-        mass_kg: i.mass.value,
-        com_m: *i.origin.xyz,
-        inertia_com_kg_m2: matmul(&matmul(&r, &local), &transpose(&r)),
-    }
+/// What loading did besides building the arm: the chain picked, the joints locked, the links
+/// merged or ignored, and findings that are not errors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadReport {
+    /// The URDF's chain reduction.
+    pub chain: Chain,
+    /// Findings worth a look (e.g. a drive able to exceed the URDF's effort limit).
+    pub notes: Vec<String>,
 }
 
-/// Combine `b` (given in a frame at `(rotation, offset)` of `a`'s frame) into `a`.
-fn merge(a: &Inertial, b: &Inertial, rotation: &Mat3, offset: &[f64; 3]) -> Inertial {
-    let m = a.mass_kg + b.mass_kg;
-    if m <= 0.0 {
-        return *a;
-    }
-    let b_com = {
-        let c = matvec(rotation, &b.com_m);
-        [c[0] + offset[0], c[1] + offset[1], c[2] + offset[2]]
-    };
-    let com: [f64; 3] = core::array::from_fn(|k| (a.mass_kg * a.com_m[k] + b.mass_kg * b_com[k]) / m);
-    let b_rot = matmul(&matmul(rotation, &b.inertia_com_kg_m2), &transpose(rotation));
-    // Parallel axis: I_about_com = I_c + m (|d|² 1 − d dᵀ).
-    let shift = |mass: f64, d: [f64; 3]| -> Mat3 {
-        let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        core::array::from_fn(|i| core::array::from_fn(|j| mass * (if i == j { d2 } else { 0.0 } - d[i] * d[j])))
-    };
-    let da: [f64; 3] = core::array::from_fn(|k| a.com_m[k] - com[k]);
-    let db: [f64; 3] = core::array::from_fn(|k| b_com[k] - com[k]);
-    let (sa, sb) = (shift(a.mass_kg, da), shift(b.mass_kg, db));
-    Inertial {
-        mass_kg: m,
-        com_m: com,
-        inertia_com_kg_m2: core::array::from_fn(|i| {
-            core::array::from_fn(|j| a.inertia_com_kg_m2[i][j] + sa[i][j] + b_rot[i][j] + sb[i][j])
-        }),
-    }
-}
-
-/// A movable joint of the URDF chain: name, origin xyz, origin rpy, unit axis, child link.
-type ChainJoint = (String, [f64; 3], [f64; 3], [f64; 3], Inertial);
-
-/// Parse a URDF into the chain of revolute joints.
-fn chain(robot: &urdf_rs::Robot, file: &Path) -> Result<Vec<ChainJoint>, LoadError> {
-    use urdf_rs::JointType;
-    let children: std::collections::HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
-    let roots: Vec<&urdf_rs::Link> = robot.links.iter().filter(|l| !children.contains(l.name.as_str())).collect();
-    let root = match roots.as_slice() {
-        [one] => one.name.clone(),
-        [] => return Err(err(file, "no root link (every link is some joint's child)")),
-        many => {
-            return Err(err(
-                file,
-                format!("several root links: {:?}", many.iter().map(|l| &l.name).collect::<Vec<_>>()),
-            ));
-        }
-    };
-    let link_by_name: BTreeMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-    let mut out: Vec<ChainJoint> = Vec::new();
-    let mut current = root;
-    // Pose of the current URDF link's frame in the frame of the last movable joint (fixed-joint
-    // merging); identity until a fixed joint is met.
-    let mut pending_rot: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let mut pending_off = [0.0; 3];
-    loop {
-        let next: Vec<&urdf_rs::Joint> = robot.joints.iter().filter(|j| j.parent.link == current).collect();
-        let joint = match next.as_slice() {
-            [] => break,
-            [one] => *one,
-            many => {
-                return Err(err(
-                    file,
-                    format!(
-                        "link '{current}' has {} child joints ({:?}): only serial chains are supported",
-                        many.len(),
-                        many.iter().map(|j| &j.name).collect::<Vec<_>>()
-                    ),
-                ));
-            }
-        };
-        let child = link_by_name.get(joint.child.link.as_str()).ok_or_else(|| {
-            err(file, format!("joint '{}' names a missing child link '{}'", joint.name, joint.child.link))
-        })?;
-        let r_joint = rpy_to_rotation(*joint.origin.rpy);
-        // Joint origin expressed in the last movable frame.
-        let rot = matmul(&pending_rot, &r_joint);
-        let off = {
-            let o = matvec(&pending_rot, &joint.origin.xyz);
-            [o[0] + pending_off[0], o[1] + pending_off[1], o[2] + pending_off[2]]
-        };
-        match &joint.joint_type {
-            JointType::Revolute | JointType::Continuous => {
-                let a = *joint.axis.xyz;
-                let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-                if norm < 1e-9 {
-                    return Err(err(file, format!("joint '{}': axis has zero length", joint.name)));
-                }
-                out.push((joint.name.clone(), off, rotation_to_rpy(&rot), a.map(|v| v / norm), link_inertial(child)));
-                pending_rot = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-                pending_off = [0.0; 3];
-            }
-            JointType::Fixed => {
-                if let Some(last) = out.last_mut() {
-                    last.4 = merge(&last.4, &link_inertial(child), &rot, &off);
-                }
-                pending_rot = rot;
-                pending_off = off;
-            }
-            other => {
-                return Err(err(
-                    file,
-                    format!(
-                        "joint '{}' is {other:?}: only revolute, continuous and fixed joints are supported",
-                        joint.name
-                    ),
-                ));
-            }
-        }
-        current = joint.child.link.clone();
-    }
-    if out.is_empty() {
-        return Err(err(file, "no revolute joints"));
-    }
-    Ok(out)
+/// An arm and its [`LoadReport`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    /// The arm.
+    pub arm: Arm,
+    /// How it was reduced from the URDF.
+    pub report: LoadReport,
 }
 
 /// Load an arm from its URDF and drives file.
 pub fn load_arm(urdf_path: &Path, drives_path: &Path) -> Result<Arm, LoadError> {
+    load_arm_with(urdf_path, drives_path, &ChainOverride::default()).map(|l| l.arm)
+}
+
+/// Load an arm from its URDF and drives file, the chain as `over` says where it says.
+pub fn load_arm_with(urdf_path: &Path, drives_path: &Path, over: &ChainOverride) -> Result<Loaded, LoadError> {
     let urdf_text = std::fs::read_to_string(urdf_path).map_err(|e| err(urdf_path, e.to_string()))?;
-    let robot = urdf_rs::read_from_string(&urdf_text).map_err(|e| err(urdf_path, e.to_string()))?;
-    let links = chain(&robot, urdf_path)?;
     let drives_text = std::fs::read_to_string(drives_path).map_err(|e| err(drives_path, e.to_string()))?;
-    let drives: DrivesFile = toml::from_str(&drives_text).map_err(|e| err(drives_path, e.to_string()))?;
+    load_texts(&urdf_text, urdf_path, &drives_text, drives_path, over)
+}
+
+/// Load an arm from the texts of its URDF and drives file (`*_path` name them in errors).
+pub fn load_texts(
+    urdf_text: &str,
+    urdf_path: &Path,
+    drives_text: &str,
+    drives_path: &Path,
+    over: &ChainOverride,
+) -> Result<Loaded, LoadError> {
+    let drives: DrivesFile = toml::from_str(drives_text).map_err(|e| err(drives_path, e.to_string()))?;
+    let sel = ChainSelection {
+        base: over.base.clone().or(drives.chain.base.clone()),
+        tip: over.tip.clone().or(drives.chain.tip.clone()),
+        locked: drives.chain.locked.clone(),
+        accept_impossible_inertia: drives.chain.accept_impossible_inertia.clone(),
+    };
+    let chain = crate::urdf::chain(urdf_text, urdf_path, &sel)?;
     for name in drives.joints.keys() {
-        if !links.iter().any(|l| &l.0 == name) {
+        if !chain.joints.iter().any(|l| &l.name == name) {
             return Err(err(
                 drives_path,
-                format!("[joints.{name}] names no revolute joint of {}", urdf_path.display()),
+                format!(
+                    "[joints.{name}] names no revolute joint of the chain '{}' → '{}' of {}",
+                    chain.base,
+                    chain.tip,
+                    urdf_path.display()
+                ),
             ));
         }
     }
-    let mut joints = Vec::with_capacity(links.len());
-    for (name, xyz, rpy, axis, link) in links {
-        let d = drives
-            .joints
-            .get(&name)
-            .ok_or_else(|| err(drives_path, format!("no [joints.{name}] for URDF joint '{name}'")))?;
+    let mut joints = Vec::with_capacity(chain.joints.len());
+    let mut notes = chain.notes.clone();
+    for c in &chain.joints {
+        let name = &c.name;
+        let d = drives.joints.get(name).ok_or_else(|| {
+            err(
+                drives_path,
+                format!("no [joints.{name}] for URDF joint '{name}' (`host-sim drives-template` writes one)"),
+            )
+        })?;
         let drive = Drive {
             gear_ratio: d.gear_ratio,
             rotor_axial_inertia_kg_m2: d.rotor_axial_inertia_kg_m2,
@@ -259,13 +192,46 @@ pub fn load_arm(urdf_path: &Path, drives_path: &Path) -> Result<Arm, LoadError> 
             motor_encoder_counts_per_rev: d.motor_encoder_counts_per_rev,
             link_encoder_counts_per_rev: d.link_encoder_counts_per_rev,
         };
-        check_drive(&name, &drive, drives_path)?;
-        joints.push(Joint { name, origin_xyz_m: xyz, origin_rpy_rad: rpy, axis, link, drive });
+        check_drive(name, &drive, drives_path)?;
+        let limits = tightened(name, c.limits, d.link_angle_limits_rad, drives_path)?;
+        if let Some(effort) = limits.effort_nm {
+            let peak = drive.torque_limit_nm * drive.gear_ratio;
+            if peak > effort {
+                notes.push(format!(
+                    "joint '{name}': torque_limit_nm × gear_ratio = {peak:.4} N·m exceeds the URDF effort limit \
+                     {effort} N·m: the drive can load the joint past its rating"
+                ));
+            }
+        }
+        joints.push(Joint {
+            name: name.clone(),
+            origin_xyz_m: c.xyz,
+            origin_rpy_rad: c.rpy,
+            axis: c.axis,
+            link: c.body,
+            drive,
+            limits,
+        });
     }
     let arm =
-        Arm { name: robot.name.clone(), gravity_m_per_s2: drives.gravity_m_per_s2, mounting: drives.mounting, joints };
+        Arm { name: chain.robot.clone(), gravity_m_per_s2: drives.gravity_m_per_s2, mounting: drives.mounting, joints };
     check_model(&arm, drives_path)?;
-    Ok(arm)
+    Ok(Loaded { arm, report: LoadReport { chain, notes } })
+}
+
+/// The URDF's limits, tightened by the drive's `link_angle_limits_rad` (which must lie inside).
+fn tightened(name: &str, urdf: JointLimits, drive: Option<[f64; 2]>, file: &Path) -> Result<JointLimits, LoadError> {
+    let Some([lo, hi]) = drive else { return Ok(urdf) };
+    let field = format!("joints.{name}.link_angle_limits_rad = [{lo}, {hi}]");
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(err(file, format!("{field}: need finite lower < upper")));
+    }
+    if let Some([ulo, uhi]) = urdf.position_rad {
+        if lo < ulo || hi > uhi {
+            return Err(err(file, format!("{field}: must lie inside the URDF's limits [{ulo}, {uhi}]")));
+        }
+    }
+    Ok(JointLimits { position_rad: Some([lo, hi]), ..urdf })
 }
 
 fn check_drive(name: &str, d: &Drive, file: &Path) -> Result<(), LoadError> {
@@ -311,30 +277,92 @@ fn check_model(arm: &Arm, file: &Path) -> Result<(), LoadError> {
     })
 }
 
-/// Directory of the arms shipped with host-sim (`host-sim/arms/<name>/arm.urdf` + `drives.toml`).
+/// Directory of the arms shipped with host-sim in the source tree (for tests and tools that
+/// edit them; loading uses the embedded copies, [`shipped`]).
 pub const SHIPPED_ARMS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../arms");
 
 /// Names of the shipped arms.
-pub const SHIPPED_ARMS: &[&str] = &["spong1", "planar2", "rrr3", "ypr3", "puma6"];
+pub const SHIPPED_ARMS: &[&str] = &["spong1", "planar2", "rrr3", "ypr3", "puma6", "ur5"];
+
+macro_rules! embedded {
+    ($($name:literal),*) => {
+        /// The embedded `(arm.urdf, drives.toml)` texts of a shipped arm.
+        pub fn shipped(name: &str) -> Option<(&'static str, &'static str)> {
+            match name {
+                $($name => Some((
+                    include_str!(concat!("../../arms/", $name, "/arm.urdf")),
+                    include_str!(concat!("../../arms/", $name, "/drives.toml")),
+                )),)*
+                _ => None,
+            }
+        }
+    };
+}
+embedded!("spong1", "planar2", "rrr3", "ypr3", "puma6", "ur5");
+
+/// Where an arm's files come from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ArmSource {
+    /// A directory holding `arm.urdf` and `drives.toml`.
+    Dir(PathBuf),
+    /// A shipped arm (embedded).
+    Shipped(&'static str),
+}
+
+impl std::fmt::Display for ArmSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ArmSource::Dir(d) if SHIPPED_ARMS.iter().any(|n| d.file_name().is_some_and(|f| f == *n)) => {
+                write!(f, "{} (a directory; it shadows the shipped arm of that name)", d.display())
+            }
+            ArmSource::Dir(d) => write!(f, "{}", d.display()),
+            ArmSource::Shipped(n) => write!(f, "shipped arm '{n}'"),
+        }
+    }
+}
+
+/// Resolve an arm given by name or directory: a directory `first_in/spec` holding `arm.urdf`
+/// wins (a scenario's own arms beside it), then a shipped arm of that name, then `spec` as a
+/// directory.
+pub fn resolve(spec: &str, first_in: Option<&Path>) -> ArmSource {
+    if let Some(dir) = first_in.map(|d| d.join(spec)) {
+        if dir.join("arm.urdf").is_file() {
+            return ArmSource::Dir(dir);
+        }
+    }
+    match SHIPPED_ARMS.iter().find(|n| **n == spec) {
+        Some(n) => ArmSource::Shipped(n),
+        None => ArmSource::Dir(PathBuf::from(spec)),
+    }
+}
+
+/// Load an arm from where `source` says.
+pub fn load_source(source: &ArmSource, over: &ChainOverride) -> Result<Loaded, LoadError> {
+    match source {
+        ArmSource::Dir(dir) => load_arm_with(&dir.join("arm.urdf"), &dir.join("drives.toml"), over),
+        ArmSource::Shipped(name) => {
+            let (urdf, drives) = shipped(name).expect("a shipped name");
+            let label = |f: &str| PathBuf::from(format!("<shipped arm {name}>/{f}"));
+            load_texts(urdf, &label("arm.urdf"), drives, &label("drives.toml"), over)
+        }
+    }
+}
 
 /// Load an arm given as a shipped name or a directory holding `arm.urdf` and `drives.toml`.
 pub fn load_named(name_or_dir: &str) -> Result<Arm, LoadError> {
-    let dir = if SHIPPED_ARMS.contains(&name_or_dir) {
-        Path::new(SHIPPED_ARMS_DIR).join(name_or_dir)
-    } else {
-        PathBuf::from(name_or_dir)
-    };
-    load_arm(&dir.join("arm.urdf"), &dir.join("drives.toml"))
+    load_source(&resolve(name_or_dir, None), &ChainOverride::default()).map(|l| l.arm)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fw_core::gravity::rpy_to_rotation;
 
     #[test]
     fn every_shipped_arm_loads_with_its_joint_count() {
         for (name, joints) in [("spong1", 1), ("planar2", 2), ("rrr3", 3), ("ypr3", 3), ("puma6", 6)] {
             let arm = load_named(name).unwrap_or_else(|e| panic!("{e}"));
+            eprintln!("{name} ok");
             assert_eq!(arm.joint_count(), joints, "{name}");
         }
     }

@@ -50,6 +50,7 @@ pub fn planar2(mounting: RotorMounting) -> Arm {
                 axis: [0.0, -1.0, 0.0],
                 link: rod(m1, lc1, i1),
                 drive: drive(1.0, j1, 1e-4),
+                limits: Default::default(),
             },
             Joint {
                 name: "j2".into(),
@@ -58,6 +59,7 @@ pub fn planar2(mounting: RotorMounting) -> Arm {
                 axis: [0.0, -1.0, 0.0],
                 link: rod(m2, lc2, i2),
                 drive: drive(mr2, j2, 1e-4),
+                limits: Default::default(),
             },
         ],
     }
@@ -82,6 +84,7 @@ pub fn spatial3(mounting: RotorMounting) -> Arm {
                 axis: [0.0, 0.0, 1.0],
                 link: link(4.0, [0.0, 0.02, 0.1]),
                 drive: drive(0.6, 4e-5, 2e-4),
+                limits: Default::default(),
             },
             Joint {
                 name: "pitch".into(),
@@ -90,6 +93,7 @@ pub fn spatial3(mounting: RotorMounting) -> Arm {
                 axis: [0.0, 1.0, 0.0],
                 link: link(3.0, [0.2, 0.0, 0.01]),
                 drive: drive(0.5, 3e-5, 1.5e-4),
+                limits: Default::default(),
             },
             Joint {
                 name: "roll".into(),
@@ -98,6 +102,7 @@ pub fn spatial3(mounting: RotorMounting) -> Arm {
                 axis: [1.0, 0.0, 0.0],
                 link: link(1.5, [0.1, 0.03, 0.0]),
                 drive: drive(0.3, 1e-5, 8e-5),
+                limits: Default::default(),
             },
         ],
     }
