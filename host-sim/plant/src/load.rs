@@ -360,7 +360,7 @@ mod tests {
 
     #[test]
     fn every_shipped_arm_loads_with_its_joint_count() {
-        for (name, joints) in [("spong1", 1), ("planar2", 2), ("rrr3", 3), ("ypr3", 3), ("puma6", 6)] {
+        for (name, joints) in [("spong1", 1), ("planar2", 2), ("rrr3", 3), ("ypr3", 3), ("puma6", 6), ("ur5", 6)] {
             let arm = load_named(name).unwrap_or_else(|e| panic!("{e}"));
             eprintln!("{name} ok");
             assert_eq!(arm.joint_count(), joints, "{name}");
