@@ -4,7 +4,7 @@
 //! in closed loop against simulated flexible-joint plants.
 //!
 //! Two crates nested here hold the parts that are not the application:
-//! - `plant` (`host-sim/plant`): arms (URDF + drives, five shipped in `arms/`), their rigid-body
+//! - `plant` (`host-sim/plant`): arms (URDF + drives, six shipped in `arms/`, embedded), their rigid-body
 //!   dynamics, the full plant (3.1), integrators, trajectories and the sampled-data closed loop
 //!   (zero-order hold, encoder quantization, noise, delay) calling the real `Controller::step`.
 //! - `certificate` (`host-sim/certificate`): the Lagrange-stability certificate (the paper's
@@ -23,9 +23,11 @@
 //!   certified speed limits); the fixed-point controller against the `f32` one; the
 //!   processor-in-the-loop streams for replay on the emulated MCU.
 //! - [`output`]: trace CSV, summary JSON, SVG plots (one plot helper).
+//! - [`check`]: what loading an arm did and what the controller and certificate need of it.
 //! - [`export`]: the fw-core model of an arm as Rust source or binary blob; `M`, `C`, `g`, `k`
 //!   at a state as JSON.
 
+pub mod check;
 pub mod controllers;
 pub mod export;
 pub mod output;

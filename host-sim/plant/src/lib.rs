@@ -10,6 +10,7 @@
 //!   spatial algebra), `M(q)`, Christoffel `C(q, q̇)`, and the full plant (3.1) with fw-core's
 //!   springs and gravity and viscous + Coulomb friction on both sides of every spring.
 //! - [`integrate`]: RK4 and adaptive Dormand–Prince 5(4).
+//! - [`template`]: a `drives.toml` template for a URDF's chain.
 //! - [`trajectory`]: reference trajectories.
 //! - [`closed_loop`]: the sampled-data loop (zero-order hold, encoder quantization, noise, delay)
 //!   calling the real `Controller::step`, or any [`closed_loop::Stepper`].
@@ -25,6 +26,7 @@ pub mod load;
 pub mod mjcf;
 pub mod plant;
 pub mod spatial;
+pub mod template;
 #[doc(hidden)]
 pub mod testing;
 pub mod trajectory;

@@ -54,18 +54,25 @@ impl Scenario {
         toml::from_str(&text).map_err(|source| ScenarioError::Parse { file, source })
     }
 
-    /// Load the scenario's arm (a shipped name, or a directory relative to `base_dir`).
+    /// Where the scenario's arm comes from: a directory `arm` beside the scenario file (in
+    /// `base_dir`) first, then a shipped arm of that name ([`load::resolve`]).
+    pub fn arm_source(&self, base_dir: &Path) -> load::ArmSource {
+        load::resolve(&self.arm, Some(base_dir))
+    }
+
+    /// Load the scenario's arm from [`Self::arm_source`], with the scenario's `base`/`tip`.
     pub fn load_arm(&self, base_dir: &Path) -> Result<Arm, ScenarioError> {
-        let spec = if load::SHIPPED_ARMS.contains(&self.arm.as_str()) {
-            self.arm.clone()
-        } else {
-            base_dir.join(&self.arm).display().to_string()
-        };
-        let mut arm = load::load_named(&spec).map_err(ScenarioError::Arm)?;
+        self.load_arm_reported(base_dir).map(|l| l.arm)
+    }
+
+    /// [`Self::load_arm`] with where the arm came from and how its URDF was reduced.
+    pub fn load_arm_reported(&self, base_dir: &Path) -> Result<load::Loaded, ScenarioError> {
+        let over = load::ChainOverride { base: self.base.clone(), tip: self.tip.clone() };
+        let mut loaded = load::load_source(&self.arm_source(base_dir), &over).map_err(ScenarioError::Arm)?;
         if let Some(mounting) = self.rotor_mounting {
-            arm.mounting = mounting;
+            loaded.arm.mounting = mounting;
         }
-        Ok(arm)
+        Ok(loaded)
     }
 
     /// The experiment of this scenario on `arm`, an `M`-joint arm. Field errors are
@@ -89,9 +96,15 @@ impl Scenario {
             return Err(FieldError::NeedsLinkSensors.into());
         }
         let trajectory = self.trajectory(&per_joint)?;
+        self.check_joint_limits(arm)?;
         let model =
             arm.arm_model_spec::<M>().ok_or_else(|| FieldError::ArmJoints { arm: arm.name.clone(), joints: M })?;
-        let link_angle = c.link_angle_limit_rad.unwrap_or(std::f64::consts::TAU);
+        // fw-core's limit is symmetric: the smallest one holding the URDF's range, never looser
+        // than the scenario's.
+        let asked = c.link_angle_limit_rad.unwrap_or(std::f64::consts::TAU);
+        let link_angle: [f64; M] = core::array::from_fn(|i| {
+            arm.joints[i].limits.position_rad.map_or(asked, |[lo, hi]| asked.min(lo.abs().max(hi.abs())))
+        });
         let link_velocity = c.link_velocity_limit_rad_per_s.unwrap_or(20.0);
         let n = model.gear_ratio;
         let config = Config {
@@ -102,9 +115,9 @@ impl Scenario {
             sample_period_s: 1.0 / c.sample_rate_hz,
             limits: Limits {
                 torque_limit_nm: core::array::from_fn(|i| arm.joints[i].drive.torque_limit_nm),
-                link_angle_limit_rad: [link_angle; M],
+                link_angle_limit_rad: link_angle,
                 link_velocity_limit_rad_per_s: [link_velocity; M],
-                motor_angle_limit_rad: core::array::from_fn(|i| n[i] * (link_angle + 1.0)),
+                motor_angle_limit_rad: core::array::from_fn(|i| n[i] * (link_angle[i] + 1.0)),
                 motor_velocity_limit_rad_per_s: core::array::from_fn(|i| 2.0 * n[i] * link_velocity),
             },
             plant_link_damping_nm_s_per_rad: Some(core::array::from_fn(|i| {
@@ -128,6 +141,37 @@ impl Scenario {
             controller: c.kind,
             scalar: c.scalar,
         })
+    }
+
+    /// Reject a trajectory that leaves a joint's limits, naming the joint. A point-to-point
+    /// move is monotone between waypoints (septic rest-to-rest), so its waypoints are its
+    /// extremes; a sinusoid's are `center ± |amplitude|`.
+    fn check_joint_limits(&self, arm: &Arm) -> Result<(), FieldError> {
+        let check = |field: String, i: usize, value: f64| -> Result<(), FieldError> {
+            let Some(joint) = arm.joints.get(i) else { return Ok(()) };
+            match joint.limits.position_rad {
+                Some([lower, upper]) if !(lower..=upper).contains(&value) => {
+                    Err(FieldError::BeyondJointLimit { field, joint: joint.name.clone(), value, lower, upper })
+                }
+                _ => Ok(()),
+            }
+        };
+        match &self.trajectory {
+            TrajectorySection::PointToPoint { waypoints_rad, .. } => {
+                for (k, w) in waypoints_rad.iter().enumerate() {
+                    for (i, &v) in w.iter().enumerate() {
+                        check(format!("trajectory.waypoints_rad[{k}][{i}]"), i, v)?;
+                    }
+                }
+            }
+            TrajectorySection::Sinusoid { center_rad, amplitude_rad, .. } => {
+                for (i, (&c, &a)) in center_rad.iter().zip(amplitude_rad).enumerate() {
+                    check(format!("trajectory.center_rad[{i}] + |amplitude_rad[{i}]|"), i, c + a.abs())?;
+                    check(format!("trajectory.center_rad[{i}] - |amplitude_rad[{i}]|"), i, c - a.abs())?;
+                }
+            }
+        }
+        Ok(())
     }
 
     fn trajectory<const M: usize>(

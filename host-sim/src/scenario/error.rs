@@ -49,6 +49,20 @@ pub enum FieldError {
         /// Joints asked for.
         joints: usize,
     },
+    /// A trajectory leaving a joint's limits (URDF, tightened by the drives file).
+    #[error("{field} = {value} rad leaves joint '{joint}''s limits [{lower}, {upper}] rad")]
+    BeyondJointLimit {
+        /// Where in the trajectory, e.g. `trajectory.waypoints_rad[1][2]`.
+        field: String,
+        /// The URDF joint.
+        joint: String,
+        /// The value (for a sinusoid: its extreme).
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
     /// An arm outside fw-core's 1 to 7 joints.
     #[error("{0} joints: 1 to 7 supported")]
     JointCount(usize),

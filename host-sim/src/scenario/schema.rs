@@ -9,8 +9,15 @@ use serde::Deserialize;
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// Shipped arm name or a directory with `arm.urdf` and `drives.toml` (relative to the file).
+    /// A directory with `arm.urdf` and `drives.toml` relative to the scenario file, else a
+    /// shipped arm of that name, else a directory relative to the working directory.
     pub arm: String,
+    /// First link of the arm's chain in its URDF (default: the drives file's `[chain]`, else
+    /// the URDF's root).
+    pub base: Option<String>,
+    /// Last link of the chain (default: the drives file's `[chain]`, else the end of the one
+    /// branch with revolute joints).
+    pub tip: Option<String>,
     /// Override the arm's rotor mounting: `"inertial"` is Spong's model without gyroscopic
     /// coupling (`M_12 = 0`, Section 3.2.4), where the exact inverse FF1 applies.
     pub rotor_mounting: Option<plant::arm::RotorMounting>,
@@ -113,7 +120,7 @@ pub struct ControllerSection {
     pub position_gain_nm_per_rad: Vec<f64>,
     /// `C_v` per joint.
     pub velocity_feedback: Vec<fw_core::VelocityFeedbackSpec>,
-    /// Largest |θ_l| accepted, rad (default 2π for every joint).
+    /// Largest |θ_l| accepted, rad (default 2π; never looser than the URDF's joint limits).
     pub link_angle_limit_rad: Option<f64>,
     /// Largest |θ̇_l| accepted, rad/s (default 20).
     pub link_velocity_limit_rad_per_s: Option<f64>,

@@ -46,7 +46,9 @@ pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     if args.duration.is_some() {
         s.duration_s = args.duration;
     }
-    let arm = s.load_arm(file.parent().unwrap_or(Path::new(".")))?;
+    let base_dir = file.parent().unwrap_or(Path::new("."));
+    eprintln!("arm: {}", s.arm_source(base_dir));
+    let arm = s.load_arm(base_dir)?;
     let site = match args.controller {
         Site::InProcess => ControllerSite::InProcess,
         Site::Qemu => ControllerSite::Qemu {

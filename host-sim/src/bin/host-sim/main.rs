@@ -2,7 +2,9 @@
 //! command line and dispatches; each subcommand is a `cmd_<name>.rs` beside it. Errors become
 //! text here, at the edge, and nowhere in the library.
 
+mod cmd_check;
 mod cmd_demo;
+mod cmd_drives_template;
 mod cmd_dynamics;
 mod cmd_export;
 mod cmd_fixed_point;
@@ -32,6 +34,11 @@ enum Command {
     SweepMerge(cmd_sweep_merge::Args),
     /// Run the shipped demo scenarios with the rigid baseline, FF7 and FF8 and print the table.
     Demo(cmd_demo::Args),
+    /// Validate an arm (directory or shipped name) and print what the controller and the
+    /// certificate need: chain, locked joints, limits, encoders, torque limits.
+    Check(cmd_check::Args),
+    /// Write a drives.toml template for a URDF's chain (every joint and field, with comments).
+    DrivesTemplate(cmd_drives_template::Args),
     /// Print M(q), C(q, q̇), C q̇, g, k and D at a state as JSON, for checking a model.
     Dynamics(cmd_dynamics::Args),
     /// Write the arm's fw-core model (gear ratios, springs, gravity table) for the firmware.
@@ -50,6 +57,8 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cmd_sweep::run(args),
         Command::SweepMerge(args) => cmd_sweep_merge::run(args),
         Command::Demo(args) => cmd_demo::run(args),
+        Command::Check(args) => cmd_check::run(args),
+        Command::DrivesTemplate(args) => cmd_drives_template::run(args),
         Command::Dynamics(args) => cmd_dynamics::run(args),
         Command::Export(args) => cmd_export::run(args),
         Command::FixedPoint(args) => cmd_fixed_point::run(args),
