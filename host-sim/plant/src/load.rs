@@ -226,10 +226,10 @@ fn tightened(name: &str, urdf: JointLimits, drive: Option<[f64; 2]>, file: &Path
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(err(file, format!("{field}: need finite lower < upper")));
     }
-    if let Some([ulo, uhi]) = urdf.position_rad {
-        if lo < ulo || hi > uhi {
-            return Err(err(file, format!("{field}: must lie inside the URDF's limits [{ulo}, {uhi}]")));
-        }
+    if let Some([ulo, uhi]) = urdf.position_rad
+        && (lo < ulo || hi > uhi)
+    {
+        return Err(err(file, format!("{field}: must lie inside the URDF's limits [{ulo}, {uhi}]")));
     }
     Ok(JointLimits { position_rad: Some([lo, hi]), ..urdf })
 }
@@ -325,10 +325,10 @@ impl std::fmt::Display for ArmSource {
 /// wins (a scenario's own arms beside it), then a shipped arm of that name, then `spec` as a
 /// directory.
 pub fn resolve(spec: &str, first_in: Option<&Path>) -> ArmSource {
-    if let Some(dir) = first_in.map(|d| d.join(spec)) {
-        if dir.join("arm.urdf").is_file() {
-            return ArmSource::Dir(dir);
-        }
+    if let Some(dir) = first_in.map(|d| d.join(spec))
+        && dir.join("arm.urdf").is_file()
+    {
+        return ArmSource::Dir(dir);
     }
     match SHIPPED_ARMS.iter().find(|n| **n == spec) {
         Some(n) => ArmSource::Shipped(n),

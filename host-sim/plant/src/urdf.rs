@@ -202,10 +202,11 @@ fn prescan(text: &str, file: &Path) -> Result<(BTreeMap<String, Seen>, BTreeMap<
             if kind == "link" && !empty {
                 open_link = Some(name);
             }
-        } else if depth == 2 && tag == b"inertial" {
-            if let Some(l) = open_link.as_ref().and_then(|n| links.get_mut(n)) {
-                l.has_inertial = true;
-            }
+        } else if depth == 2
+            && tag == b"inertial"
+            && let Some(l) = open_link.as_ref().and_then(|n| links.get_mut(n))
+        {
+            l.has_inertial = true;
         }
         if !empty {
             depth += 1;

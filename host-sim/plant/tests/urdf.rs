@@ -104,7 +104,9 @@ fn the_published_ur5_with_its_frames_loads_as_the_serial_ur5() {
 
 /// Mass properties of bodies `(mass, com, inertia about com)` all given in one frame, combined
 /// in one sum (independent of the loader's pairwise merging).
-fn combine(bodies: &[(f64, [f64; 3], [[f64; 3]; 3])]) -> Inertial {
+type Body = (f64, [f64; 3], [[f64; 3]; 3]);
+
+fn combine(bodies: &[Body]) -> Inertial {
     let m: f64 = bodies.iter().map(|b| b.0).sum();
     let c: [f64; 3] = core::array::from_fn(|k| bodies.iter().map(|b| b.0 * b.1[k]).sum::<f64>() / m);
     let mut i = [[0.0; 3]; 3];
