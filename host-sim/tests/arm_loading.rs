@@ -43,6 +43,11 @@ fn an_arm_directory_beside_the_scenario_wins_over_the_shipped_arm() {
     assert!(s.arm_source(&d).to_string().contains("shadows the shipped arm"), "{}", s.arm_source(&d));
     let arm = s.load_arm(&d).unwrap();
     assert_eq!((shipped.joints[0].link.mass_kg, arm.joints[0].link.mass_kg), (2.0, 3.0));
+    // Neither beside the scenario nor shipped: the error names the path beside the scenario.
+    let missing: Scenario = toml::from_str(&SPONG1.replace("arm = \"spong1\"", "arm = \"my_arm\"")).unwrap();
+    assert_eq!(missing.arm_source(&d), ArmSource::Dir(d.join("my_arm")));
+    let e = missing.load_arm(&d).unwrap_err().to_string();
+    assert!(e.contains(&d.join("my_arm").join("arm.urdf").display().to_string()), "{e}");
 }
 
 #[test]

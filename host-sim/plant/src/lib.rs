@@ -23,6 +23,7 @@ pub mod closed_loop;
 pub mod dynamics;
 pub mod integrate;
 pub mod load;
+pub mod load_error;
 pub mod mjcf;
 pub mod plant;
 pub mod spatial;

@@ -17,25 +17,8 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// A file that could not be turned into an arm.
-#[derive(Debug)]
-pub struct LoadError {
-    /// The offending file.
-    pub file: PathBuf,
-    /// What was wrong (with field and line where known).
-    pub message: String,
-}
-
-impl std::fmt::Display for LoadError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.file.display(), self.message)
-    }
-}
-impl std::error::Error for LoadError {}
-
-pub(crate) fn err(file: &Path, message: impl Into<String>) -> LoadError {
-    LoadError { file: file.to_path_buf(), message: message.into() }
-}
+pub use crate::load_error::LoadError;
+use crate::load_error::err;
 
 /// The drives file.
 #[derive(Debug, Deserialize)]
@@ -323,7 +306,7 @@ impl std::fmt::Display for ArmSource {
 
 /// Resolve an arm given by name or directory: a directory `first_in/spec` holding `arm.urdf`
 /// wins (a scenario's own arms beside it), then a shipped arm of that name, then `spec` as a
-/// directory.
+/// directory (relative to `first_in` where given).
 pub fn resolve(spec: &str, first_in: Option<&Path>) -> ArmSource {
     if let Some(dir) = first_in.map(|d| d.join(spec))
         && dir.join("arm.urdf").is_file()
@@ -332,7 +315,7 @@ pub fn resolve(spec: &str, first_in: Option<&Path>) -> ArmSource {
     }
     match SHIPPED_ARMS.iter().find(|n| **n == spec) {
         Some(n) => ArmSource::Shipped(n),
-        None => ArmSource::Dir(PathBuf::from(spec)),
+        None => ArmSource::Dir(first_in.map_or_else(|| PathBuf::from(spec), |d| d.join(spec))),
     }
 }
 

@@ -3,7 +3,7 @@
 //! at 0 for the user (the gear ratio and the motor torque limit, both on a datasheet); the
 //! template does not load until they are filled, and loads once they are.
 
-use crate::load::LoadError;
+use crate::load_error::LoadError;
 use crate::urdf::{ChainSelection, chain};
 use std::fmt::Write as _;
 use std::path::Path;

@@ -17,7 +17,7 @@
 //! satisfying the triangle inequalities), and every moving body has mass properties.
 
 use crate::arm::{Inertial, JointLimits};
-use crate::load::{LoadError, err};
+use crate::load_error::{LoadError, err};
 use fw_core::gravity::rpy_to_rotation;
 use std::collections::BTreeMap;
 use std::path::Path;
