@@ -38,7 +38,14 @@ pub fn planar2_scenario(feedforward: FeedforwardKind) -> (Plant<2>, Config<2>, T
     let plant = Plant::<2>::new(&arm).unwrap();
     let model = arm.arm_model_spec::<2>().unwrap();
     let n = model.gear_ratio;
-    let (link_angle, link_velocity) = (std::f64::consts::TAU, 20.0);
+    // As host-sim's scenario build: 2π, never looser than the URDF's joint limits.
+    let link_velocity = 20.0;
+    let link_angle: [f64; 2] = core::array::from_fn(|i| {
+        arm.joints[i]
+            .limits
+            .position_rad
+            .map_or(std::f64::consts::TAU, |[lo, hi]| std::f64::consts::TAU.min(lo.abs().max(hi.abs())))
+    });
     let config = Config {
         model,
         feedforward: match feedforward {
@@ -54,9 +61,9 @@ pub fn planar2_scenario(feedforward: FeedforwardKind) -> (Plant<2>, Config<2>, T
         sample_period_s: 1.0 / 10000.0,
         limits: Limits {
             torque_limit_nm: core::array::from_fn(|i| arm.joints[i].drive.torque_limit_nm),
-            link_angle_limit_rad: [link_angle; 2],
+            link_angle_limit_rad: link_angle,
             link_velocity_limit_rad_per_s: [link_velocity; 2],
-            motor_angle_limit_rad: core::array::from_fn(|i| n[i] * (link_angle + 1.0)),
+            motor_angle_limit_rad: core::array::from_fn(|i| n[i] * (link_angle[i] + 1.0)),
             motor_velocity_limit_rad_per_s: core::array::from_fn(|i| 2.0 * n[i] * link_velocity),
         },
         plant_link_damping_nm_s_per_rad: Some(core::array::from_fn(|i| arm.joints[i].drive.link_viscous_nm_s_per_rad)),
