@@ -4,11 +4,13 @@
 //! against them. No board crate, no BLAS.
 //!
 //! - [`load`]: arms as robotics users write them, a URDF plus a drives file (TOML) keyed by
-//!   joint name; five arms ship in `host-sim/arms/`. [`arm`]: the parsed arm.
+//!   joint name; six arms ship in `host-sim/arms/` (embedded). [`urdf`]: a published URDF
+//!   reduced to the driven chain (base/tip, fixed and locked joints merged). [`arm`]: the parsed arm.
 //! - [`spatial`], [`dynamics`], [`plant`]: the tree of link and rotor bodies (Featherstone's
 //!   spatial algebra), `M(q)`, Christoffel `C(q, q̇)`, and the full plant (3.1) with fw-core's
 //!   springs and gravity and viscous + Coulomb friction on both sides of every spring.
 //! - [`integrate`]: RK4 and adaptive Dormand–Prince 5(4).
+//! - [`template`]: a `drives.toml` template for a URDF's chain.
 //! - [`trajectory`]: reference trajectories.
 //! - [`closed_loop`]: the sampled-data loop (zero-order hold, encoder quantization, noise, delay)
 //!   calling the real `Controller::step`, or any [`closed_loop::Stepper`].
@@ -21,12 +23,15 @@ pub mod closed_loop;
 pub mod dynamics;
 pub mod integrate;
 pub mod load;
+pub mod load_error;
 pub mod mjcf;
 pub mod plant;
 pub mod spatial;
+pub mod template;
 #[doc(hidden)]
 pub mod testing;
 pub mod trajectory;
+pub mod urdf;
 
 /// Call `$f::<M>($args)` for the arm's joint count `M` (1..=7), or evaluate `$none` otherwise.
 #[macro_export]
