@@ -55,6 +55,12 @@ pub fn summary_json(run: &RunOutput) -> serde_json::Value {
         "joints": per_joint,
         "certificate": certificate,
         "certificate_note": run.certificate_note,
-        "first_fault": s.first_fault.map(|(t, code, joint)| serde_json::json!({"time_s": t, "code": code, "joint": joint})),
+        "first_fault": s.first_fault.map(|(t, code, joint)| serde_json::json!({
+            "time_s": t,
+            "code": code,
+            "joint": joint,
+            "joint_name": run.trace.joint_names().get(usize::from(joint)),
+            "description": run.fault_text(),
+        })),
     })
 }

@@ -1,6 +1,11 @@
 //! Run outputs: trace CSV ([`csv`]), summary JSON ([`json`]) and SVG plots ([`plot`], the one
 //! plot helper, also drawing the sweep's plots), each written to a temporary name and renamed
 //! into place, so an interrupted run never leaves a half-written file that looks complete.
+//!
+//! An output directory is checked before the run ([`prepare_dir`]: created, probe-written, and
+//! the files the command owns removed, its completion marker first), so a bad `--out` fails
+//! in a second with its path, and a reused directory never mixes two runs: the
+//! [`COMPLETE_MARKER`] is written last, and only a directory holding it is a finished run.
 
 pub mod csv;
 pub mod json;
@@ -11,15 +16,67 @@ use crate::trace::{Column, Group};
 use std::io::Write;
 use std::path::Path;
 
+/// The marker a finished command writes last into its output directory.
+pub const COMPLETE_MARKER: &str = "complete.json";
+
+/// The files `host-sim run` writes ([`write_run`]), besides the marker.
+pub const RUN_FILES: [&str; 7] = [
+    "trace.csv",
+    "summary.json",
+    "link_angles.svg",
+    "link_errors.svg",
+    "torques.svg",
+    "certificate.json",
+    "certificate.svg",
+];
+
+/// `e` with `path` and what was being done in its message (the kind kept).
+pub fn at_path(path: &Path, what: &str, e: std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("{}: cannot {what}: {e}", path.display()))
+}
+
+/// Make `dir` ready for a command's outputs, before the command does any work: create it,
+/// prove it writable (a probe file, created and removed), and remove the completion marker and
+/// then the `owned` files a previous run of the command left (other files are kept). Every
+/// error names the path.
+pub fn prepare_dir(dir: &Path, owned: &[&str]) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| at_path(dir, "create the output directory", e))?;
+    if !dir.is_dir() {
+        let e = std::io::Error::new(std::io::ErrorKind::NotADirectory, "not a directory");
+        return Err(at_path(dir, "use it as the output directory", e));
+    }
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+    let probe = dir.join(format!(".host-sim-probe-{}-{nanos}", std::process::id()));
+    std::fs::write(&probe, b"probe").map_err(|e| at_path(dir, "write in the output directory", e))?;
+    std::fs::remove_file(&probe).map_err(|e| at_path(&probe, "remove", e))?;
+    for name in std::iter::once(&COMPLETE_MARKER).chain(owned) {
+        let path = dir.join(name);
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(at_path(&path, "remove the old file", e)),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Write `dir`'s completion marker (last): `command`, and the files it wrote.
+pub fn write_complete_marker(dir: &Path, command: &str, files: &[String]) -> std::io::Result<()> {
+    let json = serde_json::json!({ "complete": true, "command": command, "files": files });
+    let bytes = serde_json::to_vec_pretty(&json).map_err(io)?;
+    write_atomic(&dir.join(COMPLETE_MARKER), &bytes)
+}
+
 /// Write `bytes` to `path` atomically (temporary file in the same directory, then rename).
+/// Errors name the path.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension(format!("{}.partial", path.extension().and_then(|e| e.to_str()).unwrap_or("out")));
-    {
+    let write = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
+        f.sync_all()
+    };
+    write().map_err(|e| at_path(&tmp, "write", e))?;
+    std::fs::rename(&tmp, path).map_err(|e| at_path(path, "rename the finished file into place", e))
 }
 
 fn io(e: impl std::fmt::Display) -> std::io::Error {
@@ -27,9 +84,11 @@ fn io(e: impl std::fmt::Display) -> std::io::Error {
 }
 
 /// Write `trace.csv`, `summary.json`, `link_angles.svg`, `link_errors.svg`, `torques.svg` (and
-/// with a certificate `certificate.json`, `certificate.svg`) to `dir`.
+/// with a certificate `certificate.json`, `certificate.svg`) to `dir`, then the
+/// [`COMPLETE_MARKER`]. The marker and the [`RUN_FILES`] of an earlier run are removed first
+/// ([`prepare_dir`]; a command calls it before running too).
 pub fn write_run(run: &RunOutput, dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
+    prepare_dir(dir, &RUN_FILES)?;
     write_atomic(&dir.join("trace.csv"), &csv::trace_csv(&run.trace).map_err(io)?)?;
     let trace = &run.trace;
     let t: Vec<f64> = trace.column(Column::Time).collect();
@@ -79,7 +138,9 @@ pub fn write_run(run: &RunOutput, dir: &Path) -> std::io::Result<()> {
             )?;
         }
     }
-    // The summary last: its presence says the run's outputs are complete.
     let json = serde_json::to_vec_pretty(&json::summary_json(run)).map_err(io)?;
-    write_atomic(&dir.join("summary.json"), &json)
+    write_atomic(&dir.join("summary.json"), &json)?;
+    // The marker last: its presence says the run's outputs are complete.
+    let written: Vec<String> = RUN_FILES.iter().filter(|f| dir.join(f).exists()).map(|f| f.to_string()).collect();
+    write_complete_marker(dir, "run", &written)
 }

@@ -3,6 +3,7 @@
 //! the scenario uses.
 
 use super::error::{FieldError, ScenarioError};
+use super::ranges::tick_count;
 use super::schema::{IntegratorSection, ScalarName, Scenario, TrajectorySection};
 use crate::controllers::ControllerKind;
 use fw_core::{Config, Limits};
@@ -32,6 +33,8 @@ pub struct Experiment<const M: usize> {
     pub controller: ControllerKind,
     /// The controller's scalar.
     pub scalar: ScalarName,
+    /// The arm's joint names, in order (for errors and faults).
+    pub joint_names: Vec<String>,
 }
 
 impl<const M: usize> Experiment<M> {
@@ -82,9 +85,7 @@ impl Scenario {
         let c = &self.controller;
         per_joint("controller.position_gain_nm_per_rad", c.position_gain_nm_per_rad.len())?;
         per_joint("controller.velocity_feedback", c.velocity_feedback.len())?;
-        if !(c.sample_rate_hz.is_finite() && c.sample_rate_hz > 0.0) {
-            return Err(FieldError::SampleRate(c.sample_rate_hz).into());
-        }
+        self.check_ranges(arm)?;
         if c.kind.reads_link_sensors() && !self.sensors.link_sensors {
             return Err(FieldError::NeedsLinkSensors.into());
         }
@@ -111,8 +112,10 @@ impl Scenario {
                 arm.joints[i].drive.link_viscous_nm_s_per_rad
             })),
         };
+        let duration_s = self.duration_s.unwrap_or(trajectory.duration_s() + 0.5);
+        tick_count(duration_s, c.sample_rate_hz)?;
         let timing = Timing {
-            duration_s: self.duration_s.unwrap_or(trajectory.duration_s() + 0.5),
+            duration_s,
             sample_period_s: 1.0 / c.sample_rate_hz,
             integrator: match self.integrator {
                 IntegratorSection::Rk4 { substeps } => Integrator::Rk4 { substeps },
@@ -127,6 +130,7 @@ impl Scenario {
             sensors: self.sensors,
             controller: c.kind,
             scalar: c.scalar,
+            joint_names: arm.joints.iter().map(|j| j.name.clone()).collect(),
         })
     }
 

@@ -29,6 +29,43 @@ pub enum FieldError {
     /// `controller.sample_rate_hz` not positive.
     #[error("controller.sample_rate_hz = {0}: must be > 0")]
     SampleRate(f64),
+    /// A numeric field outside its range.
+    #[error("{field} = {value}: need {need}")]
+    Range {
+        /// The field, e.g. `integrator.substeps`.
+        field: String,
+        /// Its value.
+        value: String,
+        /// The range.
+        need: String,
+    },
+    /// The run's length gives no tick, or more than [`MAX_TICKS`](super::ranges::MAX_TICKS).
+    #[error(
+        "duration_s = {duration_s} s at controller.sample_rate_hz = {sample_rate_hz} Hz is {ticks} ticks: need 1 to {} \
+         (at least half a sample period; at most {} ticks, the trace's memory bound)",
+        super::ranges::MAX_TICKS,
+        super::ranges::MAX_TICKS
+    )]
+    Ticks {
+        /// The run length (the file's, `--duration`, or the trajectory's plus 0.5 s).
+        duration_s: f64,
+        /// The controller rate.
+        sample_rate_hz: f64,
+        /// `round(duration · rate)`.
+        ticks: f64,
+    },
+    /// An encoder with zero counts per revolution in the arm's drives file.
+    #[error(
+        "arm '{arm}' drives.toml: joint '{joint}' {side}_encoder_counts_per_rev = 0: need >= 1 (or leave it out: ideal)"
+    )]
+    EncoderCounts {
+        /// The arm.
+        arm: String,
+        /// The joint's name.
+        joint: String,
+        /// `motor` or `link`.
+        side: &'static str,
+    },
     /// FF8 without link-side sensors.
     #[error("controller.kind = \"ff8\" reads link-side sensors, but sensors.link_sensors = false")]
     NeedsLinkSensors,
@@ -98,14 +135,32 @@ pub enum ScenarioError {
     #[error("{0}")]
     Plant(PlantError),
     /// fw-core rejected the controller configuration.
-    #[error("controller configuration: {0}")]
-    Controller(fw_core::ConfigError),
+    #[error("{}", controller_message(file.as_deref(), error, joints))]
+    Controller {
+        /// The scenario file (once known, [`ScenarioError::in_file`]).
+        file: Option<PathBuf>,
+        /// What fw-core rejected.
+        error: fw_core::ConfigError,
+        /// The arm's joint names, in order (the error's joint index names one).
+        joints: Vec<String>,
+    },
     /// FF1 cannot be built for this arm.
     #[error("{0}")]
     ExactInverse(ExactInverseError),
     /// The run failed.
     #[error("run: {0}")]
     Run(RunError),
+    /// The plant state became non-finite; `hint` weighs the integration step against the
+    /// stiffest spring ([`Experiment::step_hint`](super::Experiment::step_hint)).
+    #[error("{}run: plant state not finite at t = {time_s} s: {hint}", file.as_ref().map(|f| format!("{}: ", f.display())).unwrap_or_default())]
+    Diverged {
+        /// The scenario file (once known).
+        file: Option<PathBuf>,
+        /// When.
+        time_s: f64,
+        /// What the step says about it.
+        hint: String,
+    },
     /// A certified run crossed its envelope (a bug in the certificate).
     #[error("{0}")]
     Certificate(certificate::CertifyError),
@@ -126,6 +181,12 @@ impl ScenarioError {
     pub fn in_file(self, file: &Path) -> Self {
         match self {
             Self::Field(source) => Self::File { file: file.to_path_buf(), source },
+            Self::Controller { file: None, error, joints } => {
+                Self::Controller { file: Some(file.to_path_buf()), error, joints }
+            }
+            Self::Diverged { file: None, time_s, hint } => {
+                Self::Diverged { file: Some(file.to_path_buf()), time_s, hint }
+            }
             other => other,
         }
     }
@@ -147,4 +208,41 @@ fn qemu_message(time_s: Option<f64>, error: &QemuError, stderr: &str) -> String 
         text => out += &format!("\nQEMU stderr:\n{text}"),
     }
     out
+}
+
+/// fw-core's configuration error with the file, and the joint its index names by name
+/// (`joint 0` of a `joint1`, `joint2` arm reads `joint 'joint1'`). Arm-wide fields (gravity,
+/// sample period, `R`) keep fw-core's wording.
+fn controller_message(file: Option<&Path>, error: &fw_core::ConfigError, joints: &[String]) -> String {
+    use fw_core::{ConfigError, Field};
+    let mut text = error.to_string();
+    let joint = match *error {
+        ConfigError::NonFinite { field, joint }
+        | ConfigError::NotPositive { field, joint }
+        | ConfigError::Negative { field, joint }
+        | ConfigError::OutOfScalarRange { field, joint }
+        | ConfigError::BelowScalarResolution { field, joint } => {
+            (!matches!(field, Field::GravityVector | Field::SamplePeriod | Field::RMatrix)).then_some(joint)
+        }
+        ConfigError::SpringBreakpointsNotIncreasing { joint }
+        | ConfigError::ZeroAxis { joint }
+        | ConfigError::LinkAngleLimitBeyondTrigRange { joint }
+        | ConfigError::FilterNotStrictlyPassive { joint, .. } => Some(joint),
+        _ => None,
+    };
+    if let Some(j) = joint {
+        if let Some(name) = joints.get(usize::from(j)) {
+            let index = format!("joint {j}");
+            // Only the whole number: `joint 1` must not match inside `joint 10`.
+            if let Some(at) =
+                text.find(&index).filter(|&at| !text[at + index.len()..].starts_with(|c: char| c.is_ascii_digit()))
+            {
+                text.replace_range(at..at + index.len(), &format!("joint '{name}' (index {j})"));
+            }
+        }
+    }
+    match file {
+        Some(f) => format!("{}: controller configuration: {text}", f.display()),
+        None => format!("controller configuration: {text}"),
+    }
 }

@@ -28,19 +28,23 @@
 //!
 //! Files: `schema` (the TOML types), `build` (a [`Scenario`] made concrete for an `M`-joint arm,
 //! once: the [`Experiment`]), `run` (site and scalar dispatch, [`RunOutput`]), `certify` (the
-//! certificate policy), `variant` (shipped scenarios by name; runs varied in controller, speed,
+//! certificate policy), `ranges` (every numeric field's range, the tick bound), `variant` (shipped scenarios by name; runs varied in controller, speed,
 //! gravity), `error`.
 
 mod build;
 mod certify;
 mod error;
+mod ranges;
 mod run;
 mod schema;
+mod step_hint;
 mod variant;
 
 pub use build::Experiment;
 pub use certify::{CertificatePolicy, certificate_policy};
 pub use error::{FieldError, ScenarioError};
+pub use ranges::{MAX_DELAY_SAMPLES, MAX_GRID_POINTS, MAX_SAMPLE_RATE_HZ, MAX_SUBSTEPS, MAX_TICKS, tick_count};
 pub use run::{ControllerSite, RunOutput};
 pub use schema::{CertificateSection, ControllerSection, IntegratorSection, ScalarName, Scenario, TrajectorySection};
+pub use step_hint::{RK4_IMAGINARY_LIMIT, stiffest_mode_rad_per_s};
 pub use variant::{SCENARIOS_DIR, Variant, run_variant, run_variant_with, scenario_path};

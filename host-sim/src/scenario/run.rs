@@ -46,6 +46,23 @@ pub struct RunOutput {
     pub certificate_note: Option<String>,
 }
 
+impl RunOutput {
+    /// The run's first controller fault in words, with the joint's name, e.g. `controller fault
+    /// at t = 0.5 s: fault 4 (reference out of range) on joint 'joint2' (index 1)`.
+    pub fn fault_text(&self) -> Option<String> {
+        let (t, code, joint) = self.summary.first_fault?;
+        let what = match fw_core::FaultCode::from_code(code) {
+            Some(code) => {
+                let text = fw_core::Fault { code, joint }.to_string();
+                text.strip_suffix(&format!(" on joint {joint}")).map(str::to_string).unwrap_or(text)
+            }
+            None => format!("fault {code}"),
+        };
+        let name = self.trace.joint_names().get(usize::from(joint)).map_or("?", String::as_str);
+        Some(format!("controller fault at t = {t} s: {what} on joint '{name}' (index {joint})"))
+    }
+}
+
 impl Scenario {
     /// Run the scenario on `arm` with the controller in this process. `progress` receives the
     /// fraction done.
@@ -114,7 +131,7 @@ impl<const M: usize> Experiment<M> {
     fn run_in_process<S: Real>(&self, progress: impl FnMut(f64)) -> Result<(Vec<TraceRow<M>>, Summary), ScenarioError> {
         let run = match self.controller {
             ControllerKind::Cascaded => {
-                let mut c = Cascaded::<S, M>::from_config(&self.config).map_err(ScenarioError::Controller)?;
+                let mut c = Cascaded::<S, M>::from_config(&self.config).map_err(|e| self.config_error(e))?;
                 self.closed_loop(&mut c, progress)
             }
             ControllerKind::Ff1 => {
@@ -123,11 +140,24 @@ impl<const M: usize> Experiment<M> {
                 self.closed_loop(&mut c, progress)
             }
             ControllerKind::Rigid | ControllerKind::Ff7 | ControllerKind::Ff8 => {
-                let mut c: Controller<S, M> = self.config.validate().map_err(ScenarioError::Controller)?;
+                let mut c: Controller<S, M> = self.config.validate().map_err(|e| self.config_error(e))?;
                 self.closed_loop(&mut c, progress)
             }
         };
-        run.map_err(ScenarioError::Run)
+        run.map_err(|e| self.run_error(e))
+    }
+
+    /// fw-core's rejection of the configuration, with the joints' names.
+    fn config_error(&self, error: fw_core::ConfigError) -> ScenarioError {
+        ScenarioError::Controller { file: None, error, joints: self.joint_names.clone() }
+    }
+
+    /// A failed run; a diverged one with what the integration step says about it.
+    fn run_error(&self, e: RunError) -> ScenarioError {
+        match e {
+            RunError::Diverged { time_s } => ScenarioError::Diverged { file: None, time_s, hint: self.step_hint() },
+            other => ScenarioError::Run(other),
+        }
     }
 
     /// The closed loop with the firmware in QEMU as the controller; the firmware validates the
@@ -148,8 +178,8 @@ impl<const M: usize> Experiment<M> {
         let done = match self.closed_loop(&mut c, progress) {
             Ok(done) => done,
             Err(RunError::Controller { time_s, error }) => return Err(failed(&c, Some(time_s), error)),
-            Err(RunError::Integrator(e)) => return Err(ScenarioError::Run(RunError::Integrator(e))),
-            Err(RunError::Diverged { time_s }) => return Err(ScenarioError::Run(RunError::Diverged { time_s })),
+            Err(RunError::Integrator(e)) => return Err(self.run_error(RunError::Integrator(e))),
+            Err(RunError::Diverged { time_s }) => return Err(self.run_error(RunError::Diverged { time_s })),
         };
         let stderr = c.stderr_text();
         c.stop().map_err(|error| ScenarioError::Qemu { time_s: None, error, stderr })?;

@@ -2,7 +2,7 @@
 
 use crate::progress::bar;
 use host_sim::controllers::qemu::{Link, QemuOptions};
-use host_sim::output::{json::summary_json, write_run};
+use host_sim::output::{RUN_FILES, json::summary_json, prepare_dir, write_run};
 use host_sim::scenario::{ControllerSite, Scenario};
 use std::path::{Path, PathBuf};
 
@@ -47,6 +47,8 @@ pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         s.duration_s = args.duration;
     }
     let arm = s.load_arm(file.parent().unwrap_or(Path::new(".")))?;
+    // Before any work: a bad --out fails now, with its path, and the old run's files go.
+    prepare_dir(&args.out, &RUN_FILES)?;
     let site = match args.controller {
         Site::InProcess => ControllerSite::InProcess,
         Site::Qemu => ControllerSite::Qemu {
@@ -97,5 +99,8 @@ pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         }
         eprintln!("traces bit-identical");
     }
-    Ok(())
+    match run.fault_text() {
+        Some(fault) => Err(Box::new(crate::Faulted(fault))),
+        None => Ok(()),
+    }
 }

@@ -47,12 +47,17 @@ pub(crate) fn run_points(
     sdp: bool,
     out: &Path,
 ) -> Result<Vec<SweepRow>, Box<dyn std::error::Error>> {
+    // Before any work: a bad --out fails now, with its path, and this shard's old files go.
+    sweep::prepare_shard(shard, out)?;
     let points = shard.select(points);
     let pb = bar(points.len() as u64, format!("sweep {}/{}", shard.index, shard.count));
     let result = sweep::run(&points, sdp, || pb.inc(1))?;
     pb.finish_and_clear();
     for s in &result.skipped {
         eprintln!("skipped {s}");
+    }
+    for r in result.rows.iter().filter_map(|r| r.error.as_deref()) {
+        eprintln!("failed {r}");
     }
     let file = sweep::write_shard(&result.rows, shard, out)?;
     println!("{} points -> {}", result.rows.len(), file.display());

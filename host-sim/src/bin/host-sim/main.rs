@@ -45,6 +45,20 @@ enum Command {
     Run(cmd_run::Args),
 }
 
+/// A run that finished, outputs written, but whose controller latched a fault: exit status 2.
+#[derive(Debug)]
+pub(crate) struct Faulted(pub(crate) String);
+
+impl std::fmt::Display for Faulted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Faulted {}
+
+/// Exit status: 0 success, 1 error (nothing or only partial output, no completion marker),
+/// 2 the run finished and wrote its outputs but the controller faulted.
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::Sweep(args) => cmd_sweep::run(args),
@@ -58,6 +72,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<Faulted>() => {
+            eprintln!("host-sim: {e}");
+            ExitCode::from(2)
+        }
         Err(e) => {
             eprintln!("host-sim: {e}");
             ExitCode::FAILURE

@@ -45,6 +45,35 @@ pub enum SweepError {
         /// Gravity scale.
         gravity_scale: f64,
     },
+    /// `sweep-merge` without shard files.
+    #[error("no shard files to merge (give every sweep-K-of-N.csv of the sweep)")]
+    NoShards,
+    /// A file that is not named as a shard (`sweep-K-of-N.csv`).
+    #[error("{}: not a shard file (expected the name sweep-K-of-N.csv that `host-sim sweep --shard K/N` writes)", file.display())]
+    ShardName {
+        /// The file.
+        file: PathBuf,
+    },
+    /// Shards of sweeps split differently (`…-of-4` beside `…-of-3`), or one shard given twice.
+    #[error("shard files do not form one set: {0}")]
+    ShardSet(String),
+    /// Shards of the set missing.
+    #[error("incomplete shard set: shard(s) {missing:?} of {count} missing; nothing merged")]
+    MissingShards {
+        /// The missing shard indices.
+        missing: Vec<usize>,
+        /// Number of shards.
+        count: usize,
+    },
+    /// A shard file without its completion marker, or one that does not match it (the shard is
+    /// still running, was killed, or the CSV was replaced).
+    #[error("{}: shard not complete ({reason}); nothing merged", file.display())]
+    ShardIncomplete {
+        /// The shard's CSV.
+        file: PathBuf,
+        /// What is missing.
+        reason: String,
+    },
     /// A plot could not be drawn or written.
     #[error("{0}")]
     Plot(std::io::Error),

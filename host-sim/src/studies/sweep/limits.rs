@@ -99,6 +99,7 @@ mod tests {
             sdp_bound_rad: None,
             sdp_sigma_per_s: None,
             elapsed_s: 0.0,
+            error: None,
         }
     }
 

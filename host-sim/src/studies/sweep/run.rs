@@ -57,8 +57,45 @@ pub struct SweepRow {
     pub sdp_bound_rad: Option<f64>,
     /// Its decay rate `σ`, 1/s.
     pub sdp_sigma_per_s: Option<f64>,
-    /// Seconds for the run and its certificate.
+    /// Seconds for the run and its certificate (not in the CSV, which is the same bytes however
+    /// the sweep is sharded; the shard's completion marker has the shard's total).
+    #[serde(skip)]
     pub elapsed_s: f64,
+    /// Why the point's run failed (empty: it ran); its figures are then NaN and, for the
+    /// controllers the paper certifies, `paper_certified` is false.
+    pub error: Option<String>,
+}
+
+impl SweepRow {
+    /// The row of a point whose run failed with `error`.
+    pub fn failed(p: &SweepPoint, error: String) -> Self {
+        let section8 =
+            crate::scenario::certificate_policy(p.controller) == crate::scenario::CertificatePolicy::Section8;
+        Self {
+            scenario: p.scenario.clone(),
+            arm: String::new(),
+            controller: p.controller,
+            speed_scale: p.speed_scale,
+            gravity_scale: p.gravity_scale,
+            max_link_error_rad: f64::NAN,
+            rms_link_error_rad: f64::NAN,
+            final_link_error_rad: f64::NAN,
+            settling_rate_per_s: None,
+            measured_ultimate_link_error_rad: None,
+            saturated: false,
+            paper_certified: section8.then_some(false),
+            paper_coordinates: None,
+            paper_bound_rad: None,
+            paper_worst_condition: None,
+            paper_worst_decades: None,
+            a_posteriori_bound_rad: None,
+            sdp_certified: None,
+            sdp_bound_rad: None,
+            sdp_sigma_per_s: None,
+            elapsed_s: 0.0,
+            error: Some(error),
+        }
+    }
 }
 
 /// What a sweep produced: a row per point run, and the points that do not apply (FF1 on an arm
@@ -72,7 +109,8 @@ pub struct SweepResult {
 }
 
 /// Run every point (in parallel), calling `progress` after each; `sdp` also searches the SDP
-/// certificate at every point.
+/// certificate at every point. A point whose run fails (diverges, faults the configuration) is
+/// a row with its error ([`SweepRow::failed`]); the other points are kept.
 pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Result<SweepResult, SweepError> {
     let results: Vec<Result<Outcome, SweepError>> = points
         .par_iter()
@@ -86,7 +124,11 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
                     progress();
                     return Ok(Outcome::Skipped(format!("{what}: {e}")));
                 }
-                Err(e) => return Err(SweepError::Run { what, source: Box::new(e) }),
+                Err(e) => {
+                    progress();
+                    let e = SweepError::Run { what, source: Box::new(e) };
+                    return Ok(Outcome::Row(Box::new(SweepRow::failed(p, e.to_string()))));
+                }
             };
             let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
             let best = run.certificate.as_ref().and_then(|c| c.best());
@@ -118,6 +160,7 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
                 sdp_bound_rad: sdp_found.map(|(c, _)| c.ultimate_link_error_bound_rad),
                 sdp_sigma_per_s: sdp_found.map(|(c, _)| c.sigma_per_s),
                 elapsed_s: start.elapsed().as_secs_f64(),
+                error: None,
             };
             progress();
             Ok(Outcome::Row(Box::new(row)))
