@@ -7,7 +7,7 @@
 //!   (`boards/no-panic-check`).
 //! - `bench`: the criterion benchmarks of `fw-core`'s step.
 //! - `firmware-report`: build the Cortex-M4F and the FPU-less firmware and write
-//!   `target/firmware-report.md` (instructions per step, f32 on the M4F and fixed point on
+//!   `firmware-report.md` in the target directory (instructions per step, f32 on the M4F and fixed point on
 //!   Cortex-M3/M0+; flash/RAM, stack high-water marks).
 //!
 //! `test` also builds the QEMU firmware (`boards/qemu-m4f`) and runs the processor-in-the-loop
@@ -35,6 +35,61 @@ const NOFPU_MACHINE: &[&str] = &["-cpu", "cortex-m3", "-machine", "mps2-an385"];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// The workspace's target directory as cargo resolves it (`CARGO_TARGET_DIR`, `build.target-dir`
+/// in a cargo config, or `./target`): `cargo metadata`'s `target_directory`, asked once. Every
+/// path xtask builds into or reads from is under it, so a set `CARGO_TARGET_DIR` is honoured
+/// end to end (the C-ABI firmware link finds `libfw_core_c.a` where cargo put it).
+fn target_dir() -> PathBuf {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| match resolve_target_dir() {
+        Ok(dir) => dir,
+        Err(e) => {
+            eprintln!("xtask: {e}; using {}", root().join("target").display());
+            root().join("target")
+        }
+    })
+    .clone()
+}
+
+/// Ask `cargo metadata` for the target directory.
+fn resolve_target_dir() -> Result<PathBuf, String> {
+    let out = cargo()
+        .args(["metadata", "--format-version", "1", "--no-deps"])
+        .output()
+        .map_err(|e| format!("cargo metadata: cannot start: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("cargo metadata failed: {}", String::from_utf8_lossy(&out.stderr).trim()));
+    }
+    target_directory_of(&String::from_utf8_lossy(&out.stdout))
+        .ok_or_else(|| "cargo metadata: no target_directory in its output".to_string())
+}
+
+/// The `"target_directory"` string of `cargo metadata`'s JSON (JSON string escapes decoded).
+fn target_directory_of(json: &str) -> Option<PathBuf> {
+    let key = "\"target_directory\"";
+    let rest = json[json.find(key)? + key.len()..].trim_start().strip_prefix(':')?.trim_start().strip_prefix('"')?;
+    let mut out = String::new();
+    let mut chars = rest.chars();
+    loop {
+        match chars.next()? {
+            '"' => return Some(PathBuf::from(out)),
+            '\\' => match chars.next()? {
+                'n' => out.push('\n'),
+                't' => out.push('\t'),
+                'r' => out.push('\r'),
+                'b' => out.push('\u{8}'),
+                'f' => out.push('\u{c}'),
+                'u' => {
+                    let hex: String = chars.by_ref().take(4).collect();
+                    out.push(char::from_u32(u32::from_str_radix(&hex, 16).ok()?)?);
+                }
+                c => out.push(c),
+            },
+            c => out.push(c),
+        }
+    }
 }
 
 fn cargo() -> Command {
@@ -114,7 +169,7 @@ fn firmware_dir() -> PathBuf {
 
 fn build_firmware() -> Result<(), String> {
     let mut c = cargo();
-    c.current_dir(firmware_dir()).args(["build", "--release", "--target-dir"]).arg(root().join("target"));
+    c.current_dir(firmware_dir()).args(["build", "--release", "--target-dir"]).arg(target_dir());
     run("QEMU Cortex-M4F firmware (boards/qemu-m4f)", c)
 }
 
@@ -126,7 +181,7 @@ fn build_nofpu_firmware() -> Result<(), String> {
     for target in NOFPU_TARGETS {
         let mut c = cargo();
         c.current_dir(nofpu_dir()).args(["build", "--release", "--target", target, "--target-dir"]);
-        c.arg(root().join("target"));
+        c.arg(target_dir());
         run(&format!("FPU-less fixed-point firmware (boards/qemu-nofpu), {target}"), c)?;
     }
     Ok(())
@@ -137,7 +192,7 @@ fn elf(bin: &str) -> PathBuf {
 }
 
 fn elf_for(target: &str, bin: &str) -> PathBuf {
-    root().join("target").join(target).join("release").join(bin)
+    target_dir().join(target).join("release").join(bin)
 }
 
 fn qemu(kernel: &Path, cwd: &Path) -> Result<String, String> {
@@ -166,7 +221,7 @@ fn qemu_on(machine: &[&str], kernel: &Path, cwd: &Path) -> Result<String, String
 /// into a C firmware for mps2-an386 that runs the C closed loop; its figures must hold.
 fn c_firmware() -> Result<(), String> {
     let dir = root().join("boards/fw-core-c");
-    let out = root().join("target/c-firmware");
+    let out = target_dir().join("c-firmware");
     std::fs::create_dir_all(&out).map_err(|e| e.to_string())?;
     let exe = out.join("closed_loop.elf");
     let mut c = Command::new("arm-none-eabi-gcc");
@@ -174,7 +229,7 @@ fn c_firmware() -> Result<(), String> {
     c.args(["-mfpu=fpv4-sp-d16", "--specs=rdimon.specs", "-Wl,--no-warn-execstack", "-T"]);
     c.arg(dir.join("c/mps2/mps2.ld")).arg("-I").arg(dir.join("include")).arg("-I").arg(dir.join("c"));
     c.arg(dir.join("c/mps2/vectors.c")).arg(dir.join("c/closed_loop.c"));
-    c.arg(root().join("target/thumbv7em-none-eabihf/release/libfw_core_c.a")).args(["-lm", "-o"]).arg(&exe);
+    c.arg(target_dir().join("thumbv7em-none-eabihf/release/libfw_core_c.a")).args(["-lm", "-o"]).arg(&exe);
     run("C firmware (arm-none-eabi-gcc + libfw_core_c.a) for mps2-an386", c)?;
     let log = qemu(&exe, &out)?;
     let value = |key: &str| -> Option<f64> {
@@ -192,7 +247,7 @@ fn c_firmware() -> Result<(), String> {
 
 /// Processor-in-the-loop agreement: replay host-sim's streams on the emulated MCU.
 fn pil() -> Result<(), String> {
-    let dir = root().join("target/pil");
+    let dir = target_dir().join("pil");
     let _ = std::fs::remove_dir_all(&dir);
     let mut c = cargo();
     // The `test` profile (opt-level 3) reuses the dependencies the host tests just built.
@@ -435,7 +490,8 @@ fn test() -> Result<(), String> {
     }
     for target in TARGETS {
         let mut c = cargo();
-        c.args(["build", "--release", "--manifest-path", "boards/no-panic-check/Cargo.toml", "--target-dir", "target"]);
+        c.args(["build", "--release", "--manifest-path", "boards/no-panic-check/Cargo.toml", "--target-dir"]);
+        c.arg(target_dir());
         c.args(["--target", target]);
         run(&format!("no panic path in validate/step (link check), {target}"), c)?;
     }
@@ -448,13 +504,13 @@ fn test() -> Result<(), String> {
     ensure_firmware_tools()?;
     build_firmware()?;
     let mut c = cargo();
-    c.current_dir(firmware_dir()).args(["clippy", "--release", "--target-dir"]).arg(root().join("target"));
+    c.current_dir(firmware_dir()).args(["clippy", "--release", "--target-dir"]).arg(target_dir());
     c.args(["--", "-D", "warnings"]);
     run("clippy, boards/qemu-m4f", c)?;
     build_nofpu_firmware()?;
     let mut c = cargo();
     c.current_dir(nofpu_dir()).args(["clippy", "--release", "--target", "thumbv7m-none-eabi", "--target-dir"]);
-    c.arg(root().join("target")).args(["--", "-D", "warnings"]);
+    c.arg(target_dir()).args(["--", "-D", "warnings"]);
     run("clippy, boards/qemu-nofpu", c)?;
     // The boards' clippy runs do not lint path dependencies: lint board-common's semihosting
     // module (the QEMU PIL firmware's `main`, built only for the target) here.
@@ -464,7 +520,7 @@ fn test() -> Result<(), String> {
     run("clippy, board-common with semihosting, thumbv7em-none-eabihf", c)?;
     let board = root().join("boards/b-g431b-esc1");
     let mut c = cargo();
-    c.current_dir(&board).args(["clippy", "--release", "--target-dir"]).arg(root().join("target"));
+    c.current_dir(&board).args(["clippy", "--release", "--target-dir"]).arg(target_dir());
     c.args(["--", "-D", "warnings"]);
     run("B-G431B-ESC1 board firmware (build + clippy; needs hardware to run)", c)?;
     pil()?;
@@ -477,7 +533,7 @@ fn test() -> Result<(), String> {
 }
 
 fn write_report(md: &str) -> Result<(), String> {
-    let path = root().join("target/firmware-report.md");
+    let path = target_dir().join("firmware-report.md");
     std::fs::write(&path, md).map_err(|e| format!("{}: {e}", path.display()))?;
     eprintln!("\n{md}\n(written to {})", path.display());
     Ok(())
@@ -507,5 +563,32 @@ fn main() -> ExitCode {
             eprintln!("xtask: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_target_directory_is_read_from_cargo_metadata_json() {
+        let json = r#"{"packages":[],"target_directory":"/work/t\\x \"q\"\u00e9","version":1,"workspace_root":"/w"}"#;
+        assert_eq!(target_directory_of(json), Some(PathBuf::from("/work/t\\x \"q\"\u{e9}")));
+        assert_eq!(target_directory_of(r#"{"target_directory" : "/a/b"}"#), Some(PathBuf::from("/a/b")));
+        assert_eq!(target_directory_of(r#"{"workspace_root":"/w"}"#), None);
+        assert_eq!(target_directory_of(r#"{"target_directory":"/unterminated"#), None);
+    }
+
+    #[test]
+    fn cargo_metadata_honours_cargo_target_dir() {
+        // The resolution xtask uses, with the variable set for the child only.
+        let dir = std::env::temp_dir().join(format!("xtask-target-dir-{}", std::process::id()));
+        let out = cargo()
+            .env("CARGO_TARGET_DIR", &dir)
+            .args(["metadata", "--format-version", "1", "--no-deps"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(target_directory_of(&String::from_utf8_lossy(&out.stdout)), Some(dir));
     }
 }

@@ -60,7 +60,11 @@ impl QemuOptions {
     /// Where `cargo build --release` in `boards/qemu-m4f` (with `--target-dir` the workspace's
     /// `target/`) puts the firmware.
     pub fn default_firmware() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/thumbv7em-none-eabihf/release/closed_loop")
+        // Where `cargo xtask` builds it: `CARGO_TARGET_DIR` when set, else the workspace's target.
+        let target = std::env::var_os("CARGO_TARGET_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"));
+        target.join("thumbv7em-none-eabihf/release/closed_loop")
     }
 
     /// Defaults for a run of `ticks` ticks: 10 s per reply, a session limit of 60 s plus 20 ms

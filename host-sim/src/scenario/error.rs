@@ -118,10 +118,12 @@ pub enum ScenarioError {
     },
     /// A field of this scenario file is inconsistent ([`ScenarioError::Field`] once the file is
     /// known).
-    #[error("{}: {source}", file.display())]
+    #[error("{}{}: {source}", file.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
     File {
         /// The file.
         file: PathBuf,
+        /// The field's line in it, where it is written there (1-based).
+        line: Option<usize>,
         /// What was wrong.
         source: FieldError,
     },
@@ -180,7 +182,11 @@ impl ScenarioError {
     /// Name the scenario file a [`ScenarioError::Field`] is about (other errors unchanged).
     pub fn in_file(self, file: &Path) -> Self {
         match self {
-            Self::Field(source) => Self::File { file: file.to_path_buf(), source },
+            Self::Field(source) => {
+                let line =
+                    source.field().and_then(|f| std::fs::read_to_string(file).ok().and_then(|t| field_line(&t, &f)));
+                Self::File { file: file.to_path_buf(), line, source }
+            }
             Self::Controller { file: None, error, joints } => {
                 Self::Controller { file: Some(file.to_path_buf()), error, joints }
             }
@@ -190,6 +196,36 @@ impl ScenarioError {
             other => other,
         }
     }
+}
+
+impl FieldError {
+    /// The scenario field the error is about (`table.key`, indices dropped), where one is.
+    pub fn field(&self) -> Option<String> {
+        let name = match self {
+            Self::PerJoint { field, .. } | Self::Range { field, .. } => field.as_str(),
+            Self::SampleRate(_) => "controller.sample_rate_hz",
+            Self::Ticks { .. } => "duration_s",
+            Self::NoWaypoints => "trajectory.waypoints_rad",
+            _ => return None,
+        };
+        Some(name.split('[').next().unwrap_or(name).to_string())
+    }
+}
+
+/// The 1-based line of `field` (`key` at the top level, `table.key` in `[table]`) in the TOML
+/// `text`: a line `key = …` in that table. `None` if it is not written there (a default).
+pub fn field_line(text: &str, field: &str) -> Option<usize> {
+    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if let Some(header) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
+            current = header.trim().to_string();
+        } else if current == table && t.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('=')) {
+            return Some(i + 1);
+        }
+    }
+    None
 }
 
 impl From<FieldError> for ScenarioError {

@@ -42,7 +42,7 @@ mod variant;
 
 pub use build::Experiment;
 pub use certify::{CertificatePolicy, certificate_policy};
-pub use error::{FieldError, ScenarioError};
+pub use error::{FieldError, ScenarioError, field_line};
 pub use ranges::{MAX_DELAY_SAMPLES, MAX_GRID_POINTS, MAX_SAMPLE_RATE_HZ, MAX_SUBSTEPS, MAX_TICKS, tick_count};
 pub use run::{ControllerSite, RunOutput};
 pub use schema::{CertificateSection, ControllerSection, IntegratorSection, ScalarName, Scenario, TrajectorySection};

@@ -70,6 +70,17 @@ impl Scenario {
         self.run_on(arm, &ControllerSite::InProcess, progress)
     }
 
+    /// Check the scenario against `arm` without running it (every field, the tick count, the
+    /// plant): what [`Scenario::run_on`] would reject before its first tick, minus the
+    /// controller's own validation.
+    pub fn validate(&self, arm: &Arm) -> Result<(), ScenarioError> {
+        fn go<const M: usize>(s: &Scenario, arm: &Arm) -> Result<(), ScenarioError> {
+            s.build::<M>(arm).map(|_| ())
+        }
+        let n = arm.joint_count();
+        plant::with_joint_count!(n, Err(FieldError::JointCount(n).into()), go(self, arm))
+    }
+
     /// Run the scenario on `arm` with the controller at `site`.
     pub fn run_on(
         &self,

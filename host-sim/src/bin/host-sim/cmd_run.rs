@@ -47,7 +47,9 @@ pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         s.duration_s = args.duration;
     }
     let arm = s.load_arm(file.parent().unwrap_or(Path::new(".")))?;
-    // Before any work: a bad --out fails now, with its path, and the old run's files go.
+    // Before any work: a bad scenario or a bad --out fails now, with its path; then the old
+    // run's files go.
+    s.validate(&arm).map_err(|e| e.in_file(file))?;
     prepare_dir(&args.out, &RUN_FILES)?;
     let site = match args.controller {
         Site::InProcess => ControllerSite::InProcess,
