@@ -6,6 +6,8 @@
 //!   link-time check that `validate` and `step` (f32 and fixed point) keep no panic path
 //!   (`boards/no-panic-check`).
 //! - `bench`: the criterion benchmarks of `fw-core`'s step.
+//! - `c-firmware`: only `test`'s C-ABI step (build `libfw_core_c.a`, link the C closed loop
+//!   with `arm-none-eabi-gcc`, run it on QEMU; the tools must be installed, as `test` does).
 //! - `firmware-report`: build the Cortex-M4F and the FPU-less firmware and write
 //!   `firmware-report.md` in the target directory (instructions per step, f32 on the M4F and fixed point on
 //!   Cortex-M3/M0+; flash/RAM, stack high-water marks).
@@ -215,6 +217,12 @@ fn qemu_on(machine: &[&str], kernel: &Path, cwd: &Path) -> Result<String, String
         Some(124) => Err(format!("{}: QEMU timed out (treated as failure)\n{text}", kernel.display())),
         code => Err(format!("{}: exit {code:?}\n{text}", kernel.display())),
     }
+}
+
+fn build_c_library() -> Result<(), String> {
+    let mut c = cargo();
+    c.args(["build", "--release", "-p", "fw-core-c", "--target", "thumbv7em-none-eabihf"]);
+    run("C ABI static library (boards/fw-core-c), thumbv7em-none-eabihf", c)
 }
 
 /// The C ABI on the target: `arm-none-eabi-gcc` links `libfw_core_c.a` (thumbv7em-none-eabihf)
@@ -495,9 +503,7 @@ fn test() -> Result<(), String> {
         c.args(["--target", target]);
         run(&format!("no panic path in validate/step (link check), {target}"), c)?;
     }
-    let mut c = cargo();
-    c.args(["build", "--release", "-p", "fw-core-c", "--target", "thumbv7em-none-eabihf"]);
-    run("C ABI static library (boards/fw-core-c), thumbv7em-none-eabihf", c)?;
+    build_c_library()?;
     let mut c = cargo();
     c.args(["build", "--release", "-p", "fw-core", "--features", "defmt", "--target", "thumbv7em-none-eabihf"]);
     run("fw-core with defmt, thumbv7em-none-eabihf", c)?;
@@ -550,12 +556,13 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("test") => test(),
         Some("bench") => bench(&args[1..]),
+        Some("c-firmware") => build_c_library().and_then(|()| c_firmware()),
         Some("firmware-report") => ensure_firmware_tools()
             .and_then(|()| build_firmware())
             .and_then(|()| build_nofpu_firmware())
             .and_then(|()| firmware_report())
             .and_then(|md| write_report(&md)),
-        _ => Err("usage: cargo xtask <test|bench [criterion args]|firmware-report>".into()),
+        _ => Err("usage: cargo xtask <test|bench [criterion args]|firmware-report|c-firmware>".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

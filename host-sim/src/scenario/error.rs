@@ -39,12 +39,10 @@ pub enum FieldError {
         /// The range.
         need: String,
     },
-    /// The run's length gives no tick, or more than [`MAX_TICKS`](super::ranges::MAX_TICKS).
+    /// The run's length gives no tick, or more than `max` (`MAX_TICKS`).
     #[error(
-        "duration_s = {duration_s} s at controller.sample_rate_hz = {sample_rate_hz} Hz is {ticks} ticks: need 1 to {} \
-         (at least half a sample period; at most {} ticks, the trace's memory bound)",
-        super::ranges::MAX_TICKS,
-        super::ranges::MAX_TICKS
+        "duration_s = {duration_s} s at controller.sample_rate_hz = {sample_rate_hz} Hz is {ticks} ticks: need 1 to {max} \
+         (at least half a sample period; at most {max} ticks, the trace's memory bound)"
     )]
     Ticks {
         /// The run length (the file's, `--duration`, or the trajectory's plus 0.5 s).
@@ -53,6 +51,8 @@ pub enum FieldError {
         sample_rate_hz: f64,
         /// `round(duration · rate)`.
         ticks: f64,
+        /// The most ticks a run may have.
+        max: usize,
     },
     /// An encoder with zero counts per revolution in the arm's drives file.
     #[error(

@@ -49,10 +49,10 @@ pub fn tick_count(duration_s: f64, sample_rate_hz: f64) -> Result<usize, FieldEr
     }
     let ticks = (duration_s * sample_rate_hz).round();
     if ticks < 1.0 {
-        return Err(FieldError::Ticks { duration_s, sample_rate_hz, ticks: 0.0 });
+        return Err(FieldError::Ticks { duration_s, sample_rate_hz, ticks: 0.0, max: MAX_TICKS });
     }
     if ticks > MAX_TICKS as f64 {
-        return Err(FieldError::Ticks { duration_s, sample_rate_hz, ticks });
+        return Err(FieldError::Ticks { duration_s, sample_rate_hz, ticks, max: MAX_TICKS });
     }
     Ok(ticks as usize)
 }
