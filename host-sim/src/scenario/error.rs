@@ -266,15 +266,13 @@ fn controller_message(file: Option<&Path>, error: &fw_core::ConfigError, joints:
         | ConfigError::FilterNotStrictlyPassive { joint, .. } => Some(joint),
         _ => None,
     };
-    if let Some(j) = joint {
-        if let Some(name) = joints.get(usize::from(j)) {
-            let index = format!("joint {j}");
-            // Only the whole number: `joint 1` must not match inside `joint 10`.
-            if let Some(at) =
-                text.find(&index).filter(|&at| !text[at + index.len()..].starts_with(|c: char| c.is_ascii_digit()))
-            {
-                text.replace_range(at..at + index.len(), &format!("joint '{name}' (index {j})"));
-            }
+    if let Some((j, name)) = joint.and_then(|j| Some((j, joints.get(usize::from(j))?))) {
+        let index = format!("joint {j}");
+        // Only the whole number: `joint 1` must not match inside `joint 10`.
+        if let Some(at) =
+            text.find(&index).filter(|&at| !text[at + index.len()..].starts_with(|c: char| c.is_ascii_digit()))
+        {
+            text.replace_range(at..at + index.len(), &format!("joint '{name}' (index {j})"));
         }
     }
     match file {
