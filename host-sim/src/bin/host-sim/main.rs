@@ -41,7 +41,8 @@ enum Command {
     FixedPoint(cmd_fixed_point::Args),
     /// Write processor-in-the-loop streams (inputs and expected f32 outputs) for the firmware.
     PilStreams(cmd_pil_streams::Args),
-    /// Run a scenario file and write trace.csv, summary.json and SVG plots.
+    /// Run a scenario file and write trace.csv, summary.json and SVG plots, then complete.json
+    /// (exit status 2 if the controller latched a fault, 1 on an error).
     Run(cmd_run::Args),
 }
 
