@@ -61,8 +61,13 @@ pub struct SweepRow {
     /// the sweep is sharded; the shard's completion marker has the shard's total).
     #[serde(skip)]
     pub elapsed_s: f64,
+    /// `a priori` or `a posteriori` (FF8): the certificate's [`certificate::RunCertificate`]
+    /// knowledge label; empty without a certificate (and in CSVs written before the column).
+    #[serde(default)]
+    pub certificate_basis: Option<String>,
     /// Why the point's run failed (empty: it ran); its figures are then NaN and, for the
     /// controllers the paper certifies, `paper_certified` is false.
+    #[serde(default)]
     pub error: Option<String>,
 }
 
@@ -93,6 +98,7 @@ impl SweepRow {
             sdp_bound_rad: None,
             sdp_sigma_per_s: None,
             elapsed_s: 0.0,
+            certificate_basis: None,
             error: Some(error),
         }
     }
@@ -160,6 +166,7 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
                 sdp_bound_rad: sdp_found.map(|(c, _)| c.ultimate_link_error_bound_rad),
                 sdp_sigma_per_s: sdp_found.map(|(c, _)| c.sigma_per_s),
                 elapsed_s: start.elapsed().as_secs_f64(),
+                certificate_basis: run.certificate.as_ref().map(|c| c.knowledge.label().to_string()),
                 error: None,
             };
             progress();
