@@ -2,7 +2,7 @@
 
 use crate::progress::bar;
 use host_sim::controllers::qemu::{Link, QemuOptions};
-use host_sim::output::{json::summary_json, write_run};
+use host_sim::output::{RUN_FILES, json::summary_json, prepare_dir, write_run};
 use host_sim::scenario::{ControllerSite, Scenario};
 use std::path::{Path, PathBuf};
 
@@ -49,6 +49,10 @@ pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let base_dir = file.parent().unwrap_or(Path::new("."));
     eprintln!("arm: {}", s.arm_source(base_dir));
     let arm = s.load_arm(base_dir)?;
+    // Before any work: a bad scenario or a bad --out fails now, with its path; then the old
+    // run's files go.
+    s.validate(&arm).map_err(|e| e.in_file(file))?;
+    prepare_dir(&args.out, &RUN_FILES)?;
     let site = match args.controller {
         Site::InProcess => ControllerSite::InProcess,
         Site::Qemu => ControllerSite::Qemu {
@@ -99,5 +103,8 @@ pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         }
         eprintln!("traces bit-identical");
     }
-    Ok(())
+    match run.fault_text() {
+        Some(fault) => Err(Box::new(crate::Faulted(fault))),
+        None => Ok(()),
+    }
 }

@@ -119,6 +119,7 @@ mod tests {
             elapsed_s: 0.0,
             certificate_basis: certified
                 .map(|_| if controller == ControllerKind::Ff8 { "a posteriori" } else { "a priori" }.to_string()),
+            error: None,
         }
     }
 
