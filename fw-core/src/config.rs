@@ -6,6 +6,7 @@ use crate::feedback::VelocityFeedbackSpec;
 use crate::feedforward::{FeedforwardSpec, RMatrix};
 use crate::model::{ArmModel, ArmModelSpec};
 use crate::scalar::Real;
+use crate::supervision::Supervision;
 
 pub use crate::scalar::COEFFICIENT_MAX_RELATIVE_ROUNDING;
 
@@ -27,6 +28,9 @@ pub struct Config<const M: usize> {
     /// The plant's linear link-side damping `b_l`, N·m·s/rad, if known: only used to report
     /// Assumption 8.1 (`D_0 + B K_v Bᵀ > 0`), which depends on the plant, not the controller.
     pub plant_link_damping_nm_s_per_rad: Option<[f64; M]>,
+    /// Optional fault monitors (encoder jumps, watchdog, deflection, over-speed) and torque
+    /// slew limit; [`Supervision::OFF`] keeps the step exactly as without them.
+    pub supervision: Supervision<M>,
 }
 
 /// Assumption 8.1, `D_0 + B K_v Bᵀ > 0`: with `B = [0; I]` and `K_v > 0` it holds iff every

@@ -10,6 +10,7 @@ use crate::feedforward::{self, Feedforward, FeedforwardOutput, FeedforwardSpec};
 use crate::linalg;
 use crate::model::ArmModel;
 use crate::scalar::{Real, SIN_COS_F32_ACCURATE_RANGE_RAD};
+use crate::supervision::{self, InputAge, Monitors};
 use crate::validate::{coefficient, fits, non_negative, positive};
 
 /// Sensor readings of one tick. Link-side fields are read only by FF8.
@@ -76,6 +77,9 @@ pub struct Output<S, const M: usize> {
     pub motor_velocity_desired_rad_per_s: [S; M],
     /// Joints whose torque hit the limit this tick.
     pub saturated: JointMask,
+    /// Joints whose torque the slew limit held back this tick
+    /// ([`crate::Supervision::torque_rate_limit_nm_per_s`]; always empty when it is off).
+    pub rate_limited: JointMask,
     /// Joints whose FF7 spring inverse missed its residual tolerance this tick (the best
     /// iterate is used; cannot happen for the shipped spring laws, whose solve is bracketed).
     pub feedforward_inexact: JointMask,
@@ -90,6 +94,21 @@ struct State<S, const M: usize> {
     filter: [S; M],
     deflection_guess_rad: [S; M],
     fault: Option<Fault>,
+    /// The previous tick's motor and link angles, for the encoder-step monitors (`None` after
+    /// start-up or reset, or when that sample was not finite; always `None` with them off).
+    previous_angles: Option<([S; M], [S; M])>,
+    /// The previous tick's commanded torque, for the slew limit (zero at start-up).
+    previous_torque_nm: [S; M],
+}
+
+impl<S: Real, const M: usize> State<S, M> {
+    const INITIAL: Self = Self {
+        filter: [S::ZERO; M],
+        deflection_guess_rad: [S::ZERO; M],
+        fault: None,
+        previous_angles: None,
+        previous_torque_nm: [S::ZERO; M],
+    };
 }
 
 /// A validated controller: configuration (immutable) plus state.
@@ -100,6 +119,7 @@ pub struct Controller<S, const M: usize> {
     position_gain_nm_per_rad: [S; M],
     velocity_feedback: [VelocityFilter<S>; M],
     limits: Limits<S, M>,
+    monitors: Monitors<S, M>,
     report: ValidationReport<M>,
     state: State<S, M>,
 }
@@ -187,6 +207,8 @@ impl<const M: usize> Config<M> {
             filters[i].check_fits::<S>(i)?;
         }
         self.check_signal_ranges::<S>(&model, &filters)?;
+        let reads_link_sensors = matches!(self.feedforward, FeedforwardSpec::Ff8 { .. });
+        let monitors = self.supervision.validate::<S>(model.gear_ratio(), period, reads_link_sensors)?;
         let r = self.r_matrix(&model);
         let feedforward = match self.feedforward {
             FeedforwardSpec::RigidNone => Feedforward::RigidNone,
@@ -224,6 +246,7 @@ impl<const M: usize> Config<M> {
             self.position_gain_nm_per_rad.map(S::from_f64),
             filters.map(|f| f.cast()),
             l.cast(),
+            monitors,
             report,
         ))
     }
@@ -273,6 +296,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
         position_gain_nm_per_rad: [S; M],
         velocity_feedback: [VelocityFilter<S>; M],
         limits: Limits<S, M>,
+        monitors: Monitors<S, M>,
         report: ValidationReport<M>,
     ) -> Self {
         Self {
@@ -281,8 +305,9 @@ impl<S: Real, const M: usize> Controller<S, M> {
             position_gain_nm_per_rad,
             velocity_feedback,
             limits,
+            monitors,
             report,
-            state: State { filter: [S::ZERO; M], deflection_guess_rad: [S::ZERO; M], fault: None },
+            state: State::INITIAL,
         }
     }
 
@@ -307,9 +332,116 @@ impl<S: Real, const M: usize> Controller<S, M> {
         matches!(self.feedforward, Feedforward::Ff8(_))
     }
 
-    /// Clear the latched fault and all filter/solver state, as at start-up.
+    /// Clear the latched fault and all filter/solver/monitor state, as at start-up
+    /// (unconditionally; [`Self::clear_fault`] refuses while the condition persists).
     pub fn reset(&mut self) {
-        self.state = State { filter: [S::ZERO; M], deflection_guess_rad: [S::ZERO; M], fault: None };
+        self.state = State::INITIAL;
+    }
+
+    /// Clear a latched fault only if this tick's inputs pass every check `step_with_age` makes
+    /// (ranges, ages, encoder steps against the last tick's sample, deflection, over-speed);
+    /// else keep it latched and return the fault the inputs show now. On success the filter
+    /// and solver state restart from zero, as after [`Self::reset`], while the last sample and
+    /// the last torque are kept: the encoder-step monitors stay armed and the slew limit ramps
+    /// from the safe torque. Clearing an encoder-jump fault accepts the new reading as the
+    /// truth (re-home first if counts were lost). `Ok` also when nothing was latched.
+    pub fn clear_fault(
+        &mut self,
+        measurement: &Measurement<S, M>,
+        reference: &Reference<S, M>,
+        age: &InputAge,
+    ) -> Result<(), Fault> {
+        if self.state.fault.is_some() {
+            self.check_tick(measurement, reference, age)?;
+            self.clear(measurement);
+        }
+        Ok(())
+    }
+
+    /// [`Self::clear_fault`] for the deployment split: the checks of
+    /// [`Self::step_with_feedforward_and_age`].
+    pub fn clear_fault_with_feedforward(
+        &mut self,
+        measurement: &Measurement<S, M>,
+        feedforward: &FeedforwardOutput<S, M>,
+        age: &InputAge,
+    ) -> Result<(), Fault> {
+        if self.state.fault.is_some() {
+            self.check_feedforward_tick(measurement, feedforward, age)?;
+            self.clear(measurement);
+        }
+        Ok(())
+    }
+
+    fn clear(&mut self, measurement: &Measurement<S, M>) {
+        self.state.filter = [S::ZERO; M];
+        self.state.deflection_guess_rad = [S::ZERO; M];
+        self.state.fault = None;
+        self.remember_angles(measurement);
+    }
+
+    /// Keep this tick's angles for the encoder-step monitors (if on; `None` if not finite).
+    fn remember_angles(&mut self, m: &Measurement<S, M>) {
+        if self.monitors.motor_step.is_some() || self.monitors.link_step.is_some() {
+            let finite = m.motor_angle_rad.iter().chain(m.link_angle_rad.iter()).all(|v| v.is_finite());
+            self.state.previous_angles = if finite { Some((m.motor_angle_rad, m.link_angle_rad)) } else { None };
+        }
+    }
+
+    /// Every check of a `step` tick: ages (if watched), ranges, then the supervision monitors.
+    fn check_tick(&self, m: &Measurement<S, M>, r: &Reference<S, M>, age: &InputAge) -> Result<(), Fault> {
+        if self.monitors.any_input {
+            self.monitors.check_age(age)?;
+        }
+        self.check_inputs(m, r)?;
+        if self.monitors.any_input {
+            self.check_monitors(m, self.needs_link_sensors())?;
+        }
+        Ok(())
+    }
+
+    /// Every check of a `step_with_feedforward` tick (the link sensors are not read).
+    fn check_feedforward_tick(
+        &self,
+        m: &Measurement<S, M>,
+        ff: &FeedforwardOutput<S, M>,
+        age: &InputAge,
+    ) -> Result<(), Fault> {
+        if self.monitors.any_input {
+            self.monitors.check_age(age)?;
+        }
+        self.check_external_feedforward(m, ff)?;
+        if self.monitors.any_input {
+            self.check_monitors(m, false)?;
+        }
+        Ok(())
+    }
+
+    fn check_monitors(&self, m: &Measurement<S, M>, link: bool) -> Result<(), Fault> {
+        self.monitors.check_measurement(
+            &m.motor_angle_rad,
+            &m.motor_velocity_rad_per_s,
+            &m.link_angle_rad,
+            self.state.previous_angles.as_ref().map(|(a, b)| (a, b)),
+            self.model.gear_ratio(),
+            link,
+        )
+    }
+
+    /// Latch `fault` and answer with the safe torque.
+    fn latch(&mut self, measurement: &Measurement<S, M>, fault: Fault) -> Output<S, M> {
+        self.state.fault = Some(fault);
+        self.faulted(measurement, fault)
+    }
+
+    /// A tick while latched: the safe torque, and the monitors' memory kept current.
+    fn faulted(&mut self, measurement: &Measurement<S, M>, fault: Fault) -> Output<S, M> {
+        let out = self.safe_output(measurement, fault);
+        self.remember_angles(measurement);
+        if self.monitors.torque_step.is_some() {
+            self.state.previous_torque_nm = out.torque_nm;
+        }
+        out
     }
 
     /// The motor encoder's angle and velocity, which every tick reads.
@@ -351,13 +483,20 @@ impl<S: Real, const M: usize> Controller<S, M> {
 
     /// The safe torque while faulted: damping only, `u_i = −sat(H_i(1) θ̇_m,i)` with `H_i(1)` the
     /// DC gain of joint `i`'s velocity feedback, where that joint's motor velocity is finite and
-    /// in range; zero torque on a joint whose motor velocity cannot be trusted.
+    /// in range; zero torque on a joint whose motor velocity cannot be trusted — also on the
+    /// joint of a motor-encoder jump, and on every joint when the measurement is stale. Not
+    /// slew-limited: stopping takes precedence.
     fn safe_output(&self, measurement: &Measurement<S, M>, fault: Fault) -> Output<S, M> {
+        let distrusted: u8 = match fault.code {
+            FaultCode::MeasurementStale => u8::MAX,
+            FaultCode::MotorEncoderJump => 1u8.wrapping_shl(u32::from(fault.joint)),
+            _ => 0,
+        };
         let mut torque = [S::ZERO; M];
         let mut saturated = 0u8;
         for i in 0..M {
             let v = measurement.motor_velocity_rad_per_s[i];
-            if v.is_finite() && v.abs() <= self.limits.motor_velocity_limit_rad_per_s[i] {
+            if distrusted & (1 << i) == 0 && v.is_finite() && v.abs() <= self.limits.motor_velocity_limit_rad_per_s[i] {
                 let (u, sat) = (-(self.velocity_feedback[i].dc_gain_nm_s_per_rad() * v))
                     .clamp_symmetric(self.limits.torque_limit_nm[i]);
                 torque[i] = u;
@@ -372,24 +511,39 @@ impl<S: Real, const M: usize> Controller<S, M> {
             motor_angle_desired_rad: [S::ZERO; M],
             motor_velocity_desired_rad_per_s: [S::ZERO; M],
             saturated: JointMask(saturated),
+            rate_limited: JointMask(0),
             feedforward_inexact: JointMask(0),
             fault: Some(fault),
         }
     }
 
-    /// One control tick. Never fails, never panics, never reads a clock.
+    /// One control tick with fresh inputs: [`Self::step_with_age`] with [`InputAge::FRESH`].
+    /// Never fails, never panics, never reads a clock.
+    #[inline]
+    pub fn step(&mut self, measurement: &Measurement<S, M>, reference: &Reference<S, M>) -> Output<S, M> {
+        self.step_with_age(measurement, reference, &InputAge::FRESH)
+    }
+
+    /// One control tick whose inputs are `age` ticks old (for the watchdog of
+    /// [`crate::Supervision`]). Never fails, never panics, never reads a clock.
     ///
     /// Non-finite or out-of-range inputs (reference always; motor sensors always; link sensors
-    /// when FF8 uses them) latch a [`Fault`] until [`Self::reset`]; while latched the output is
-    /// the damping-only safe torque described on `safe_output` (`u_i = −H_i(1) θ̇_m,i`, or zero
-    /// if that velocity is itself bad), and the feedforward fields are zero.
-    pub fn step(&mut self, measurement: &Measurement<S, M>, reference: &Reference<S, M>) -> Output<S, M> {
+    /// when FF8 uses them), and whatever the configured supervision flags (stale inputs,
+    /// encoder jumps, deflection, over-speed), latch a [`Fault`] until [`Self::reset`] or a
+    /// successful [`Self::clear_fault`]; while latched the output is the damping-only safe
+    /// torque described on `safe_output` (`u_i = −H_i(1) θ̇_m,i`, or zero where that velocity
+    /// cannot be trusted), and the feedforward fields are zero. docs/faults.md tabulates it.
+    pub fn step_with_age(
+        &mut self,
+        measurement: &Measurement<S, M>,
+        reference: &Reference<S, M>,
+        age: &InputAge,
+    ) -> Output<S, M> {
         if let Some(fault) = self.state.fault {
-            return self.safe_output(measurement, fault);
+            return self.faulted(measurement, fault);
         }
-        if let Err(fault) = self.check_inputs(measurement, reference) {
-            self.state.fault = Some(fault);
-            return self.safe_output(measurement, fault);
+        if let Err(fault) = self.check_tick(measurement, reference, age) {
+            return self.latch(measurement, fault);
         }
         let ff: FeedforwardOutput<S, M> = match &self.feedforward {
             Feedforward::RigidNone => {
@@ -422,18 +576,31 @@ impl<S: Real, const M: usize> Controller<S, M> {
     /// gains, filter state, limits and fault latch. The configured [`crate::FeedforwardSpec`] is
     /// not evaluated. A non-finite or out-of-range feedforward (`θ_md` beyond the motor angle
     /// limit, `θ̇_md` beyond the motor velocity limit) is a reference fault; `u_ff` need only be
-    /// finite (the output is saturated).
+    /// finite (the output is saturated). Inputs are taken as fresh; see
+    /// [`Self::step_with_feedforward_and_age`].
+    #[inline]
     pub fn step_with_feedforward(
         &mut self,
         measurement: &Measurement<S, M>,
         feedforward: &FeedforwardOutput<S, M>,
     ) -> Output<S, M> {
+        self.step_with_feedforward_and_age(measurement, feedforward, &InputAge::FRESH)
+    }
+
+    /// [`Self::step_with_feedforward`] with the inputs' ages: the feedforward frame's age is
+    /// the reference age the watchdog checks (a central computer that stops sending). The
+    /// link-side monitors are not evaluated (this tick does not read the link sensors).
+    pub fn step_with_feedforward_and_age(
+        &mut self,
+        measurement: &Measurement<S, M>,
+        feedforward: &FeedforwardOutput<S, M>,
+        age: &InputAge,
+    ) -> Output<S, M> {
         if let Some(fault) = self.state.fault {
-            return self.safe_output(measurement, fault);
+            return self.faulted(measurement, fault);
         }
-        if let Err(fault) = self.check_external_feedforward(measurement, feedforward) {
-            self.state.fault = Some(fault);
-            return self.safe_output(measurement, fault);
+        if let Err(fault) = self.check_feedforward_tick(measurement, feedforward, age) {
+            return self.latch(measurement, fault);
         }
         self.feedback(measurement, feedforward)
     }
@@ -459,6 +626,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
     fn feedback(&mut self, measurement: &Measurement<S, M>, ff: &FeedforwardOutput<S, M>) -> Output<S, M> {
         let mut torque = [S::ZERO; M];
         let mut saturated = 0u8;
+        let mut rate_limited = 0u8;
         let mut filter = self.state.filter;
         for i in 0..M {
             let position_error = measurement.motor_angle_rad[i] - ff.motor_angle_desired_rad[i];
@@ -467,22 +635,33 @@ impl<S: Real, const M: usize> Controller<S, M> {
             let u = ff.torque_nm[i] - self.position_gain_nm_per_rad[i] * position_error - damping;
             if !u.is_finite() {
                 let fault = Fault { code: FaultCode::OutputNonFinite, joint: i as u8 };
-                self.state.fault = Some(fault);
-                return self.safe_output(measurement, fault);
+                return self.latch(measurement, fault);
             }
-            let (u, sat) = u.clamp_symmetric(self.limits.torque_limit_nm[i]);
+            let (mut u, sat) = u.clamp_symmetric(self.limits.torque_limit_nm[i]);
+            if let Some(step) = &self.monitors.torque_step {
+                let (v, limited) = supervision::slew(u, self.state.previous_torque_nm[i], step[i]);
+                u = v;
+                if limited {
+                    rate_limited |= 1 << i;
+                }
+            }
             torque[i] = u;
             if sat {
                 saturated |= 1 << i;
             }
         }
         self.state.filter = filter;
+        if self.monitors.torque_step.is_some() {
+            self.state.previous_torque_nm = torque;
+        }
+        self.remember_angles(measurement);
         Output {
             torque_nm: torque,
             feedforward_torque_nm: ff.torque_nm,
             motor_angle_desired_rad: ff.motor_angle_desired_rad,
             motor_velocity_desired_rad_per_s: ff.motor_velocity_desired_rad_per_s,
             saturated: JointMask(saturated),
+            rate_limited: JointMask(rate_limited),
             feedforward_inexact: JointMask(ff.inexact_mask),
             fault: None,
         }

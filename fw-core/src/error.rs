@@ -54,6 +54,17 @@ stable_codes! {
         RMatrix = 20,
         /// Plant link damping given for the Assumption 8.1 report.
         LinkDamping = 21,
+        /// Largest motor-encoder change per tick ([`crate::Supervision::max_motor_step_rad`]).
+        MaxMotorStep = 22,
+        /// Largest link-encoder change per tick ([`crate::Supervision::max_link_step_rad`]).
+        MaxLinkStep = 23,
+        /// The drive's rated link-side deflection
+        /// ([`crate::Supervision::max_link_side_deflection_rad`]).
+        MaxLinkSideDeflection = 24,
+        /// Motor over-speed limit ([`crate::Supervision::max_motor_speed_rad_per_s`]).
+        MaxMotorSpeed = 25,
+        /// Torque slew limit ([`crate::Supervision::torque_rate_limit_nm_per_s`]).
+        TorqueRateLimit = 26,
     }
 }
 
@@ -144,6 +155,12 @@ pub enum ConfigError {
         /// Which joint (0 for arm-wide fields).
         joint: u8,
     },
+    /// A link-side monitor (encoder step, spring deflection) is configured but the controller
+    /// never reads the link sensors (only FF8 does): the monitor would be silently inert.
+    LinkSensorsNotRead {
+        /// Which monitor.
+        field: Field,
+    },
 }
 
 /// The block of `R + B K_p Bᵀ` whose positive-definiteness test failed.
@@ -189,6 +206,8 @@ stable_codes! {
         OutOfScalarRange = 21,
         /// [`ConfigError::BelowScalarResolution`].
         BelowScalarResolution = 22,
+        /// [`ConfigError::LinkSensorsNotRead`].
+        LinkSensorsNotRead = 23,
     }
 }
 
@@ -257,6 +276,9 @@ impl ConfigError {
             ConfigError::BelowScalarResolution { field, joint } => {
                 ConfigErrorParts { code: C::BelowScalarResolution, field: Some(field), joint, ..none }
             }
+            ConfigError::LinkSensorsNotRead { field } => {
+                ConfigErrorParts { code: C::LinkSensorsNotRead, field: Some(field), ..none }
+            }
         }
     }
 
@@ -269,7 +291,15 @@ impl ConfigError {
             (C::NonFinite, Some(field)) => ConfigError::NonFinite { field, joint },
             (C::NotPositive, Some(field)) => ConfigError::NotPositive { field, joint },
             (C::Negative, Some(field)) => ConfigError::Negative { field, joint },
-            (C::NonFinite | C::NotPositive | C::Negative | C::OutOfScalarRange | C::BelowScalarResolution, None) => {
+            (
+                C::NonFinite
+                | C::NotPositive
+                | C::Negative
+                | C::OutOfScalarRange
+                | C::BelowScalarResolution
+                | C::LinkSensorsNotRead,
+                None,
+            ) => {
                 return None;
             }
             (C::SpringBreakpointsNotIncreasing, _) => ConfigError::SpringBreakpointsNotIncreasing { joint },
@@ -286,6 +316,7 @@ impl ConfigError {
             }
             (C::OutOfScalarRange, Some(field)) => ConfigError::OutOfScalarRange { field, joint },
             (C::BelowScalarResolution, Some(field)) => ConfigError::BelowScalarResolution { field, joint },
+            (C::LinkSensorsNotRead, Some(field)) => ConfigError::LinkSensorsNotRead { field },
         })
     }
 }
@@ -315,6 +346,11 @@ impl fmt::Display for Field {
             Field::MotorVelocityLimit => "motor velocity limit",
             Field::RMatrix => "R matrix",
             Field::LinkDamping => "link damping",
+            Field::MaxMotorStep => "motor encoder step limit",
+            Field::MaxLinkStep => "link encoder step limit",
+            Field::MaxLinkSideDeflection => "rated link-side deflection",
+            Field::MaxMotorSpeed => "motor over-speed limit",
+            Field::TorqueRateLimit => "torque rate limit",
         };
         f.write_str(s)
     }
@@ -363,6 +399,9 @@ impl fmt::Display for ConfigError {
                 "{field} of joint {joint} rounds by more than {} % in the scalar's resolution",
                 crate::scalar::COEFFICIENT_MAX_RELATIVE_ROUNDING * 100.0
             ),
+            ConfigError::LinkSensorsNotRead { field } => {
+                write!(f, "{field} is set but this controller never reads the link sensors (only FF8 does)")
+            }
         }
     }
 }
@@ -370,7 +409,10 @@ impl fmt::Display for ConfigError {
 impl core::error::Error for ConfigError {}
 
 stable_codes! {
-    /// Stable numeric fault codes (they appear in logs and on the C ABI: never renumber).
+    /// Stable numeric fault codes (they appear in logs and on the C ABI: never renumber). The
+    /// first five predate the ranges; new codes are grouped by range: 1x measurement, 2x
+    /// reference, 3x output, 4x watchdog (staleness), 5x mechanical limits. docs/faults.md is
+    /// the one table of what each does (output, latch, clear, joint); a test keeps it in step.
     #[derive(Clone, Copy, Debug, PartialEq, Eq)]
     #[cfg_attr(feature = "defmt", derive(defmt::Format))]
     pub enum FaultCode {
@@ -384,6 +426,45 @@ stable_codes! {
         ReferenceOutOfRange = 4,
         /// The computed torque was not finite (cannot happen for in-range inputs; a guard).
         OutputNonFinite = 5,
+        /// The motor angle changed by more than the configured step in one tick (an encoder
+        /// glitch, lost counts or a slipped magnet).
+        MotorEncoderJump = 11,
+        /// The link angle changed by more than the configured step in one tick.
+        LinkEncoderJump = 12,
+        /// The measurement is older than the configured number of ticks (the caller's age).
+        MeasurementStale = 41,
+        /// The reference (or the external feedforward frame) is older than the configured
+        /// number of ticks: the host or the central computer stopped sending.
+        ReferenceStale = 42,
+        /// The spring deflection `|N θ_l − θ_m|` exceeds the drive's rated range.
+        SpringDeflectionExceeded = 51,
+        /// The motor speed `|θ̇_m|` exceeds the over-speed limit.
+        MotorOverspeed = 52,
+    }
+}
+
+impl FaultCode {
+    /// Whether the fault concerns the whole arm rather than one joint (the watchdog faults):
+    /// its [`Fault::joint`] is then 0 and means nothing.
+    pub const fn is_arm_wide(self) -> bool {
+        matches!(self, FaultCode::MeasurementStale | FaultCode::ReferenceStale)
+    }
+
+    /// The fault in a few words (its name in docs/faults.md).
+    pub const fn describe(self) -> &'static str {
+        match self {
+            FaultCode::MeasurementNonFinite => "measurement not finite",
+            FaultCode::MeasurementOutOfRange => "measurement out of range",
+            FaultCode::ReferenceNonFinite => "reference not finite",
+            FaultCode::ReferenceOutOfRange => "reference out of range",
+            FaultCode::OutputNonFinite => "computed torque not finite",
+            FaultCode::MotorEncoderJump => "motor encoder jump",
+            FaultCode::LinkEncoderJump => "link encoder jump",
+            FaultCode::MeasurementStale => "measurement stale",
+            FaultCode::ReferenceStale => "reference stale",
+            FaultCode::SpringDeflectionExceeded => "spring deflection beyond rated range",
+            FaultCode::MotorOverspeed => "motor over-speed",
+        }
     }
 }
 
@@ -393,20 +474,18 @@ stable_codes! {
 pub struct Fault {
     /// What was wrong.
     pub code: FaultCode,
-    /// Zero-based joint index.
+    /// Zero-based joint index (0 for an arm-wide fault, see [`FaultCode::is_arm_wide`]).
     pub joint: u8,
 }
 
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let what = match self.code {
-            FaultCode::MeasurementNonFinite => "measurement not finite",
-            FaultCode::MeasurementOutOfRange => "measurement out of range",
-            FaultCode::ReferenceNonFinite => "reference not finite",
-            FaultCode::ReferenceOutOfRange => "reference out of range",
-            FaultCode::OutputNonFinite => "computed torque not finite",
-        };
-        write!(f, "fault {} ({what}) on joint {}", self.code as u8, self.joint)
+        let what = self.code.describe();
+        if self.code.is_arm_wide() {
+            write!(f, "fault {} ({what}) on all joints", self.code as u8)
+        } else {
+            write!(f, "fault {} ({what}) on joint {}", self.code as u8, self.joint)
+        }
     }
 }
 
@@ -418,9 +497,9 @@ mod tests {
     fn stable_codes_round_trip() {
         let fields = (0..=u8::MAX).filter_map(|c| Field::from_code(c).map(|f| (c, f as u8)));
         assert!(fields.clone().all(|(c, back)| c == back));
-        assert_eq!(fields.count(), 22);
+        assert_eq!(fields.count(), 27);
         let faults = (0..=u8::MAX).filter_map(|c| FaultCode::from_code(c).map(|f| (c, f as u8)));
         assert!(faults.clone().all(|(c, back)| c == back));
-        assert_eq!(faults.count(), 5);
+        assert_eq!(faults.count(), 11);
     }
 }

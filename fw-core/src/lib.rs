@@ -48,6 +48,7 @@
 //!         motor_velocity_limit_rad_per_s: [1000.0],
 //!     },
 //!     plant_link_damping_nm_s_per_rad: None,
+//!     supervision: Supervision::OFF,
 //! };
 //! let mut controller: Controller<f32, 1> = config.validate().unwrap();
 //! let reference = Reference { link_angle_rad: [0.0], link_velocity_rad_per_s: [0.0] };
@@ -98,6 +99,7 @@ pub mod linalg;
 pub mod model;
 pub mod scalar;
 pub mod spring;
+pub mod supervision;
 mod validate;
 pub mod wire;
 
@@ -111,6 +113,7 @@ pub use gravity::{GravityModel, GravitySpec, JointGravitySpec};
 pub use model::{ArmModel, ArmModelSpec};
 pub use scalar::{Dual, Real};
 pub use spring::{SpringLaw, SpringSpec};
+pub use supervision::{InputAge, Supervision};
 pub use wire::blob::BlobError;
 
 #[cfg(test)]

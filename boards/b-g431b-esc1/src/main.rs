@@ -163,6 +163,7 @@ fn drive_config() -> fw_core::Config<1> {
             motor_velocity_limit_rad_per_s: [2000.0],
         },
         plant_link_damping_nm_s_per_rad: None,
+        supervision: fw_core::Supervision::OFF,
     }
 }
 

@@ -23,5 +23,6 @@ pub fn config<const M: usize>(model: ArmModelSpec<M>, ff: FeedforwardSpec<M>) ->
             motor_velocity_limit_rad_per_s: core::array::from_fn(|i| n[i] * 40.0),
         },
         plant_link_damping_nm_s_per_rad: None,
+        supervision: fw_core::Supervision::OFF,
     }
 }

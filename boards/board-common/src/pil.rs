@@ -184,6 +184,7 @@ mod tests {
                 motor_velocity_limit_rad_per_s: [4000.0; 2],
             },
             plant_link_damping_nm_s_per_rad: None,
+            supervision: fw_core::Supervision::OFF,
         }
     }
 

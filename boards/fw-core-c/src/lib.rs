@@ -337,6 +337,7 @@ fn config<const M: usize>(c: &fwc_config) -> Result<Config<M>, fwc_error> {
             motor_velocity_limit_rad_per_s: pick(&c.motor_velocity_limit_rad_per_s),
         },
         plant_link_damping_nm_s_per_rad: None,
+        supervision: fw_core::Supervision::OFF,
     })
 }
 

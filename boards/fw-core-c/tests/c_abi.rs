@@ -134,6 +134,7 @@ fn c_program_runs_a_closed_loop_through_the_static_library() {
             motor_velocity_limit_rad_per_s: [2000.0],
         },
         plant_link_damping_nm_s_per_rad: None,
+        supervision: fw_core::Supervision::OFF,
     };
     let mut c: fw_core::Controller<f32, 1> = config.validate().unwrap();
     let n = model.gear_ratio[0];

@@ -85,6 +85,7 @@ fn exercise<S: Real, const M: usize>(step: StepFn<S, M>) {
             sample_period_s: black_box(1e-4),
             limits: limits(),
             plant_link_damping_nm_s_per_rad: black_box(Some([0.1; M])),
+            supervision: fw_core::Supervision::OFF,
         };
         let mut config_blob = [0u8; fw_core::wire::blob::config_blob_len(7)];
         if config.to_blob(&mut config_blob).is_ok() {

@@ -41,6 +41,7 @@ use crate::feedforward::{FeedforwardSpec, RMatrix};
 use crate::gravity::{GravitySpec, JointGravitySpec};
 use crate::model::{ArmModelSpec, JointCount};
 use crate::spring::SpringSpec;
+use crate::supervision::Supervision;
 
 /// `FWAM`.
 pub const MAGIC: [u8; 4] = *b"FWAM";
@@ -139,6 +140,9 @@ pub enum BlobError {
         /// The byte.
         flag: u8,
     },
+    /// The configuration sets [`crate::Supervision`], which format version 1 does not carry:
+    /// [`Config::to_blob`] refuses rather than drop it silently.
+    SupervisionNotEncodable,
 }
 
 impl core::fmt::Display for BlobError {
@@ -160,6 +164,9 @@ impl core::fmt::Display for BlobError {
                 write!(f, "joint {joint}: unknown velocity feedback type {tag}")
             }
             BlobError::BadPresenceFlag { flag } => write!(f, "plant damping flag {flag} (expected 0 or 1)"),
+            BlobError::SupervisionNotEncodable => {
+                write!(f, "the configuration blob (version {CONFIG_VERSION}) cannot carry fault supervision")
+            }
         }
     }
 }
@@ -376,8 +383,13 @@ impl<const M: usize> ArmModelSpec<M> {
 
 impl<const M: usize> Config<M> {
     /// Encode into `buf` (at least [`config_blob_len`]`(M)` bytes); returns the length written.
+    /// A configuration with [`Config::supervision`] set is refused
+    /// ([`BlobError::SupervisionNotEncodable`]): this version does not carry it.
     pub fn to_blob(&self, buf: &mut [u8]) -> Result<usize, BlobError> {
         let () = JointCount::<M>::OK;
+        if self.supervision != Supervision::OFF {
+            return Err(BlobError::SupervisionNotEncodable);
+        }
         let needed = config_blob_len(M);
         if buf.len() < needed {
             return Err(BlobError::BufferTooSmall { needed });
@@ -440,7 +452,8 @@ impl<const M: usize> Config<M> {
         Ok(w.at)
     }
 
-    /// Decode a blob written by [`Self::to_blob`]. The result still needs [`Config::validate`].
+    /// Decode a blob written by [`Self::to_blob`]. The result still needs [`Config::validate`];
+    /// its supervision is [`Supervision::OFF`] (version 1 has none).
     pub fn from_blob(blob: &[u8]) -> Result<Self, BlobError> {
         let () = JointCount::<M>::OK;
         let body = checked_body::<M>(blob, CONFIG_MAGIC, CONFIG_VERSION, CONFIG_HEADER_BYTES, config_blob_len(M))?;
@@ -489,6 +502,7 @@ impl<const M: usize> Config<M> {
             sample_period_s,
             limits,
             plant_link_damping_nm_s_per_rad,
+            supervision: Supervision::OFF,
         })
     }
 }
@@ -587,6 +601,7 @@ mod tests {
                 motor_velocity_limit_rad_per_s: [4000.0; 6],
             },
             plant_link_damping_nm_s_per_rad: Some([0.1, 0.2, 0.3, 0.0, 0.5, 0.6]),
+            supervision: crate::Supervision::OFF,
         }
     }
 

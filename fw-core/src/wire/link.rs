@@ -223,6 +223,8 @@ stable_codes! {
         BadVelocityFeedbackTag = 9,
         /// [`BlobError::BadPresenceFlag`].
         BadPresenceFlag = 10,
+        /// [`BlobError::SupervisionNotEncodable`].
+        SupervisionNotEncodable = 11,
     }
 }
 
@@ -245,6 +247,7 @@ fn blob_error_code(e: &BlobError) -> (BlobErrorCode, u32, u32) {
             (C::BadVelocityFeedbackTag, u32::from(joint), u32::from(tag))
         }
         BlobError::BadPresenceFlag { flag } => (C::BadPresenceFlag, u32::from(flag), 0),
+        BlobError::SupervisionNotEncodable => (C::SupervisionNotEncodable, 0, 0),
     }
 }
 
@@ -263,6 +266,7 @@ fn blob_error_from_code(code: BlobErrorCode, a: u32, b: u32) -> Option<BlobError
         C::BadFeedforwardTag => BlobError::BadFeedforwardTag { tag: small(a)? },
         C::BadVelocityFeedbackTag => BlobError::BadVelocityFeedbackTag { joint: small(a)?, tag: small(b)? },
         C::BadPresenceFlag => BlobError::BadPresenceFlag { flag: small(a)? },
+        C::SupervisionNotEncodable => BlobError::SupervisionNotEncodable,
     })
 }
 

@@ -196,6 +196,8 @@ pub fn decode_output<const M: usize>(bytes: &[u8]) -> Result<Output<f32, M>, Pil
         motor_angle_desired_rad,
         motor_velocity_desired_rad_per_s,
         saturated: JointMask(saturated),
+        // The version-1 record has no slot for it: PIL runs use no slew limit.
+        rate_limited: JointMask(0),
         feedforward_inexact: JointMask(inexact),
         fault,
     })
@@ -277,6 +279,7 @@ mod tests {
                 motor_velocity_limit_rad_per_s: [4000.0; 2],
             },
             plant_link_damping_nm_s_per_rad: None,
+            supervision: crate::Supervision::OFF,
         }
     }
 

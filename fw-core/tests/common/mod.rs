@@ -24,6 +24,7 @@ pub fn config<const M: usize>(model: ArmModelSpec<M>, feedforward: FeedforwardSp
         sample_period_s: 1e-4,
         limits: limits(),
         plant_link_damping_nm_s_per_rad: None,
+        supervision: fw_core::Supervision::OFF,
     }
 }
 

@@ -60,6 +60,7 @@ pub fn planar2_scenario(feedforward: FeedforwardKind) -> (Plant<2>, Config<2>, T
             motor_velocity_limit_rad_per_s: core::array::from_fn(|i| 2.0 * n[i] * link_velocity),
         },
         plant_link_damping_nm_s_per_rad: Some(core::array::from_fn(|i| arm.joints[i].drive.link_viscous_nm_s_per_rad)),
+        supervision: fw_core::Supervision::OFF,
     };
     let trajectory = Trajectory::PointToPoint(PointToPoint {
         waypoints_rad: vec![[0.0, 0.0], [0.9, -0.6], [-0.3, 1.0], [0.4, 0.2]],

@@ -96,6 +96,7 @@ impl<S: Real, const M: usize> Stepper<M> for Cascaded<S, M> {
             motor_angle_desired_rad: [S::ZERO; M],
             motor_velocity_desired_rad_per_s: [S::ZERO; M],
             saturated: JointMask(0),
+            rate_limited: JointMask(0),
             feedforward_inexact: JointMask(0),
             fault: None,
         };

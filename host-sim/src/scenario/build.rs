@@ -110,6 +110,7 @@ impl Scenario {
             plant_link_damping_nm_s_per_rad: Some(core::array::from_fn(|i| {
                 arm.joints[i].drive.link_viscous_nm_s_per_rad
             })),
+            supervision: fw_core::Supervision::OFF,
         };
         let timing = Timing {
             duration_s: self.duration_s.unwrap_or(trajectory.duration_s() + 0.5),

@@ -45,6 +45,7 @@ pub fn puma6_loop(duration_s: f64) -> (Config<6>, Trajectory<6>, Timing) {
             motor_velocity_limit_rad_per_s: core::array::from_fn(|i| 2.0 * n[i] * velocity),
         },
         plant_link_damping_nm_s_per_rad: Some(core::array::from_fn(|i| arm.joints[i].drive.link_viscous_nm_s_per_rad)),
+        supervision: fw_core::Supervision::OFF,
     };
     let timing = Timing { duration_s, sample_period_s: 1.0 / rate, integrator: Integrator::Rk4 { substeps } };
     (config, trajectory, timing)
