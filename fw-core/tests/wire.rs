@@ -26,13 +26,13 @@ macro_rules! check_table {
 
 #[test]
 fn every_code_table_round_trips_and_keeps_its_codes() {
-    check_table!(Field, 0..=21);
-    check_table!(FaultCode, 1..=5);
-    check_table!(ConfigErrorCode, 10..=22);
+    check_table!(Field, 0..=26);
+    check_table!(FaultCode, (1..=5).chain([11, 12, 41, 42, 51, 52]));
+    check_table!(ConfigErrorCode, 10..=23);
     check_table!(Kind, *b"CTSRANOE");
     check_table!(LinkError, 1..=7);
     check_table!(RejectionClass, 1..=3);
-    check_table!(BlobErrorCode, 1..=10);
+    check_table!(BlobErrorCode, 1..=11);
 }
 
 fn every_config_error() -> Vec<ConfigError> {
@@ -53,6 +53,7 @@ fn every_config_error() -> Vec<ConfigError> {
         ConfigError::Assumption61Violated { block: PdBlock::MotorBlock },
         ConfigError::Assumption61Violated { block: PdBlock::SchurComplement },
         ConfigError::FilterNotStrictlyPassive { joint: 1, min_real_part: -1.25e-3, pole_magnitude: 0.999 },
+        ConfigError::LinkSensorsNotRead { field: Field::MaxLinkSideDeflection },
     ]);
     all
 }

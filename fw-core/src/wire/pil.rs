@@ -304,6 +304,7 @@ mod tests {
             motor_angle_desired_rad: [-0.0, 100.0],
             motor_velocity_desired_rad_per_s: [1.0, 2.0],
             saturated: JointMask(2),
+            rate_limited: JointMask(0),
             feedforward_inexact: JointMask(1),
             fault: Some(Fault { code: FaultCode::ReferenceOutOfRange, joint: 1 }),
         };
