@@ -34,6 +34,50 @@ static void fill(struct fwc_config *c) {
     c->motor_velocity_limit_rad_per_s[0] = 2000.0;
 }
 
+/* Supervision through the ABI (docs/faults.md): a link monitor refused for FF7, the reference
+ * watchdog (the host stops sending after tick 100, the C side counts the age), clear_fault
+ * refused while stale, a motor-encoder jump, and the slew limit from rest. */
+static void supervision(void) {
+    static struct fwc_controller sup;
+    struct fwc_config cfg;
+    struct fwc_error err;
+    fill(&cfg);
+    cfg.max_link_step_rad[0] = 0.01;
+    int code = (int)fwc_init(&sup, &cfg, &err);
+    printf("link_monitor_ff7_code = %d\nlink_monitor_ff7_field = %d\n", code, (int)err.field);
+    fill(&cfg);
+    cfg.watchdog = FWC_WATCHDOG_REFERENCE;
+    cfg.max_reference_age_ticks = 5;
+    cfg.max_motor_step_rad[0] = 0.5;
+    cfg.torque_rate_limit_nm_per_s[0] = 100.0; /* 0.01 N·m per 1e-4 s tick */
+    if (fwc_init(&sup, &cfg, &err) != FWC_OK) {
+        printf("supervised init failed: %d field %d\n", (int)err.code, (int)err.field);
+        return;
+    }
+    struct fwc_measurement m = {0};
+    struct fwc_reference r = {0};
+    struct fwc_output o;
+    struct fwc_age age = {0, 0};
+    m.motor_angle_rad[0] = 1.0f; /* far from θ_md: a large demand */
+    fwc_step_with_age(&sup, &m, &r, &age, &o);
+    printf("first_rate_limited = %d\nfirst_limited_torque_nm = %.9g\n", (int)o.rate_limited, o.torque_nm[0]);
+    int stale_tick = -1;
+    for (int tick = 1; tick < 200 && stale_tick < 0; ++tick) {
+        age.reference_ticks = tick < 100 ? 0 : (uint32_t)(tick - 99); /* last frame at tick 99 */
+        fwc_step_with_age(&sup, &m, &r, &age, &o);
+        if (o.fault_code) stale_tick = tick;
+    }
+    printf("stale_tick = %d\nstale_code = %d\nstale_torque_nm = %.9g\n", stale_tick, (int)o.fault_code, o.torque_nm[0]);
+    printf("clear_while_stale = %d\n", (int)fwc_clear_fault(&sup, &m, &r, &age));
+    age.reference_ticks = 0;
+    printf("clear_when_fresh = %d\n", (int)fwc_clear_fault(&sup, &m, &r, &age));
+    m.motor_velocity_rad_per_s[0] = 10.0f;
+    m.motor_angle_rad[0] += 0.6f;
+    fwc_step_with_age(&sup, &m, &r, &age, &o);
+    printf("jump_code = %d\njump_joint = %d\njump_torque_nm = %.9g\n", (int)o.fault_code, (int)o.fault_joint,
+           o.torque_nm[0]);
+}
+
 int main(void) {
     static struct fwc_controller ctl; /* storage owned by the C side */
     struct fwc_config cfg;
@@ -97,5 +141,6 @@ int main(void) {
         }
     }
     printf("first_torque_nm = %.9g\nmax_error_rad = %.9g\nfinal_error_rad = %.9g\n", first_torque, max_err, err_now);
+    supervision();
     return 0;
 }

@@ -61,6 +61,16 @@
 #define FWC_FF8 2
 
 /**
+ * [`fwc_config::watchdog`] bit: watch the measurement's age.
+ */
+#define FWC_WATCHDOG_MEASUREMENT 1
+
+/**
+ * [`fwc_config::watchdog`] bit: watch the reference's age.
+ */
+#define FWC_WATCHDOG_REFERENCE 2
+
+/**
  * Success.
  */
 #define FWC_OK 0
@@ -139,6 +149,67 @@
  * A gain, ratio or limit rounds by more than 1 % in the scalar (subnormal in `f32`).
  */
 #define FWC_E_BELOW_SCALAR_RESOLUTION -22
+
+/**
+ * A link-side monitor is set but the controller does not read the link sensors (not FF8).
+ */
+#define FWC_E_LINK_SENSORS_NOT_READ -23
+
+/**
+ * Fault codes of [`fwc_output::fault_code`] (fw-core's stable `FaultCode`, docs/faults.md).
+ * A measured value is NaN or infinite.
+ */
+#define FWC_FAULT_MEASUREMENT_NON_FINITE 1
+
+/**
+ * A measured value is outside its limit.
+ */
+#define FWC_FAULT_MEASUREMENT_OUT_OF_RANGE 2
+
+/**
+ * A reference value is NaN or infinite.
+ */
+#define FWC_FAULT_REFERENCE_NON_FINITE 3
+
+/**
+ * A reference value is outside its limit.
+ */
+#define FWC_FAULT_REFERENCE_OUT_OF_RANGE 4
+
+/**
+ * The computed torque was not finite.
+ */
+#define FWC_FAULT_OUTPUT_NON_FINITE 5
+
+/**
+ * The motor angle jumped by more than `max_motor_step_rad` in one tick.
+ */
+#define FWC_FAULT_MOTOR_ENCODER_JUMP 11
+
+/**
+ * The link angle jumped by more than `max_link_step_rad` in one tick.
+ */
+#define FWC_FAULT_LINK_ENCODER_JUMP 12
+
+/**
+ * The measurement is older than `max_measurement_age_ticks`.
+ */
+#define FWC_FAULT_MEASUREMENT_STALE 41
+
+/**
+ * The reference is older than `max_reference_age_ticks`.
+ */
+#define FWC_FAULT_REFERENCE_STALE 42
+
+/**
+ * The spring deflection exceeds the rated range.
+ */
+#define FWC_FAULT_SPRING_DEFLECTION 51
+
+/**
+ * The motor speed exceeds the over-speed limit.
+ */
+#define FWC_FAULT_MOTOR_OVERSPEED 52
 
 /**
  * Storage for a controller (opaque to C; `u64` words for 8-byte alignment).
@@ -276,6 +347,39 @@ struct fwc_config {
    * Valid |θ̇_m|, rad/s.
    */
   double motor_velocity_limit_rad_per_s[FWC_MAX_JOINTS];
+  /**
+   * Supervision (docs/faults.md). Each per-joint array below is off when all its used
+   * entries are zero, else every used entry must be > 0. Largest |θ_m(k) − θ_m(k−1)|, rad.
+   */
+  double max_motor_step_rad[FWC_MAX_JOINTS];
+  /**
+   * Largest |θ_l(k) − θ_l(k−1)|, rad (FF8 only).
+   */
+  double max_link_step_rad[FWC_MAX_JOINTS];
+  /**
+   * Rated link-side spring deflection, rad (FF8 only).
+   */
+  double max_link_side_deflection_rad[FWC_MAX_JOINTS];
+  /**
+   * Motor over-speed limit, rad/s.
+   */
+  double max_motor_speed_rad_per_s[FWC_MAX_JOINTS];
+  /**
+   * Torque slew limit, N·m/s.
+   */
+  double torque_rate_limit_nm_per_s[FWC_MAX_JOINTS];
+  /**
+   * Which watchdogs are on: `FWC_WATCHDOG_*` bits (0: none).
+   */
+  uint8_t watchdog;
+  /**
+   * Largest measurement age, ticks (with `FWC_WATCHDOG_MEASUREMENT`).
+   */
+  uint32_t max_measurement_age_ticks;
+  /**
+   * Largest reference age, ticks (with `FWC_WATCHDOG_REFERENCE`).
+   */
+  uint32_t max_reference_age_ticks;
 };
 
 /**
@@ -366,9 +470,27 @@ struct fwc_output {
    */
   uint8_t fault_code;
   /**
-   * Joint of the fault.
+   * Joint of the fault (0 for the arm-wide watchdog faults).
    */
   uint8_t fault_joint;
+  /**
+   * Slew-limited joints, bit mask.
+   */
+  uint8_t rate_limited;
+};
+
+/**
+ * How old a tick's inputs are, in ticks (0: fresh), for [`fwc_step_with_age`].
+ */
+struct fwc_age {
+  /**
+   * Ticks since the measurement was sampled.
+   */
+  uint32_t measurement_ticks;
+  /**
+   * Ticks since the reference was received.
+   */
+  uint32_t reference_ticks;
 };
 
 #ifdef __cplusplus
@@ -397,6 +519,33 @@ void fwc_step(struct fwc_controller *controller,
               const struct fwc_measurement *measurement,
               const struct fwc_reference *reference,
               struct fwc_output *output);
+
+/**
+ * One control tick whose inputs are `age` ticks old (fw-core's `Controller::step_with_age`,
+ * for the watchdog of `fwc_config::watchdog`: never fails).
+ *
+ * # Safety
+ * All pointers valid; `controller` initialized by a successful [`fwc_init`].
+ */
+void fwc_step_with_age(struct fwc_controller *controller,
+                       const struct fwc_measurement *measurement,
+                       const struct fwc_reference *reference,
+                       const struct fwc_age *age,
+                       struct fwc_output *output);
+
+/**
+ * Clear a latched fault if these inputs pass every check of the step (fw-core's
+ * `Controller::clear_fault`). Returns `FWC_OK` when cleared (or nothing was latched), else
+ * the `FWC_FAULT_*` code the inputs still show (the fault stays latched); `FWC_E_NULL` for a
+ * null pointer.
+ *
+ * # Safety
+ * All pointers valid; `controller` initialized by a successful [`fwc_init`].
+ */
+int32_t fwc_clear_fault(struct fwc_controller *controller,
+                        const struct fwc_measurement *measurement,
+                        const struct fwc_reference *reference,
+                        const struct fwc_age *age);
 
 /**
  * Clear the latched fault and the filter state.

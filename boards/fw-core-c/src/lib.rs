@@ -13,8 +13,8 @@
 #![allow(non_camel_case_types)]
 
 use fw_core::{
-    ArmModelSpec, Config, ConfigError, ConfigErrorCode, Controller, FeedforwardSpec, GravitySpec, JointGravitySpec,
-    Limits, Measurement, Output, Reference, SpringSpec, VelocityFeedbackSpec,
+    ArmModelSpec, Config, ConfigError, ConfigErrorCode, Controller, FaultCode, FeedforwardSpec, GravitySpec, InputAge,
+    JointGravitySpec, Limits, Measurement, Output, Reference, SpringSpec, Supervision, VelocityFeedbackSpec,
 };
 
 /// Largest joint count of the C ABI.
@@ -115,6 +115,38 @@ pub struct fwc_config {
     pub motor_angle_limit_rad: [f64; FWC_MAX_JOINTS],
     /// Valid |θ̇_m|, rad/s.
     pub motor_velocity_limit_rad_per_s: [f64; FWC_MAX_JOINTS],
+    /// Supervision (docs/faults.md). Each per-joint array below is off when all its used
+    /// entries are zero, else every used entry must be > 0. Largest |θ_m(k) − θ_m(k−1)|, rad.
+    pub max_motor_step_rad: [f64; FWC_MAX_JOINTS],
+    /// Largest |θ_l(k) − θ_l(k−1)|, rad (FF8 only).
+    pub max_link_step_rad: [f64; FWC_MAX_JOINTS],
+    /// Rated link-side spring deflection, rad (FF8 only).
+    pub max_link_side_deflection_rad: [f64; FWC_MAX_JOINTS],
+    /// Motor over-speed limit, rad/s.
+    pub max_motor_speed_rad_per_s: [f64; FWC_MAX_JOINTS],
+    /// Torque slew limit, N·m/s.
+    pub torque_rate_limit_nm_per_s: [f64; FWC_MAX_JOINTS],
+    /// Which watchdogs are on: `FWC_WATCHDOG_*` bits (0: none).
+    pub watchdog: u8,
+    /// Largest measurement age, ticks (with `FWC_WATCHDOG_MEASUREMENT`).
+    pub max_measurement_age_ticks: u32,
+    /// Largest reference age, ticks (with `FWC_WATCHDOG_REFERENCE`).
+    pub max_reference_age_ticks: u32,
+}
+
+/// [`fwc_config::watchdog`] bit: watch the measurement's age.
+pub const FWC_WATCHDOG_MEASUREMENT: u8 = 1;
+/// [`fwc_config::watchdog`] bit: watch the reference's age.
+pub const FWC_WATCHDOG_REFERENCE: u8 = 2;
+
+/// How old a tick's inputs are, in ticks (0: fresh), for [`fwc_step_with_age`].
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct fwc_age {
+    /// Ticks since the measurement was sampled.
+    pub measurement_ticks: u32,
+    /// Ticks since the reference was received.
+    pub reference_ticks: u32,
 }
 
 /// Sensor readings of a tick.
@@ -159,8 +191,10 @@ pub struct fwc_output {
     pub feedforward_inexact: u8,
     /// Latched fault code (fw-core's stable `FaultCode`), 0 if none.
     pub fault_code: u8,
-    /// Joint of the fault.
+    /// Joint of the fault (0 for the arm-wide watchdog faults).
     pub fault_joint: u8,
+    /// Slew-limited joints, bit mask.
+    pub rate_limited: u8,
 }
 
 /// Why `fwc_init` failed: a stable code (`FWC_E_*`), the field (fw-core's stable `Field` code
@@ -208,6 +242,58 @@ pub const FWC_E_FILTER_NOT_PASSIVE: i32 = -20;
 pub const FWC_E_OUT_OF_SCALAR_RANGE: i32 = -21;
 /// A gain, ratio or limit rounds by more than 1 % in the scalar (subnormal in `f32`).
 pub const FWC_E_BELOW_SCALAR_RESOLUTION: i32 = -22;
+/// A link-side monitor is set but the controller does not read the link sensors (not FF8).
+pub const FWC_E_LINK_SENSORS_NOT_READ: i32 = -23;
+
+/// Fault codes of [`fwc_output::fault_code`] (fw-core's stable `FaultCode`, docs/faults.md).
+/// A measured value is NaN or infinite.
+pub const FWC_FAULT_MEASUREMENT_NON_FINITE: u8 = 1;
+/// A measured value is outside its limit.
+pub const FWC_FAULT_MEASUREMENT_OUT_OF_RANGE: u8 = 2;
+/// A reference value is NaN or infinite.
+pub const FWC_FAULT_REFERENCE_NON_FINITE: u8 = 3;
+/// A reference value is outside its limit.
+pub const FWC_FAULT_REFERENCE_OUT_OF_RANGE: u8 = 4;
+/// The computed torque was not finite.
+pub const FWC_FAULT_OUTPUT_NON_FINITE: u8 = 5;
+/// The motor angle jumped by more than `max_motor_step_rad` in one tick.
+pub const FWC_FAULT_MOTOR_ENCODER_JUMP: u8 = 11;
+/// The link angle jumped by more than `max_link_step_rad` in one tick.
+pub const FWC_FAULT_LINK_ENCODER_JUMP: u8 = 12;
+/// The measurement is older than `max_measurement_age_ticks`.
+pub const FWC_FAULT_MEASUREMENT_STALE: u8 = 41;
+/// The reference is older than `max_reference_age_ticks`.
+pub const FWC_FAULT_REFERENCE_STALE: u8 = 42;
+/// The spring deflection exceeds the rated range.
+pub const FWC_FAULT_SPRING_DEFLECTION: u8 = 51;
+/// The motor speed exceeds the over-speed limit.
+pub const FWC_FAULT_MOTOR_OVERSPEED: u8 = 52;
+
+// The `FWC_FAULT_*` values, like the `FWC_E_*`, stay literals for cbindgen; checked here to be
+// fw-core's stable `FaultCode`s, every one of them, in table order.
+const _: () = {
+    use FaultCode as F;
+    let table = [
+        (FWC_FAULT_MEASUREMENT_NON_FINITE, F::MeasurementNonFinite),
+        (FWC_FAULT_MEASUREMENT_OUT_OF_RANGE, F::MeasurementOutOfRange),
+        (FWC_FAULT_REFERENCE_NON_FINITE, F::ReferenceNonFinite),
+        (FWC_FAULT_REFERENCE_OUT_OF_RANGE, F::ReferenceOutOfRange),
+        (FWC_FAULT_OUTPUT_NON_FINITE, F::OutputNonFinite),
+        (FWC_FAULT_MOTOR_ENCODER_JUMP, F::MotorEncoderJump),
+        (FWC_FAULT_LINK_ENCODER_JUMP, F::LinkEncoderJump),
+        (FWC_FAULT_MEASUREMENT_STALE, F::MeasurementStale),
+        (FWC_FAULT_REFERENCE_STALE, F::ReferenceStale),
+        (FWC_FAULT_SPRING_DEFLECTION, F::SpringDeflectionExceeded),
+        (FWC_FAULT_MOTOR_OVERSPEED, F::MotorOverspeed),
+    ];
+    assert!(table.len() == F::ALL.len());
+    let mut i = 0;
+    while i < table.len() {
+        assert!(table[i].0 == table[i].1.code());
+        assert!(F::ALL[i].code() == table[i].1.code());
+        i += 1;
+    }
+};
 
 /// Storage for a controller (opaque to C; `u64` words for 8-byte alignment).
 #[repr(C)]
@@ -252,6 +338,7 @@ const _: () = {
         (FWC_E_FILTER_NOT_PASSIVE, C::FilterNotStrictlyPassive),
         (FWC_E_OUT_OF_SCALAR_RANGE, C::OutOfScalarRange),
         (FWC_E_BELOW_SCALAR_RESOLUTION, C::BelowScalarResolution),
+        (FWC_E_LINK_SENSORS_NOT_READ, C::LinkSensorsNotRead),
     ];
     assert!(table.len() == C::ALL.len());
     let mut i = 0;
@@ -337,8 +424,26 @@ fn config<const M: usize>(c: &fwc_config) -> Result<Config<M>, fwc_error> {
             motor_velocity_limit_rad_per_s: pick(&c.motor_velocity_limit_rad_per_s),
         },
         plant_link_damping_nm_s_per_rad: None,
-        supervision: fw_core::Supervision::OFF,
+        supervision: supervision(c, &pick),
     })
+}
+
+/// The supervision of `c`: an all-zero array or a clear watchdog bit is off.
+fn supervision<const M: usize>(c: &fwc_config, pick: &dyn Fn(&[f64; FWC_MAX_JOINTS]) -> [f64; M]) -> Supervision<M> {
+    let set = |a: &[f64; FWC_MAX_JOINTS]| {
+        let v = pick(a);
+        if v.iter().all(|x| *x == 0.0) { None } else { Some(v) }
+    };
+    let age = |bit: u8, ticks: u32| if c.watchdog & bit != 0 { Some(ticks) } else { None };
+    Supervision {
+        max_motor_step_rad: set(&c.max_motor_step_rad),
+        max_link_step_rad: set(&c.max_link_step_rad),
+        max_link_side_deflection_rad: set(&c.max_link_side_deflection_rad),
+        max_motor_speed_rad_per_s: set(&c.max_motor_speed_rad_per_s),
+        max_measurement_age_ticks: age(FWC_WATCHDOG_MEASUREMENT, c.max_measurement_age_ticks),
+        max_reference_age_ticks: age(FWC_WATCHDOG_REFERENCE, c.max_reference_age_ticks),
+        torque_rate_limit_nm_per_s: set(&c.torque_rate_limit_nm_per_s),
+    }
 }
 
 fn build<const M: usize>(
@@ -391,7 +496,7 @@ pub unsafe extern "C" fn fwc_init(
     e.code
 }
 
-fn step_m<const M: usize>(c: &mut Controller<f32, M>, m: &fwc_measurement, r: &fwc_reference) -> fwc_output {
+fn inputs<const M: usize>(m: &fwc_measurement, r: &fwc_reference) -> (Measurement<f32, M>, Reference<f32, M>) {
     let pick = |a: &[f32; FWC_MAX_JOINTS]| -> [f32; M] { core::array::from_fn(|i| a[i]) };
     let meas = Measurement {
         link_angle_rad: pick(&m.link_angle_rad),
@@ -403,7 +508,17 @@ fn step_m<const M: usize>(c: &mut Controller<f32, M>, m: &fwc_measurement, r: &f
         link_angle_rad: pick(&r.link_angle_rad),
         link_velocity_rad_per_s: pick(&r.link_velocity_rad_per_s),
     };
-    let o: Output<f32, M> = c.step(&meas, &reference);
+    (meas, reference)
+}
+
+fn step_m<const M: usize>(
+    c: &mut Controller<f32, M>,
+    m: &fwc_measurement,
+    r: &fwc_reference,
+    age: &InputAge,
+) -> fwc_output {
+    let (meas, reference) = inputs::<M>(m, r);
+    let o: Output<f32, M> = c.step_with_age(&meas, &reference, age);
     let mut out = fwc_output::default();
     out.torque_nm[..M].copy_from_slice(&o.torque_nm);
     out.feedforward_torque_nm[..M].copy_from_slice(&o.feedforward_torque_nm);
@@ -411,6 +526,7 @@ fn step_m<const M: usize>(c: &mut Controller<f32, M>, m: &fwc_measurement, r: &f
     out.motor_velocity_desired_rad_per_s[..M].copy_from_slice(&o.motor_velocity_desired_rad_per_s);
     out.saturated = o.saturated.0;
     out.feedforward_inexact = o.feedforward_inexact.0;
+    out.rate_limited = o.rate_limited.0;
     if let Some(f) = o.fault {
         out.fault_code = f.code as u8;
         out.fault_joint = f.joint;
@@ -429,22 +545,80 @@ pub unsafe extern "C" fn fwc_step(
     reference: *const fwc_reference,
     output: *mut fwc_output,
 ) {
-    if controller.is_null() || measurement.is_null() || reference.is_null() || output.is_null() {
+    let fresh = fwc_age::default();
+    // SAFETY: forwarded under the same contract; `fresh` is a valid local.
+    unsafe { fwc_step_with_age(controller, measurement, reference, &fresh, output) }
+}
+
+/// One control tick whose inputs are `age` ticks old (fw-core's `Controller::step_with_age`,
+/// for the watchdog of `fwc_config::watchdog`: never fails).
+///
+/// # Safety
+/// All pointers valid; `controller` initialized by a successful [`fwc_init`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fwc_step_with_age(
+    controller: *mut fwc_controller,
+    measurement: *const fwc_measurement,
+    reference: *const fwc_reference,
+    age: *const fwc_age,
+    output: *mut fwc_output,
+) {
+    if controller.is_null() || measurement.is_null() || reference.is_null() || age.is_null() || output.is_null() {
         return;
     }
     // SAFETY: valid and initialized per the contract.
-    let (any, m, r) = unsafe { (&mut *controller.cast::<AnyController>(), &*measurement, &*reference) };
+    let (any, m, r, a) = unsafe { (&mut *controller.cast::<AnyController>(), &*measurement, &*reference, &*age) };
+    let age = InputAge { measurement_ticks: a.measurement_ticks, reference_ticks: a.reference_ticks };
     let o = match any {
-        AnyController::M1(c) => step_m(c, m, r),
-        AnyController::M2(c) => step_m(c, m, r),
-        AnyController::M3(c) => step_m(c, m, r),
-        AnyController::M4(c) => step_m(c, m, r),
-        AnyController::M5(c) => step_m(c, m, r),
-        AnyController::M6(c) => step_m(c, m, r),
-        AnyController::M7(c) => step_m(c, m, r),
+        AnyController::M1(c) => step_m(c, m, r, &age),
+        AnyController::M2(c) => step_m(c, m, r, &age),
+        AnyController::M3(c) => step_m(c, m, r, &age),
+        AnyController::M4(c) => step_m(c, m, r, &age),
+        AnyController::M5(c) => step_m(c, m, r, &age),
+        AnyController::M6(c) => step_m(c, m, r, &age),
+        AnyController::M7(c) => step_m(c, m, r, &age),
     };
     // SAFETY: valid per the contract.
     unsafe { output.write(o) };
+}
+
+fn clear_m<const M: usize>(c: &mut Controller<f32, M>, m: &fwc_measurement, r: &fwc_reference, age: &InputAge) -> i32 {
+    let (meas, reference) = inputs::<M>(m, r);
+    match c.clear_fault(&meas, &reference, age) {
+        Ok(()) => FWC_OK,
+        Err(f) => i32::from(f.code.code()),
+    }
+}
+
+/// Clear a latched fault if these inputs pass every check of the step (fw-core's
+/// `Controller::clear_fault`). Returns `FWC_OK` when cleared (or nothing was latched), else
+/// the `FWC_FAULT_*` code the inputs still show (the fault stays latched); `FWC_E_NULL` for a
+/// null pointer.
+///
+/// # Safety
+/// All pointers valid; `controller` initialized by a successful [`fwc_init`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fwc_clear_fault(
+    controller: *mut fwc_controller,
+    measurement: *const fwc_measurement,
+    reference: *const fwc_reference,
+    age: *const fwc_age,
+) -> i32 {
+    if controller.is_null() || measurement.is_null() || reference.is_null() || age.is_null() {
+        return FWC_E_NULL;
+    }
+    // SAFETY: valid and initialized per the contract.
+    let (any, m, r, a) = unsafe { (&mut *controller.cast::<AnyController>(), &*measurement, &*reference, &*age) };
+    let age = InputAge { measurement_ticks: a.measurement_ticks, reference_ticks: a.reference_ticks };
+    match any {
+        AnyController::M1(c) => clear_m(c, m, r, &age),
+        AnyController::M2(c) => clear_m(c, m, r, &age),
+        AnyController::M3(c) => clear_m(c, m, r, &age),
+        AnyController::M4(c) => clear_m(c, m, r, &age),
+        AnyController::M5(c) => clear_m(c, m, r, &age),
+        AnyController::M6(c) => clear_m(c, m, r, &age),
+        AnyController::M7(c) => clear_m(c, m, r, &age),
+    }
 }
 
 /// Clear the latched fault and the filter state.

@@ -113,6 +113,26 @@ fn c_program_runs_a_closed_loop_through_the_static_library() {
     // A value beyond f32's range is a typed error, not an infinite limit (torque limit: field 16).
     assert_eq!(value("huge_torque_limit_code"), -21.0);
     assert_eq!(value("huge_torque_limit_field"), 16.0);
+    // Supervision through the ABI (docs/faults.md). A link monitor on FF7 is refused, naming
+    // the field (MaxLinkStep = 23, + 1).
+    assert_eq!(value("link_monitor_ff7_code"), f64::from(fw_core_c::FWC_E_LINK_SENSORS_NOT_READ));
+    assert_eq!(value("link_monitor_ff7_field"), f64::from(fw_core::Field::MaxLinkStep.code() + 1));
+    // The slew limit: from rest the first torque moves by exactly rate · T = 100 · 1e-4 N·m.
+    assert_eq!(value("first_rate_limited"), 1.0);
+    assert_eq!(value("first_limited_torque_nm") as f32, -0.01f32, "{text}");
+    // The host's last frame is at tick 99; with 5 ticks allowed the watchdog trips at tick 105
+    // (age 6), arm-wide, and the output is damping on θ̇_m = 0, i.e. zero torque.
+    assert_eq!(value("stale_tick"), 105.0, "{text}");
+    assert_eq!(value("stale_code"), f64::from(fw_core_c::FWC_FAULT_REFERENCE_STALE));
+    assert_eq!(value("stale_torque_nm"), 0.0);
+    // clear_fault refuses while stale (returns the code), clears once fresh.
+    assert_eq!(value("clear_while_stale"), f64::from(fw_core_c::FWC_FAULT_REFERENCE_STALE));
+    assert_eq!(value("clear_when_fresh"), 0.0);
+    // A 0.6 rad motor-encoder step (limit 0.5): fault 11 on joint 0, zero torque there although
+    // θ̇_m = 10 rad/s (its velocity is not trusted).
+    assert_eq!(value("jump_code"), f64::from(fw_core_c::FWC_FAULT_MOTOR_ENCODER_JUMP));
+    assert_eq!(value("jump_joint"), 0.0);
+    assert_eq!(value("jump_torque_nm"), 0.0);
     // FF7 holds the link where asked: the final error converges to zero (gravity and spring
     // compensated), and the move is tracked to a few mrad.
     assert!(value("final_error_rad").abs() < 1e-4, "{text}");
