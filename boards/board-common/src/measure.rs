@@ -26,3 +26,20 @@ pub fn config<const M: usize>(model: ArmModelSpec<M>, ff: FeedforwardSpec<M>) ->
         supervision: fw_core::Supervision::OFF,
     }
 }
+
+/// [`config`] with every supervision monitor on — limits the measured inputs never reach, the
+/// link-side ones for FF8 only — and a torque slew limit: what the checks cost per step.
+pub fn supervised<const M: usize>(model: ArmModelSpec<M>, ff: FeedforwardSpec<M>) -> Config<M> {
+    let n = model.gear_ratio;
+    let link = matches!(ff, FeedforwardSpec::Ff8 { .. });
+    let supervision = fw_core::Supervision {
+        max_motor_step_rad: Some(core::array::from_fn(|i| n[i] * 0.5)),
+        max_link_step_rad: link.then_some([0.5; M]),
+        max_link_side_deflection_rad: link.then_some([0.1; M]),
+        max_motor_speed_rad_per_s: Some(core::array::from_fn(|i| n[i] * 30.0)),
+        max_measurement_age_ticks: Some(2),
+        max_reference_age_ticks: Some(20),
+        torque_rate_limit_nm_per_s: Some([1.0e4; M]),
+    };
+    Config { supervision, ..config(model, ff) }
+}

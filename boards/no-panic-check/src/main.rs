@@ -1,5 +1,6 @@
 //! Link-time proof that `fw-core`'s `Config::validate`, `Controller::step` and
-//! `Controller::step_with_feedforward` keep no panic path
+//! `Controller::step_with_feedforward` (also with every supervision monitor on: `step_with_age`,
+//! `step_with_feedforward_and_age`, `clear_fault`, `clear_fault_with_feedforward`) keep no panic path
 //! after optimization, for the shipped shapes (`f32` and the fixed-point `Q32`; 1, 2, 6 joints;
 //! rigid, FF7 and FF8; every spring law), nor do the start-up decoders (arm-model and
 //! configuration blobs), the lock-step link's frame reader, frame encoder and record codecs that
@@ -112,6 +113,37 @@ fn exercise<S: Real, const M: usize>(step: StepFn<S, M>) {
                 black_box(e);
             }
         }
+        // Every supervision monitor and the slew limit on, through the aged steps and the
+        // conditional clears.
+        let supervision = black_box(Supervision {
+            max_motor_step_rad: Some([0.5; M]),
+            max_link_step_rad: Some([0.05; M]),
+            max_link_side_deflection_rad: Some([0.02; M]),
+            max_motor_speed_rad_per_s: Some([500.0; M]),
+            max_measurement_age_ticks: Some(2),
+            max_reference_age_ticks: Some(10),
+            torque_rate_limit_nm_per_s: Some([1.0e3; M]),
+        });
+        match (Config { supervision, ..config }).validate::<S>() {
+            Ok(mut controller) => {
+                let m = black_box(Measurement::<S, M>::default());
+                let r = black_box(Reference::<S, M>::default());
+                let age = black_box(InputAge { measurement_ticks: 1, reference_ticks: 11 });
+                black_box(controller.step_with_age(&m, &r, &age));
+                let _ = black_box(controller.clear_fault(&m, &r, &age));
+                let ff = black_box(fw_core::feedforward::FeedforwardOutput::<S, M> {
+                    motor_angle_desired_rad: [S::ZERO; M],
+                    motor_velocity_desired_rad_per_s: [S::ZERO; M],
+                    torque_nm: [S::ZERO; M],
+                    inexact_mask: 0,
+                });
+                black_box(controller.step_with_feedforward_and_age(&m, &ff, &age));
+                let _ = black_box(controller.clear_fault_with_feedforward(&m, &ff, &age));
+            }
+            Err(e) => {
+                black_box(e);
+            }
+        }
     }
 }
 
@@ -150,6 +182,7 @@ fn exercise_link<const M: usize>() {
         motor_angle_desired_rad: black_box([1.0; M]),
         motor_velocity_desired_rad_per_s: black_box([2.0; M]),
         saturated: JointMask(black_box(1)),
+        rate_limited: JointMask(0),
         feedforward_inexact: JointMask(0),
         fault: black_box(Some(Fault { code: FaultCode::MeasurementOutOfRange, joint: 0 })),
     };
