@@ -94,9 +94,12 @@ struct State<S, const M: usize> {
     filter: [S; M],
     deflection_guess_rad: [S; M],
     fault: Option<Fault>,
-    /// The previous tick's motor and link angles, for the encoder-step monitors (`None` after
-    /// start-up or reset, or when that sample was not finite; always `None` with them off).
-    previous_angles: Option<([S; M], [S; M])>,
+    /// The previous tick's motor angles, for the motor-step monitor (`None` after start-up or
+    /// reset, or when that sample was not finite; always `None` with the monitor off).
+    previous_motor_angle_rad: Option<[S; M]>,
+    /// The same for the link angles and the link-step monitor (`None` also after a tick that
+    /// did not read the link sensors).
+    previous_link_angle_rad: Option<[S; M]>,
     /// The previous tick's commanded torque, for the slew limit (zero at start-up).
     previous_torque_nm: [S; M],
 }
@@ -106,7 +109,8 @@ impl<S: Real, const M: usize> State<S, M> {
         filter: [S::ZERO; M],
         deflection_guess_rad: [S::ZERO; M],
         fault: None,
-        previous_angles: None,
+        previous_motor_angle_rad: None,
+        previous_link_angle_rad: None,
         previous_torque_nm: [S::ZERO; M],
     };
 }
@@ -353,7 +357,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
     ) -> Result<(), Fault> {
         if self.state.fault.is_some() {
             self.check_tick(measurement, reference, age)?;
-            self.clear(measurement);
+            self.clear(measurement, self.needs_link_sensors());
         }
         Ok(())
     }
@@ -368,23 +372,29 @@ impl<S: Real, const M: usize> Controller<S, M> {
     ) -> Result<(), Fault> {
         if self.state.fault.is_some() {
             self.check_feedforward_tick(measurement, feedforward, age)?;
-            self.clear(measurement);
+            self.clear(measurement, false);
         }
         Ok(())
     }
 
-    fn clear(&mut self, measurement: &Measurement<S, M>) {
+    fn clear(&mut self, measurement: &Measurement<S, M>, link: bool) {
         self.state.filter = [S::ZERO; M];
         self.state.deflection_guess_rad = [S::ZERO; M];
         self.state.fault = None;
-        self.remember_angles(measurement);
+        self.remember_angles(measurement, link);
     }
 
-    /// Keep this tick's angles for the encoder-step monitors (if on; `None` if not finite).
-    fn remember_angles(&mut self, m: &Measurement<S, M>) {
-        if self.monitors.motor_step.is_some() || self.monitors.link_step.is_some() {
-            let finite = m.motor_angle_rad.iter().chain(m.link_angle_rad.iter()).all(|v| v.is_finite());
-            self.state.previous_angles = if finite { Some((m.motor_angle_rad, m.link_angle_rad)) } else { None };
+    /// Keep this tick's angles for the encoder-step monitors that are on: `None` for a sample
+    /// that is not finite, and for the link angles of a tick that did not read them (`link`).
+    fn remember_angles(&mut self, m: &Measurement<S, M>, link: bool) {
+        fn finite<S: Real, const M: usize>(a: &[S; M]) -> Option<[S; M]> {
+            if a.iter().all(|v| v.is_finite()) { Some(*a) } else { None }
+        }
+        if self.monitors.motor_step.is_some() {
+            self.state.previous_motor_angle_rad = finite(&m.motor_angle_rad);
+        }
+        if self.monitors.link_step.is_some() {
+            self.state.previous_link_angle_rad = if link { finite(&m.link_angle_rad) } else { None };
         }
     }
 
@@ -422,22 +432,24 @@ impl<S: Real, const M: usize> Controller<S, M> {
             &m.motor_angle_rad,
             &m.motor_velocity_rad_per_s,
             &m.link_angle_rad,
-            self.state.previous_angles.as_ref().map(|(a, b)| (a, b)),
+            self.state.previous_motor_angle_rad.as_ref(),
+            self.state.previous_link_angle_rad.as_ref(),
             self.model.gear_ratio(),
             link,
         )
     }
 
     /// Latch `fault` and answer with the safe torque.
-    fn latch(&mut self, measurement: &Measurement<S, M>, fault: Fault) -> Output<S, M> {
+    fn latch(&mut self, measurement: &Measurement<S, M>, fault: Fault, link: bool) -> Output<S, M> {
         self.state.fault = Some(fault);
-        self.faulted(measurement, fault)
+        self.faulted(measurement, fault, link)
     }
 
-    /// A tick while latched: the safe torque, and the monitors' memory kept current.
-    fn faulted(&mut self, measurement: &Measurement<S, M>, fault: Fault) -> Output<S, M> {
+    /// A tick while latched: the safe torque, and the monitors' memory kept current (`link`:
+    /// whether this kind of tick reads the link sensors).
+    fn faulted(&mut self, measurement: &Measurement<S, M>, fault: Fault, link: bool) -> Output<S, M> {
         let out = self.safe_output(measurement, fault);
-        self.remember_angles(measurement);
+        self.remember_angles(measurement, link);
         if self.monitors.torque_step.is_some() {
             self.state.previous_torque_nm = out.torque_nm;
         }
@@ -539,11 +551,12 @@ impl<S: Real, const M: usize> Controller<S, M> {
         reference: &Reference<S, M>,
         age: &InputAge,
     ) -> Output<S, M> {
+        let link = self.needs_link_sensors();
         if let Some(fault) = self.state.fault {
-            return self.faulted(measurement, fault);
+            return self.faulted(measurement, fault, link);
         }
         if let Err(fault) = self.check_tick(measurement, reference, age) {
-            return self.latch(measurement, fault);
+            return self.latch(measurement, fault, link);
         }
         let ff: FeedforwardOutput<S, M> = match &self.feedforward {
             Feedforward::RigidNone => {
@@ -566,7 +579,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
                 &reference.link_velocity_rad_per_s,
             ),
         };
-        self.feedback(measurement, &ff)
+        self.feedback(measurement, &ff, link)
     }
 
     /// The drive side of the deployment split (docs/DESIGN.md): the feedforward `(θ_md, θ̇_md, u_ff)`
@@ -597,12 +610,12 @@ impl<S: Real, const M: usize> Controller<S, M> {
         age: &InputAge,
     ) -> Output<S, M> {
         if let Some(fault) = self.state.fault {
-            return self.faulted(measurement, fault);
+            return self.faulted(measurement, fault, false);
         }
         if let Err(fault) = self.check_feedforward_tick(measurement, feedforward, age) {
-            return self.latch(measurement, fault);
+            return self.latch(measurement, fault, false);
         }
-        self.feedback(measurement, feedforward)
+        self.feedback(measurement, feedforward, false)
     }
 
     fn check_external_feedforward(&self, m: &Measurement<S, M>, ff: &FeedforwardOutput<S, M>) -> Result<(), Fault> {
@@ -623,7 +636,8 @@ impl<S: Real, const M: usize> Controller<S, M> {
     }
 
     /// The motor-state feedback around a feedforward (6.1)–(6.8), saturated.
-    fn feedback(&mut self, measurement: &Measurement<S, M>, ff: &FeedforwardOutput<S, M>) -> Output<S, M> {
+    /// `link`: whether this tick read the link sensors (for the link-step monitor's memory).
+    fn feedback(&mut self, measurement: &Measurement<S, M>, ff: &FeedforwardOutput<S, M>, link: bool) -> Output<S, M> {
         let mut torque = [S::ZERO; M];
         let mut saturated = 0u8;
         let mut rate_limited = 0u8;
@@ -635,7 +649,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
             let u = ff.torque_nm[i] - self.position_gain_nm_per_rad[i] * position_error - damping;
             if !u.is_finite() {
                 let fault = Fault { code: FaultCode::OutputNonFinite, joint: i as u8 };
-                return self.latch(measurement, fault);
+                return self.latch(measurement, fault, link);
             }
             let (mut u, sat) = u.clamp_symmetric(self.limits.torque_limit_nm[i]);
             if let Some(step) = &self.monitors.torque_step {
@@ -654,7 +668,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
         if self.monitors.torque_step.is_some() {
             self.state.previous_torque_nm = torque;
         }
-        self.remember_angles(measurement);
+        self.remember_angles(measurement, link);
         Output {
             torque_nm: torque,
             feedforward_torque_nm: ff.torque_nm,

@@ -179,24 +179,23 @@ impl<S: Real, const M: usize> Monitors<S, M> {
     }
 
     /// The mechanical and glitch monitors on a measurement whose values passed their range
-    /// checks: encoder steps against `previous` (if there is one), deflection, over-speed. The
+    /// checks: encoder steps against the previous samples (where there are), deflection, over-speed. The
     /// link-side ones only where `link` (the tick read the link sensors).
     pub(crate) fn check_measurement(
         &self,
         motor_angle: &[S; M],
         motor_velocity: &[S; M],
         link_angle: &[S; M],
-        previous: Option<(&[S; M], &[S; M])>,
+        previous_motor: Option<&[S; M]>,
+        previous_link: Option<&[S; M]>,
         gear_ratio: &[S; M],
         link: bool,
     ) -> Result<(), Fault> {
-        if let Some((prev_motor, prev_link)) = previous {
-            if let Some(limit) = &self.motor_step {
-                first_beyond(motor_angle, prev_motor, limit, FaultCode::MotorEncoderJump)?;
-            }
-            if link && let Some(limit) = &self.link_step {
-                first_beyond(link_angle, prev_link, limit, FaultCode::LinkEncoderJump)?;
-            }
+        if let (Some(limit), Some(previous)) = (&self.motor_step, previous_motor) {
+            first_beyond(motor_angle, previous, limit, FaultCode::MotorEncoderJump)?;
+        }
+        if link && let (Some(limit), Some(previous)) = (&self.link_step, previous_link) {
+            first_beyond(link_angle, previous, limit, FaultCode::LinkEncoderJump)?;
         }
         if link && let Some(limit) = &self.deflection {
             let link_motor_side: [S; M] = core::array::from_fn(|i| gear_ratio[i] * link_angle[i]);

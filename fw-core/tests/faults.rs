@@ -77,6 +77,31 @@ fn motor_encoder_jump_latches_with_zero_torque_on_that_joint_only() {
 }
 
 #[test]
+fn the_motor_step_monitor_ignores_link_fields_the_tick_does_not_read() {
+    // FF7 and the split's drive side read no link sensors; NaN there (as DESIGN.md allows)
+    // must not disarm the motor-encoder monitor.
+    let s = Supervision { max_motor_step_rad: Some([0.5, 0.5]), ..sup() };
+    let r = still([0.1, 0.2]);
+    let mut m = at([0.1, 0.2], [0.0; 2]);
+    m.link_angle_rad = [f64::NAN; 2];
+    m.link_velocity_rad_per_s = [f64::NAN; 2];
+    let mut c = planar(FeedforwardSpec::Ff7, s);
+    assert_eq!(c.step(&m, &r).fault, None);
+    m.motor_angle_rad[0] += 0.6;
+    assert_eq!(c.step(&m, &r).fault, fault(FaultCode::MotorEncoderJump, 0));
+    let mut d = planar(FeedforwardSpec::RigidNone, s);
+    let ff = FeedforwardOutput {
+        motor_angle_desired_rad: m.motor_angle_rad,
+        motor_velocity_desired_rad_per_s: [0.0; 2],
+        torque_nm: [0.0; 2],
+        inexact_mask: 0,
+    };
+    assert_eq!(d.step_with_feedforward(&m, &ff).fault, None);
+    m.motor_angle_rad[1] -= 0.6;
+    assert_eq!(d.step_with_feedforward(&m, &ff).fault, fault(FaultCode::MotorEncoderJump, 1));
+}
+
+#[test]
 fn link_encoder_jump_latches_with_damping_on_every_joint() {
     let ff8 = FeedforwardSpec::Ff8 { r: None };
     let mut c = planar(ff8, Supervision { max_link_step_rad: Some([0.01, 0.02]), ..sup() });
