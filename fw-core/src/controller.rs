@@ -432,8 +432,7 @@ impl<S: Real, const M: usize> Controller<S, M> {
             &m.motor_angle_rad,
             &m.motor_velocity_rad_per_s,
             &m.link_angle_rad,
-            self.state.previous_motor_angle_rad.as_ref(),
-            self.state.previous_link_angle_rad.as_ref(),
+            (self.state.previous_motor_angle_rad.as_ref(), self.state.previous_link_angle_rad.as_ref()),
             self.model.gear_ratio(),
             link,
         )

@@ -186,8 +186,7 @@ impl<S: Real, const M: usize> Monitors<S, M> {
         motor_angle: &[S; M],
         motor_velocity: &[S; M],
         link_angle: &[S; M],
-        previous_motor: Option<&[S; M]>,
-        previous_link: Option<&[S; M]>,
+        (previous_motor, previous_link): (Option<&[S; M]>, Option<&[S; M]>),
         gear_ratio: &[S; M],
         link: bool,
     ) -> Result<(), Fault> {
