@@ -634,12 +634,31 @@ impl<S: Real, const M: usize> Controller<S, M> {
         }
     }
 
+    /// After a tracking tick with supervision on: the slew limit on the saturated torque (the
+    /// mask of limited joints is returned), then the memory of the slew limit and the step
+    /// monitors.
+    #[inline(never)]
+    fn supervise_output(&mut self, torque: &mut [S; M], measurement: &Measurement<S, M>, link: bool) -> u8 {
+        let mut rate_limited = 0u8;
+        if let Some(step) = &self.monitors.torque_step {
+            for i in 0..M {
+                let (v, limited) = supervision::slew(torque[i], self.state.previous_torque_nm[i], step[i]);
+                torque[i] = v;
+                if limited {
+                    rate_limited |= 1 << i;
+                }
+            }
+            self.state.previous_torque_nm = *torque;
+        }
+        self.remember_angles(measurement, link);
+        rate_limited
+    }
+
     /// The motor-state feedback around a feedforward (6.1)–(6.8), saturated.
     /// `link`: whether this tick read the link sensors (for the link-step monitor's memory).
     fn feedback(&mut self, measurement: &Measurement<S, M>, ff: &FeedforwardOutput<S, M>, link: bool) -> Output<S, M> {
         let mut torque = [S::ZERO; M];
         let mut saturated = 0u8;
-        let mut rate_limited = 0u8;
         let mut filter = self.state.filter;
         for i in 0..M {
             let position_error = measurement.motor_angle_rad[i] - ff.motor_angle_desired_rad[i];
@@ -650,24 +669,16 @@ impl<S: Real, const M: usize> Controller<S, M> {
                 let fault = Fault { code: FaultCode::OutputNonFinite, joint: i as u8 };
                 return self.latch(measurement, fault, link);
             }
-            let (mut u, sat) = u.clamp_symmetric(self.limits.torque_limit_nm[i]);
-            if let Some(step) = &self.monitors.torque_step {
-                let (v, limited) = supervision::slew(u, self.state.previous_torque_nm[i], step[i]);
-                u = v;
-                if limited {
-                    rate_limited |= 1 << i;
-                }
-            }
+            let (u, sat) = u.clamp_symmetric(self.limits.torque_limit_nm[i]);
             torque[i] = u;
             if sat {
                 saturated |= 1 << i;
             }
         }
         self.state.filter = filter;
-        if self.monitors.torque_step.is_some() {
-            self.state.previous_torque_nm = torque;
-        }
-        self.remember_angles(measurement, link);
+        // One branch when supervision is off; the slew limit and the monitors' memory apart.
+        let rate_limited =
+            if self.monitors.any_output { self.supervise_output(&mut torque, measurement, link) } else { 0 };
         Output {
             torque_nm: torque,
             feedforward_torque_nm: ff.torque_nm,

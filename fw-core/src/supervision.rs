@@ -81,6 +81,9 @@ pub(crate) struct Monitors<S, const M: usize> {
     /// Whether any input monitor (everything but the slew limit) is on: the step's one branch
     /// when supervision is off.
     pub(crate) any_input: bool,
+    /// Whether the slew limit or a step monitor (which remembers the last sample) is on: the
+    /// tracking output's one branch when supervision is off.
+    pub(crate) any_output: bool,
     pub(crate) motor_step: Option<[S; M]>,
     pub(crate) link_step: Option<[S; M]>,
     /// Motor-side `N φ_max`.
@@ -128,6 +131,7 @@ impl<const M: usize> Supervision<M> {
         }
         let m = Monitors {
             any_input: false,
+            any_output: false,
             motor_step: per_joint(&self.max_motor_step_rad, Field::MaxMotorStep, |_, v| v)?,
             link_step: per_joint(&self.max_link_step_rad, Field::MaxLinkStep, |_, v| v)?,
             deflection: per_joint(&self.max_link_side_deflection_rad, Field::MaxLinkSideDeflection, |i, v| {
@@ -146,7 +150,8 @@ impl<const M: usize> Supervision<M> {
             || m.motor_speed.is_some()
             || m.measurement_age.is_some()
             || m.reference_age.is_some();
-        Ok(Monitors { any_input, ..m })
+        let any_output = m.torque_step.is_some() || m.motor_step.is_some() || m.link_step.is_some();
+        Ok(Monitors { any_input, any_output, ..m })
     }
 }
 
