@@ -7,7 +7,11 @@ use crate::controllers::ControllerKind;
 use crate::controllers::ff1::ExactInverseError;
 use crate::output::write_run;
 use crate::scenario::{RunOutput, ScenarioError, Variant, run_variant_with};
-use crate::studies::sweep::{Method, SpeedLimit, SweepRow, certified_speed_limits, limit_of};
+use crate::studies::sweep::{
+    Method, Outcome, SpeedLimit, SweepError, SweepPoint, SweepResult, SweepRow, certified_speed_limits, collect,
+    limit_of, outcome_of, variant_of,
+};
+use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// The scenarios the demo runs.
@@ -80,6 +84,9 @@ pub enum DemoError {
     /// A run's outputs could not be written.
     #[error("{0}")]
     Output(std::io::Error),
+    /// A sweep point failed.
+    #[error("{0}")]
+    Sweep(SweepError),
 }
 
 /// Run every scenario with every controller ([`ControllerKind::COMPARED`]); `observe` hears of
@@ -107,6 +114,114 @@ pub fn run(options: &DemoOptions, mut observe: impl FnMut(DemoEvent<'_>)) -> Res
         }
     }
     Ok(rows)
+}
+
+/// What [`run_with_sweep`] produced.
+#[derive(Clone, Debug, Default)]
+pub struct DemoRuns {
+    /// The demo's rows, as [`run`] gives them.
+    pub rows: Vec<DemoRow>,
+    /// The demo's FF1 rows left out: scenario, and why FF1 does not apply.
+    pub skipped: Vec<(String, ExactInverseError)>,
+    /// The sweep's rows and skipped points, as [`crate::studies::sweep::run`] gives them.
+    pub sweep: SweepResult,
+}
+
+/// One distinct run of [`run_with_sweep`]: a demo row's, a sweep point's, or both.
+struct Job {
+    scenario: String,
+    controller: ControllerKind,
+    variant: Variant,
+    /// A demo row needs this run.
+    demo: bool,
+    /// The sweep point (index) this run is.
+    point: Option<usize>,
+}
+
+/// The demo's runs ([`run`]) and the sweep's `points` together, in parallel (rayon) and each
+/// distinct run once: a demo row whose run is also a sweep point (same scenario, controller,
+/// speed, gravity and SDP setting) shares it. Runs are deterministic, so every row and every
+/// sweep row is the one [`run`] and [`crate::studies::sweep::run`] give, in the same order (a
+/// sweep row's `elapsed_s` is its run's). `done` hears of each run finished, of how many.
+pub fn run_with_sweep(
+    options: &DemoOptions,
+    points: &[SweepPoint],
+    done: impl Fn(usize) + Sync,
+) -> Result<DemoRuns, DemoError> {
+    let variant = Variant { speed_scale: options.speed_scale, sdp: options.sdp, ..Variant::default() };
+    let mut jobs: Vec<Job> = Vec::new();
+    for name in &options.scenarios {
+        for controller in ControllerKind::COMPARED {
+            jobs.push(Job { scenario: name.clone(), controller, variant, demo: true, point: None });
+        }
+    }
+    for (i, p) in points.iter().enumerate() {
+        let v = variant_of(p, options.sdp);
+        match jobs.iter_mut().find(|j| j.scenario == p.scenario && j.controller == p.controller && j.variant == v) {
+            Some(shared) if shared.point.is_none() => shared.point = Some(i),
+            _ => jobs.push(Job {
+                scenario: p.scenario.clone(),
+                controller: p.controller,
+                variant: v,
+                demo: false,
+                point: Some(i),
+            }),
+        }
+    }
+    let total = jobs.len();
+    // The costliest (certified, many-joint) runs are not known here; rayon's work stealing
+    // balances the rest. A sweep point's run is reduced to its row at once (traces are large).
+    type JobResult = (Option<Result<RunOutput, ScenarioError>>, Option<(usize, Result<Outcome, SweepError>)>);
+    let results: Vec<JobResult> = jobs
+        .par_iter()
+        .map(|job| {
+            let start = std::time::Instant::now();
+            let run = run_variant_with(&job.scenario, job.controller, &job.variant, |_| {});
+            let elapsed_s = start.elapsed().as_secs_f64();
+            let outcome = job.point.and_then(|i| {
+                let p = &points[i];
+                match &run {
+                    Ok(r) => Some((i, outcome_of(p, Ok(r), elapsed_s))),
+                    Err(ScenarioError::ExactInverse(e)) => {
+                        Some((i, outcome_of(p, Err(ScenarioError::ExactInverse(*e)), elapsed_s)))
+                    }
+                    // Another error: the demo row reports it (first, as before), or, for a
+                    // sweep-only run, the sweep (below).
+                    Err(_) => None,
+                }
+            });
+            let (demo, outcome) = match (job.demo, outcome, run) {
+                (true, outcome, run) => (Some(run), outcome),
+                (false, None, Err(e)) => (None, job.point.map(|i| (i, outcome_of(&points[i], Err(e), elapsed_s)))),
+                (false, outcome, _) => (None, outcome),
+            };
+            done(total);
+            (demo, outcome)
+        })
+        .collect();
+    let mut out = DemoRuns::default();
+    let mut outcomes: Vec<Option<Result<Outcome, SweepError>>> = (0..points.len()).map(|_| None).collect();
+    for (job, (demo, outcome)) in jobs.iter().zip(results) {
+        if let Some((i, o)) = outcome {
+            outcomes[i] = Some(o);
+        }
+        let Some(run) = demo else { continue };
+        let run = match run {
+            Err(ScenarioError::ExactInverse(reason)) => {
+                out.skipped.push((job.scenario.clone(), reason));
+                continue;
+            }
+            other => other.map_err(DemoError::Run)?,
+        };
+        if let Some(dir) = &options.out {
+            write_run(&run, &dir.join(format!("{}-{}", job.scenario, job.controller.name())))
+                .map_err(DemoError::Output)?;
+        }
+        out.rows.push(DemoRow { scenario: job.scenario.clone(), controller: job.controller, run });
+    }
+    // Every point has its outcome: a shared run's error stopped the demo above.
+    out.sweep = collect(outcomes.into_iter().flatten()).map_err(DemoError::Sweep)?;
+    Ok(out)
 }
 
 /// Format the demo table.

@@ -77,7 +77,13 @@ impl Grid {
     /// Evaluate `f` (returning `outputs` values) at every point, in parallel; extremes and
     /// Lipschitz margins per output.
     pub fn evaluate(&self, outputs: usize, f: impl Fn(&[f64]) -> Vec<f64> + Sync) -> Vec<Extremes> {
-        let values: Vec<Vec<f64>> = (0..self.points()).into_par_iter().map(|p| f(&self.angles(p))).collect();
+        self.evaluate_indexed(outputs, |p| f(&self.angles(p)))
+    }
+
+    /// [`Self::evaluate`] with `f` given the point's index (`0..points()`, the order of
+    /// [`Self::evaluate`]) instead of its angles: for values precomputed per point.
+    pub fn evaluate_indexed(&self, outputs: usize, f: impl Fn(usize) -> Vec<f64> + Sync) -> Vec<Extremes> {
+        let values: Vec<Vec<f64>> = (0..self.points()).into_par_iter().map(&f).collect();
         let h = self.step_rad();
         let mut slope = vec![0.0f64; outputs];
         if self.points_per_joint > 1 {
@@ -247,40 +253,36 @@ pub fn configuration_bounds<const M: usize>(
     coordinates: &Coordinates,
     points_per_joint: usize,
 ) -> ConfigurationBounds {
+    configuration_bounds_from(system, &GridSamples::of(system, points_per_joint), coordinates)
+}
+
+/// [`configuration_bounds`] from the arm's `samples` (which must be [`GridSamples::of`] this
+/// system's plant): the same arithmetic on the same numbers, so the same result, bit for bit.
+pub fn configuration_bounds_from<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    samples: &GridSamples<M>,
+    coordinates: &Coordinates,
+) -> ConfigurationBounds {
     let plant = system.plant();
     let model = plant.model();
     let n_gear = *model.gear_ratio();
+    let points_per_joint = samples.points_per_joint;
     let inertia_grid = Grid { dims: M - 1, points_per_joint };
-    let full = |tail: &[f64]| -> Vec<f64> {
-        let mut q = vec![0.0; 2 * M];
-        for (i, a) in tail.iter().enumerate() {
-            q[i + 1] = *a;
-        }
-        for i in 0..M {
-            q[M + i] = n_gear[i] * q[i];
-        }
-        q
-    };
-    let inertia = inertia_grid.evaluate(4, |tail| {
-        let q = full(tail);
-        let (lo, hi) = sym_eig_range(&coordinates.form(&mass_matrix(plant, &q)));
+    let inertia = inertia_grid.evaluate_indexed(4, |p| {
+        let (mass, derivatives) = &samples.inertia[p];
+        let (lo, hi) = sym_eig_range(&coordinates.form(mass));
         let dm: Vec<DMatrix<f64>> =
-            mass_derivatives(plant, &q).iter().enumerate().map(|(i, d)| coordinates.form_derivative(i, d)).collect();
+            derivatives.iter().enumerate().map(|(i, d)| coordinates.form_derivative(i, d)).collect();
         let sum_dm: f64 = dm.iter().map(norm2).sum();
         let c = christoffel_slices(&dm).iter().map(|c| norm2(c).powi(2)).sum::<f64>().sqrt();
         vec![lo, hi, sum_dm, c]
     });
     let (inertia_min, inertia_max, mass_derivative, coriolis) = (inertia[0], inertia[1], inertia[2], inertia[3]);
     let gravity_grid = Grid { dims: M, points_per_joint };
-    let gravity_model = model.gravity();
     // Outputs: ‖∇g‖, ‖g‖, then |g_i| per joint (bounds the static deflections).
-    let gravity_stats = gravity_grid.evaluate(2 + M, |angles| {
-        let ql: [f64; M] = core::array::from_fn(|i| angles[i]);
-        let g = gravity_model.torques(&ql);
-        let grad = DMatrix::from_fn(M, M, |r, c| {
-            let e: [f64; M] = core::array::from_fn(|k| if k == c { 1.0 } else { 0.0 });
-            gravity_model.torques_and_rate(&ql, &e).1[r] / (coordinates.scale[r] * coordinates.scale[c])
-        });
+    let gravity_stats = gravity_grid.evaluate_indexed(2 + M, |p| {
+        let (g, rate) = &samples.gravity[p];
+        let grad = DMatrix::from_fn(M, M, |r, c| rate[(r, c)] / (coordinates.scale[r] * coordinates.scale[c]));
         let gv = DVector::from_fn(M, |r, _| g[r] / coordinates.scale[r]);
         let mut out = vec![norm2(&grad), gv.norm()];
         out.extend(g.iter().map(|v| v.abs()));
@@ -323,5 +325,103 @@ pub fn configuration_bounds<const M: usize>(
         deflection_range_rad,
         inertia_grid,
         gravity_grid,
+    }
+}
+
+/// What the configuration suprema need of an arm that no coordinate system changes, on one
+/// grid: `M(q)` and `∂M/∂q_i` at every point of the inertia grid (`q_l` from the grid, `q_m = N
+/// q_l`), `g(θ)` and `∂g/∂θ` (column `c`: the rate along `e_c`) at every point of the gravity
+/// grid. The coordinate search evaluates the suprema in a hundred coordinate systems and every
+/// certified run on the same arm needs them again: the dynamics are evaluated once per arm and
+/// grid ([`GridSamples::of`] keeps the last few in memory), the scalings applied per system.
+#[derive(Debug)]
+pub struct GridSamples<const M: usize> {
+    /// The arm data the samples are a function of (dynamics, gravity model, gear ratios, grid),
+    /// as its `Debug` text: exact (every `f64` round-trips, `-0.0` included).
+    key: String,
+    points_per_joint: usize,
+    inertia: Vec<(DMatrix<f64>, Vec<DMatrix<f64>>)>,
+    gravity: Vec<([f64; M], DMatrix<f64>)>,
+}
+
+/// The last [`SAMPLES_KEPT`] arms' samples.
+static SAMPLES: std::sync::Mutex<Vec<std::sync::Arc<dyn std::any::Any + Send + Sync>>> =
+    std::sync::Mutex::new(Vec::new());
+/// How many arms' samples [`GridSamples::of`] keeps (a sweep or the demo uses a handful).
+pub const SAMPLES_KEPT: usize = 8;
+
+impl<const M: usize> GridSamples<M> {
+    fn key(system: &ErrorSystem<'_, M>, points_per_joint: usize) -> String {
+        let plant = system.plant();
+        let model = plant.model();
+        format!("{:?}|{:?}|{:?}|{points_per_joint}", plant.dynamics(), model.gravity(), model.gear_ratio())
+    }
+
+    /// Evaluate the dynamics on the grid (in parallel).
+    pub fn compute(system: &ErrorSystem<'_, M>, points_per_joint: usize) -> Self {
+        let plant = system.plant();
+        let model = plant.model();
+        let n_gear = *model.gear_ratio();
+        let inertia_grid = Grid { dims: M - 1, points_per_joint };
+        let full = |tail: &[f64]| -> Vec<f64> {
+            let mut q = vec![0.0; 2 * M];
+            for (i, a) in tail.iter().enumerate() {
+                q[i + 1] = *a;
+            }
+            for i in 0..M {
+                q[M + i] = n_gear[i] * q[i];
+            }
+            q
+        };
+        let inertia = (0..inertia_grid.points())
+            .into_par_iter()
+            .map(|p| {
+                let q = full(&inertia_grid.angles(p));
+                (mass_matrix(plant, &q), mass_derivatives(plant, &q))
+            })
+            .collect();
+        let gravity_grid = Grid { dims: M, points_per_joint };
+        let gravity_model = model.gravity();
+        let gravity = (0..gravity_grid.points())
+            .into_par_iter()
+            .map(|p| {
+                let angles = gravity_grid.angles(p);
+                let ql: [f64; M] = core::array::from_fn(|i| angles[i]);
+                let rate = DMatrix::from_fn(M, M, |r, c| {
+                    let e: [f64; M] = core::array::from_fn(|k| if k == c { 1.0 } else { 0.0 });
+                    gravity_model.torques_and_rate(&ql, &e).1[r]
+                });
+                (gravity_model.torques(&ql), rate)
+            })
+            .collect();
+        Self { key: Self::key(system, points_per_joint), points_per_joint, inertia, gravity }
+    }
+
+    /// The samples of this system's arm on the grid, computed at most once per arm while the
+    /// last [`SAMPLES_KEPT`] arms are kept.
+    pub fn of(system: &ErrorSystem<'_, M>, points_per_joint: usize) -> std::sync::Arc<Self> {
+        let key = Self::key(system, points_per_joint);
+        let find = |kept: &[std::sync::Arc<dyn std::any::Any + Send + Sync>]| {
+            kept.iter().find_map(|k| k.clone().downcast::<Self>().ok().filter(|s| s.key == key))
+        };
+        if let Some(found) = find(&SAMPLES.lock().unwrap_or_else(|e| e.into_inner())) {
+            return found;
+        }
+        // Computed outside the lock (it is parallel, and other arms' runs go on meanwhile).
+        let computed = std::sync::Arc::new(Self::compute(system, points_per_joint));
+        let mut kept = SAMPLES.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(found) = find(&kept) {
+            return found;
+        }
+        if kept.len() >= SAMPLES_KEPT {
+            kept.remove(0);
+        }
+        kept.push(computed.clone());
+        computed
+    }
+
+    /// Grid points per joint axis.
+    pub fn points_per_joint(&self) -> usize {
+        self.points_per_joint
     }
 }

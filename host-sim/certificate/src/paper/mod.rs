@@ -20,4 +20,4 @@ mod variants;
 mod tests;
 
 pub use proposition::{Choice, Condition, PaperCertificate, PerturbationBound, evaluate, optimize, perturbation_bound};
-pub use variants::{Variant, link_scale_min, paper_variant, paper_variants};
+pub use variants::{Variant, link_scale_min, paper_variant, paper_variant_from, paper_variants};

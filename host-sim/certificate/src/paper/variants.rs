@@ -1,7 +1,9 @@
 //! The paper's certificate in a coordinate system, and the three systems every run gets:
 //! motor side (the paper's), link side, and the best diagonal scaling a coordinate search finds.
 
-use super::constants::{BoundConstants, Knowledge, TrajectoryBounds, configuration_bounds, gain_bounds};
+use super::constants::{
+    BoundConstants, GridSamples, Knowledge, TrajectoryBounds, configuration_bounds_from, gain_bounds,
+};
 use super::lyapunov::InitialV;
 use super::proposition::{PaperCertificate, optimize};
 use crate::coordinates::Coordinates;
@@ -35,9 +37,22 @@ pub fn paper_variant<const M: usize>(
     initial: &InitialV,
     points_per_joint: usize,
 ) -> Variant {
+    let samples = GridSamples::of(system, points_per_joint);
+    paper_variant_from(system, &samples, coordinates, desired, knowledge, initial)
+}
+
+/// [`paper_variant`] on the arm's grid `samples` (of this system's plant).
+pub fn paper_variant_from<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    samples: &GridSamples<M>,
+    coordinates: Coordinates,
+    desired: &[Desired],
+    knowledge: Knowledge,
+    initial: &InitialV,
+) -> Variant {
     let constants = BoundConstants {
         coordinates: coordinates.name.clone(),
-        configuration: configuration_bounds(system, &coordinates, points_per_joint),
+        configuration: configuration_bounds_from(system, samples, &coordinates),
         gains: gain_bounds(system, &coordinates),
     };
     let trajectory = TrajectoryBounds::from_samples(
@@ -61,16 +76,19 @@ pub fn paper_variants<const M: usize>(
     options: &Options,
 ) -> Vec<Variant> {
     let gear = *system.plant().model().gear_ratio();
+    // The dynamics on both grids once (and for every run on this arm, see GridSamples::of).
+    let full = GridSamples::of(system, options.points_per_joint);
     let mut variants = vec![
-        paper_variant(system, Coordinates::motor_side(M), desired, knowledge, initial, options.points_per_joint),
-        paper_variant(system, Coordinates::link_side(&gear), desired, knowledge, initial, options.points_per_joint),
+        paper_variant_from(system, &full, Coordinates::motor_side(M), desired, knowledge, initial),
+        paper_variant_from(system, &full, Coordinates::link_side(&gear), desired, knowledge, initial),
     ];
     if options.scaling_search_rounds > 0 {
+        let search = GridSamples::of(system, options.search_points_per_joint);
         let mut link = [1.0; M];
         let mut motor = [1.0; M];
         let eval = |link: &[f64; M], motor: &[f64; M]| {
             let c = Coordinates::scaled("scaled", &gear, link, motor);
-            paper_variant(system, c, desired, knowledge, initial, options.search_points_per_joint).certificate
+            paper_variant_from(system, &search, c, desired, knowledge, initial).certificate
         };
         let score = PaperCertificate::score;
         let mut best = score(&eval(&link, &motor));
@@ -92,13 +110,13 @@ pub fn paper_variants<const M: usize>(
                 }
             }
         }
-        variants.push(paper_variant(
+        variants.push(paper_variant_from(
             system,
+            &full,
             Coordinates::scaled("best diagonal", &gear, &link, &motor),
             desired,
             knowledge,
             initial,
-            options.points_per_joint,
         ));
     }
     variants

@@ -1,9 +1,8 @@
 //! `host-sim demo`.
 
 use crate::progress::bar;
-use host_sim::studies::demo::{self, DemoEvent, DemoOptions};
+use host_sim::studies::demo::{self, DemoOptions};
 use host_sim::studies::sweep::{self, DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS, DEFAULT_SPEEDS, Shard};
-use indicatif::ProgressBar;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -32,32 +31,37 @@ pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     if !args.only.is_empty() {
         options.scenarios = args.only;
     }
-    let mut pb: Option<ProgressBar> = None;
-    let rows = demo::run(&options, |event| match event {
-        DemoEvent::Started { scenario, controller } => pb = Some(bar(1000, format!("{scenario} {controller:?}"))),
-        DemoEvent::Progress(f) => {
-            if let Some(pb) = &pb {
-                pb.set_position((f * 1000.0) as u64)
-            }
-        }
-        DemoEvent::Finished => {
-            if let Some(pb) = pb.take() {
-                pb.finish_and_clear()
-            }
-        }
-        DemoEvent::Skipped { scenario, reason } => eprintln!("{scenario}: no FF1 row: {reason}"),
+    let points = if args.no_sweep {
+        Vec::new()
+    } else {
+        sweep::points(&DEFAULT_SCENARIOS.map(String::from), &DEFAULT_CONTROLLERS, &DEFAULT_SPEEDS, &[1.0])
+    };
+    // The demo's runs and the sweep's points in one parallel batch, a run they share done once.
+    let pb = bar(0, "demo runs".to_string());
+    let runs = demo::run_with_sweep(&options, &points, |total| {
+        pb.set_length(total as u64);
+        pb.inc(1)
     })?;
+    pb.finish_and_clear();
+    for (scenario, reason) in &runs.skipped {
+        eprintln!("{scenario}: no FF1 row: {reason}");
+    }
     let sweep = if args.no_sweep {
         None
     } else {
         let dir = args.out.unwrap_or_else(|| PathBuf::from("host-sim-demo")).join("sweep");
-        let points = sweep::points(&DEFAULT_SCENARIOS.map(String::from), &DEFAULT_CONTROLLERS, &DEFAULT_SPEEDS, &[1.0]);
         println!("\nSpeed sweep ({} points; plots, CSV and summary.md in {})", points.len(), dir.display());
-        Some(crate::cmd_sweep::run_points(points, Shard::ALL, args.sdp, &dir)?)
+        for s in &runs.sweep.skipped {
+            eprintln!("skipped {s}");
+        }
+        let file = sweep::write_shard(&runs.sweep.rows, Shard::ALL, &dir)?;
+        println!("{} points -> {}", runs.sweep.rows.len(), file.display());
+        crate::cmd_sweep_merge::merge(&dir, &[file])?;
+        Some(runs.sweep.rows)
     };
     println!("\nfw-core f32 controller on the full elastic-joint plant, speed x{}", args.speed);
-    print!("{}", demo::table(&rows));
+    print!("{}", demo::table(&runs.rows));
     println!("\nSection 8 certificate per run (speed limit: the largest swept speed scale certified by that method)");
-    print!("{}", demo::certificate_table(&rows, sweep.as_deref()));
+    print!("{}", demo::certificate_table(&runs.rows, sweep.as_deref()));
     Ok(())
 }

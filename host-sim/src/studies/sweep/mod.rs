@@ -26,7 +26,8 @@ pub use outputs::{write_merged, write_shard};
 pub use plots::write_plots;
 pub use points::{DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS, DEFAULT_SPEEDS, Shard, ShardError, SweepPoint, points};
 pub use report::{summary_markdown, summary_md, tables_markdown};
-pub use run::{SweepResult, SweepRow, run};
+pub(crate) use run::{Outcome, collect, outcome_of};
+pub use run::{SweepResult, SweepRow, run, variant_of};
 
 #[cfg(test)]
 mod tests {

@@ -5,7 +5,7 @@ use super::error::SweepError;
 use super::fit::settling_rate_per_s;
 use super::points::SweepPoint;
 use crate::controllers::ControllerKind;
-use crate::scenario::{ScenarioError, Variant, run_variant_with};
+use crate::scenario::{RunOutput, ScenarioError, Variant, run_variant_with};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -78,51 +78,29 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
         .par_iter()
         .map(|p| {
             let start = std::time::Instant::now();
-            let what = format!("{} {} ×{} g×{}", p.scenario, p.controller.label(), p.speed_scale, p.gravity_scale);
-            let variant = Variant { speed_scale: p.speed_scale, gravity_scale: p.gravity_scale, sdp };
-            let run = match run_variant_with(&p.scenario, p.controller, &variant, |_| {}) {
-                Ok(run) => run,
-                Err(ScenarioError::ExactInverse(e)) => {
-                    progress();
-                    return Ok(Outcome::Skipped(format!("{what}: {e}")));
-                }
-                Err(e) => return Err(SweepError::Run { what, source: Box::new(e) }),
-            };
-            let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-            let best = run.certificate.as_ref().and_then(|c| c.best());
-            let sdp_outcome = run.certificate.as_ref().and_then(|c| c.sdp.as_ref());
-            let sdp_found = sdp_outcome.and_then(|o| o.certificate.as_ref().zip(o.check.as_ref()));
-            let row = SweepRow {
-                scenario: p.scenario.clone(),
-                arm: run.arm.clone(),
-                controller: p.controller,
-                speed_scale: p.speed_scale,
-                gravity_scale: p.gravity_scale,
-                max_link_error_rad: max(&run.summary.max_link_error_rad),
-                rms_link_error_rad: max(&run.summary.rms_link_error_rad),
-                final_link_error_rad: max(&run.summary.final_link_error_rad),
-                settling_rate_per_s: settling_rate_per_s(&run.trace),
-                measured_ultimate_link_error_rad: best.map(|b| b.check.measured_ultimate_link_error_rad),
-                saturated: run.summary.saturation_time_s.iter().any(|t| *t > 0.0),
-                paper_certified: run
-                    .certificate
-                    .as_ref()
-                    .map(|c| c.variants.iter().any(|v| v.variant.certificate.certified && v.check.hypotheses_hold)),
-                paper_coordinates: best.map(|b| b.variant.certificate.coordinates.clone()),
-                paper_bound_rad: best.map(|b| b.variant.certificate.ultimate_link_error_bound_rad),
-                paper_worst_condition: best
-                    .and_then(|b| b.variant.certificate.worst_condition().map(|w| w.name.to_string())),
-                paper_worst_decades: best.and_then(|b| b.variant.certificate.worst_condition().map(|w| w.decades())),
-                a_posteriori_bound_rad: best.map(|b| b.check.a_posteriori_link_error_bound_rad),
-                sdp_certified: sdp_outcome.map(|_| sdp_found.is_some_and(|(_, k)| k.hypotheses_hold)),
-                sdp_bound_rad: sdp_found.map(|(c, _)| c.ultimate_link_error_bound_rad),
-                sdp_sigma_per_s: sdp_found.map(|(c, _)| c.sigma_per_s),
-                elapsed_s: start.elapsed().as_secs_f64(),
+            let run = run_variant_with(&p.scenario, p.controller, &variant_of(p, sdp), |_| {});
+            let elapsed_s = start.elapsed().as_secs_f64();
+            let outcome = match run {
+                Ok(run) => outcome_of(p, Ok(&run), elapsed_s),
+                Err(e) => outcome_of(p, Err(e), elapsed_s),
             };
             progress();
-            Ok(Outcome::Row(Box::new(row)))
+            outcome
         })
         .collect();
+    collect(results)
+}
+
+/// The run a point stands for.
+pub fn variant_of(p: &SweepPoint, sdp: bool) -> Variant {
+    Variant { speed_scale: p.speed_scale, gravity_scale: p.gravity_scale, sdp }
+}
+
+/// Gather the points' outcomes (in the points' order) into a [`SweepResult`]; the first error
+/// wins.
+pub(crate) fn collect(
+    results: impl IntoIterator<Item = Result<Outcome, SweepError>>,
+) -> Result<SweepResult, SweepError> {
     let mut out = SweepResult::default();
     for r in results {
         match r? {
@@ -133,8 +111,57 @@ pub fn run(points: &[SweepPoint], sdp: bool, progress: impl Fn() + Sync) -> Resu
     Ok(out)
 }
 
+/// A point's outcome from its run ([`variant_of`] the point) that took `elapsed_s` with its
+/// certificates: its row, skipped (FF1 where it does not apply), or the run's error.
+pub(crate) fn outcome_of(
+    p: &SweepPoint,
+    run: Result<&RunOutput, ScenarioError>,
+    elapsed_s: f64,
+) -> Result<Outcome, SweepError> {
+    let what = format!("{} {} ×{} g×{}", p.scenario, p.controller.label(), p.speed_scale, p.gravity_scale);
+    match run {
+        Ok(run) => Ok(Outcome::Row(Box::new(row_of(p, run, elapsed_s)))),
+        Err(ScenarioError::ExactInverse(e)) => Ok(Outcome::Skipped(format!("{what}: {e}"))),
+        Err(e) => Err(SweepError::Run { what, source: Box::new(e) }),
+    }
+}
+
+/// A point's row from its run.
+fn row_of(p: &SweepPoint, run: &RunOutput, elapsed_s: f64) -> SweepRow {
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let best = run.certificate.as_ref().and_then(|c| c.best());
+    let sdp_outcome = run.certificate.as_ref().and_then(|c| c.sdp.as_ref());
+    let sdp_found = sdp_outcome.and_then(|o| o.certificate.as_ref().zip(o.check.as_ref()));
+    SweepRow {
+        scenario: p.scenario.clone(),
+        arm: run.arm.clone(),
+        controller: p.controller,
+        speed_scale: p.speed_scale,
+        gravity_scale: p.gravity_scale,
+        max_link_error_rad: max(&run.summary.max_link_error_rad),
+        rms_link_error_rad: max(&run.summary.rms_link_error_rad),
+        final_link_error_rad: max(&run.summary.final_link_error_rad),
+        settling_rate_per_s: settling_rate_per_s(&run.trace),
+        measured_ultimate_link_error_rad: best.map(|b| b.check.measured_ultimate_link_error_rad),
+        saturated: run.summary.saturation_time_s.iter().any(|t| *t > 0.0),
+        paper_certified: run
+            .certificate
+            .as_ref()
+            .map(|c| c.variants.iter().any(|v| v.variant.certificate.certified && v.check.hypotheses_hold)),
+        paper_coordinates: best.map(|b| b.variant.certificate.coordinates.clone()),
+        paper_bound_rad: best.map(|b| b.variant.certificate.ultimate_link_error_bound_rad),
+        paper_worst_condition: best.and_then(|b| b.variant.certificate.worst_condition().map(|w| w.name.to_string())),
+        paper_worst_decades: best.and_then(|b| b.variant.certificate.worst_condition().map(|w| w.decades())),
+        a_posteriori_bound_rad: best.map(|b| b.check.a_posteriori_link_error_bound_rad),
+        sdp_certified: sdp_outcome.map(|_| sdp_found.is_some_and(|(_, k)| k.hypotheses_hold)),
+        sdp_bound_rad: sdp_found.map(|(c, _)| c.ultimate_link_error_bound_rad),
+        sdp_sigma_per_s: sdp_found.map(|(c, _)| c.sigma_per_s),
+        elapsed_s,
+    }
+}
+
 /// A point's outcome: its row, or why it does not apply.
-enum Outcome {
+pub(crate) enum Outcome {
     Row(Box<SweepRow>),
     Skipped(String),
 }
