@@ -213,6 +213,19 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
     /// The variation `e` (module docs) at state `x` for the applied torque `u_nm`.
     pub fn perturbation(&self, x: &[f64], u_nm: &[f64; M], desired: &Desired) -> DVector<f64> {
         let n = 2 * M;
+        let coriolis = self.plant.dynamics().coriolis_christoffel(&x[..n], &x[n..2 * n]);
+        self.perturbation_with_coriolis(x, u_nm, desired, &DMatrix::from_fn(n, n, |r, c| coriolis[r][c]))
+    }
+
+    /// [`Self::perturbation`] given `C(θ, θ̇)` at `x` (Christoffel form) already computed.
+    pub fn perturbation_with_coriolis(
+        &self,
+        x: &[f64],
+        u_nm: &[f64; M],
+        desired: &Desired,
+        coriolis: &DMatrix<f64>,
+    ) -> DVector<f64> {
+        let n = 2 * M;
         let f = self.plant.forces(x);
         let q = DVector::from_fn(n, |i, _| x[i]);
         let qd = DVector::from_fn(n, |i, _| x[n + i]);
@@ -220,8 +233,6 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
         let dqd = &qd - &desired.velocity;
         let w = DVector::from_fn(M, |i, _| u_nm[i] + self.kp[i] * dq[M + i] + self.kv[i] * dqd[M + i]);
         let mass = DMatrix::from_fn(n, n, |r, c| f.mass_matrix[r][c]);
-        let coriolis = self.plant.dynamics().coriolis_christoffel(q.as_slice(), qd.as_slice());
-        let coriolis = DMatrix::from_fn(n, n, |r, c| coriolis[r][c]);
         let viscous = &self.d0 * &qd;
         let coulomb = DVector::from_fn(n, |i, _| f.friction[i] - viscous[i]);
         let rbar = DVector::from_fn(n, |i, _| f.gravity[i] + f.spring[i]) - &self.r * &q;

@@ -66,21 +66,43 @@ pub fn ticks<const M: usize>(system: &mut ErrorSystem<'_, M>, trace: &[TraceRow<
             system.plant().derivative(&x, &row.torque_nm, &mut x_rate);
             let desired = system.desired(&reference_of(row), &x, &x_rate);
             let (q, qd) = (&x[..n], &x[n..]);
-            let dynamics = system.plant().dynamics();
+            // ∂M/∂q once for Ṁ, C and e (each would evaluate it again, 2m dual CRBAs).
+            let dm = system.plant().dynamics().mass_matrix_derivatives(q);
+            let coriolis = to(coriolis_of(&dm, qd));
             Tick {
                 time_s: row.time_s,
                 angle_error: DVector::from_column_slice(q) - &desired.angle,
                 velocity_error: DVector::from_column_slice(qd) - &desired.velocity,
                 mass: mass_matrix(system.plant(), q),
-                mass_rate: to(dynamics.mass_matrix_rate(q, qd)),
-                coriolis: to(dynamics.coriolis_christoffel(q, qd)),
-                perturbation: system.perturbation(&x, &row.torque_nm, &desired),
+                mass_rate: to(mass_rate_of(&dm, qd)),
+                perturbation: system.perturbation_with_coriolis(&x, &row.torque_nm, &desired, &coriolis),
+                coriolis,
                 deflection_rad: (0..M).map(|i| gear[i] * x[i] - x[M + i]).collect(),
                 saturated: row.saturated != 0,
                 desired,
             }
         })
         .collect()
+}
+
+/// `Ṁ = Σ_i ∂M/∂q_i q̇_i` from `dm = ∂M/∂q`: `plant::dynamics::Dynamics::mass_matrix_rate`'s
+/// arithmetic, in its order (bit for bit, a test holds it).
+fn mass_rate_of(dm: &[Vec<Vec<f64>>], qd: &[f64]) -> Vec<Vec<f64>> {
+    let n = qd.len();
+    (0..n).map(|r| (0..n).map(|c| (0..n).map(|i| dm[i][r][c] * qd[i]).sum()).collect()).collect()
+}
+
+/// Christoffel `C(q, q̇)` from `dm = ∂M/∂q`: `Dynamics::coriolis_christoffel`'s arithmetic, in
+/// its order (bit for bit, a test holds it).
+fn coriolis_of(dm: &[Vec<Vec<f64>>], qd: &[f64]) -> Vec<Vec<f64>> {
+    let n = qd.len();
+    let mut c = vec![vec![0.0; n]; n];
+    for k in 0..n {
+        for j in 0..n {
+            c[k][j] = (0..n).map(|i| 0.5 * (dm[i][k][j] + dm[j][k][i] - dm[k][i][j]) * qd[i]).sum();
+        }
+    }
+    c
 }
 
 impl Tick {
@@ -92,5 +114,29 @@ impl Tick {
     /// `V_1` at this tick as a function of `c`.
     pub fn initial_v(&self, p: &DMatrix<f64>, dv: &DMatrix<f64>) -> InitialV {
         InitialV::new(p, dv, &self.state())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{coriolis_of, mass_rate_of};
+    use plant::arm::RotorMounting;
+    use plant::plant::Plant;
+    use plant::testing::planar2;
+
+    #[test]
+    fn mass_rate_and_coriolis_from_one_derivative_are_the_plants_bit_for_bit() {
+        let plant = Plant::<2>::new(&planar2(RotorMounting::PrecedingLink)).unwrap();
+        let d = plant.dynamics();
+        for (q, qd) in
+            [([0.3, -1.2, 30.0, -120.0], [0.7, -2.1, 70.0, 3.0]), ([2.9, 0.4, -1.0, 5.0], [-0.2, 1.5, 0.1, -9.0])]
+        {
+            let dm = d.mass_matrix_derivatives(&q);
+            let bits = |m: Vec<Vec<f64>>| m.into_iter().flatten().map(f64::to_bits).collect::<Vec<_>>();
+            assert_eq!(bits(mass_rate_of(&dm, &qd)), bits(d.mass_matrix_rate(&q, &qd)));
+            assert_eq!(bits(coriolis_of(&dm, &qd)), bits(d.coriolis_christoffel(&q, &qd)));
+            // Not trivially: the elbow moves, so C ≠ 0.
+            assert!(d.coriolis_christoffel(&q, &qd).iter().flatten().any(|v| v.abs() > 1e-3));
+        }
     }
 }

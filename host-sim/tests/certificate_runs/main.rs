@@ -6,6 +6,8 @@
 //!
 //! - [`paper`]: constants, the paper's certificate, the error system and the run check.
 //! - [`sdp`]: the SDP certificate.
+//! - [`grid_samples`]: the configuration suprema from cached grid samples, bit for bit.
 
+mod grid_samples;
 mod paper;
 mod sdp;
