@@ -17,7 +17,7 @@ use plant::load::load_named;
 use plant::plant::Plant;
 use std::sync::Arc;
 
-fn config<const M: usize>(name: &str, arm: &Arm) -> Config<M> {
+fn config_of<const M: usize>(name: &str, arm: &Arm) -> Config<M> {
     let mut s = Scenario::from_file(&scenario_path(name)).unwrap();
     s.controller.kind = ControllerKind::Ff7;
     let Experiment { config, .. } = s.build::<M>(arm).unwrap();
@@ -72,7 +72,7 @@ fn coordinate_systems(gear: &[f64; 2]) -> Vec<Coordinates> {
 fn suprema_from_grid_samples_equal_the_in_place_evaluation_bit_for_bit() {
     let arm = load_named("planar2").unwrap();
     let plant = Plant::<2>::new(&arm).unwrap();
-    let config = config::<2>("planar2", &arm);
+    let config = config_of::<2>("planar2", &arm);
     let system = ErrorSystem::new(&plant, &config).unwrap();
     let gear = *plant.model().gear_ratio();
     for points in [5, 16] {
@@ -92,7 +92,7 @@ fn suprema_from_grid_samples_equal_the_in_place_evaluation_bit_for_bit() {
 fn grid_samples_are_shared_by_equal_arms_only() {
     let arm = load_named("planar2").unwrap();
     let (a, b) = (Plant::<2>::new(&arm).unwrap(), Plant::<2>::new(&arm).unwrap());
-    let config = config::<2>("planar2", &arm);
+    let config = config_of::<2>("planar2", &arm);
     let (sa, sb) = (ErrorSystem::new(&a, &config).unwrap(), ErrorSystem::new(&b, &config).unwrap());
     // Two plants built from the same arm: one evaluation of the dynamics.
     assert!(Arc::ptr_eq(&GridSamples::of(&sa, 7), &GridSamples::of(&sb, 7)));
@@ -101,7 +101,7 @@ fn grid_samples_are_shared_by_equal_arms_only() {
     let mut heavy = arm.clone();
     heavy.gravity_m_per_s2 = heavy.gravity_m_per_s2.map(|g| 2.0 * g);
     let h = Plant::<2>::new(&heavy).unwrap();
-    let heavy_config = config::<2>("planar2", &heavy);
+    let heavy_config = config_of::<2>("planar2", &heavy);
     let sh = ErrorSystem::new(&h, &heavy_config).unwrap();
     assert!(!Arc::ptr_eq(&GridSamples::of(&sa, 7), &GridSamples::of(&sh, 7)));
     let c = Coordinates::motor_side(2);
