@@ -16,7 +16,11 @@ pub fn smooth_step_derivatives(tau: f64) -> [f64; 5] {
     if tau >= 1.0 {
         return [1.0, 0.0, 0.0, 0.0, 0.0];
     }
-    let t = tau;
+    septic(tau)
+}
+
+/// The septic polynomial and its first four derivatives at `t` (not held).
+fn septic(t: f64) -> [f64; 5] {
     let t2 = t * t;
     let t3 = t2 * t;
     [
@@ -27,6 +31,37 @@ pub fn smooth_step_derivatives(tau: f64) -> [f64; 5] {
         840.0 + t * (-10080.0 + t * (25200.0 - 16800.0 * t)),
     ]
 }
+
+/// Proven bounds `S_k ≥ sup_{τ ∈ [0,1]} |s⁽ᵏ⁾(τ)|` of the smooth step's derivatives, `k = 0..=4`
+/// (held outside `[0, 1]`, where the derivatives are zero, so these bound every `τ`).
+///
+/// Derived, not sampled: `s⁽⁵⁾ = 840(−12 + 60τ − 60τ²)` and `−12 ≤ −12 + 60τ − 60τ² ≤ 3` on
+/// `[0, 1]`, so `|s⁽⁵⁾| ≤ 10080`; then, from the top down, `S_k = max over a grid of step Δ of
+/// |s⁽ᵏ⁾| + S_{k+1} Δ/2` (every `τ` is within `Δ/2` of a grid point, and `s⁽ᵏ⁾` is
+/// `S_{k+1}`-Lipschitz). The grid maxima are attained values, so each `S_k` is within
+/// `S_{k+1} Δ/2` of the true supremum (e.g. `S_1 = 35/16 + 3e-6`).
+pub fn smooth_step_derivative_bounds() -> [f64; 5] {
+    const POINTS: usize = 20_000;
+    let delta = 1.0 / POINTS as f64;
+    let mut max = [0.0f64; 5];
+    for k in 0..=POINTS {
+        let d = septic(k as f64 * delta);
+        for (m, v) in max.iter_mut().zip(d) {
+            *m = m.max(v.abs());
+        }
+    }
+    let mut bounds = [0.0; 5];
+    let mut above = 10080.0;
+    for k in (0..5).rev() {
+        bounds[k] = max[k] + above * delta / 2.0;
+        above = bounds[k];
+    }
+    bounds
+}
+
+/// Proven bounds on the reference's time derivatives: `bounds[k-1][i] ≥ sup_t |θ_i⁽ᵏ⁾(t)|`,
+/// `k = 1, 2, 3`, over all `t` (the reference is held outside its duration).
+pub type RateBounds<const M: usize> = [[f64; M]; 3];
 
 /// A sequence of rest-to-rest moves through `waypoints_rad`, each taking `move_s` and followed by
 /// a hold of `hold_s`. `speed_scale` divides every time: the same path, faster or slower.
@@ -70,6 +105,23 @@ impl<const M: usize> PointToPoint<M> {
     /// The reference at time `t_s` (held at the ends outside `[0, duration]`).
     pub fn sample(&self, t_s: f64) -> Sample<M> {
         sample_of(&self.derivatives(t_s))
+    }
+
+    /// Proven `sup_t |θ_i⁽ᵏ⁾|`, `k = 1..=3`: a move from `a` to `b` of duration `T` has
+    /// `θ⁽ᵏ⁾ = (b − a) s⁽ᵏ⁾(τ)/Tᵏ`, so the bound is `max over moves |b_i − a_i| S_k / Tᵏ`.
+    pub fn rate_bounds(&self) -> RateBounds<M> {
+        let s = smooth_step_derivative_bounds();
+        let move_s = self.move_s / self.speed_scale;
+        let mut out = [[0.0f64; M]; 3];
+        for pair in self.waypoints_rad.windows(2) {
+            for (k, row) in out.iter_mut().enumerate() {
+                for i in 0..M {
+                    let v = (pair[1][i] - pair[0][i]).abs() * s[k + 1] / move_s.powi(k as i32 + 1);
+                    row[i] = row[i].max(v);
+                }
+            }
+        }
+        out
     }
 
     /// The reference and four derivatives at `t_s`.
@@ -155,6 +207,16 @@ pub struct Sinusoid<const M: usize> {
 }
 
 impl<const M: usize> Sinusoid<M> {
+    /// Proven `sup_t |θ_i⁽ᵏ⁾| = |A_i| ωᵢᵏ`, `k = 1..=3`.
+    pub fn rate_bounds(&self) -> RateBounds<M> {
+        core::array::from_fn(|k| {
+            core::array::from_fn(|i| {
+                let w = std::f64::consts::TAU * (self.frequency_hz[i] * self.speed_scale).abs();
+                self.amplitude_rad[i].abs() * w.powi(k as i32 + 1)
+            })
+        })
+    }
+
     /// The reference at `t_s`.
     pub fn sample(&self, t_s: f64) -> Sample<M> {
         sample_of(&self.derivatives(t_s))
@@ -202,6 +264,13 @@ impl<const M: usize> Trajectory<M> {
             Trajectory::Sinusoid(s) => s.derivatives(t_s),
         }
     }
+    /// Proven bounds on the time derivatives, see [`RateBounds`].
+    pub fn rate_bounds(&self) -> RateBounds<M> {
+        match self {
+            Trajectory::PointToPoint(p) => p.rate_bounds(),
+            Trajectory::Sinusoid(s) => s.rate_bounds(),
+        }
+    }
     /// Natural length, s.
     pub fn duration_s(&self) -> f64 {
         match self {
@@ -234,6 +303,47 @@ mod sinusoid_tests {
             ((p.velocity_rad_per_s[0] - m.velocity_rad_per_s[0]) / (2.0 * h) - c.acceleration_rad_per_s2[0]).abs()
                 < 1e-6
         );
+    }
+
+    #[test]
+    fn rate_bounds_hold_at_a_fine_grid_and_are_tight() {
+        let s = smooth_step_derivative_bounds();
+        // Closed forms: max s' = 140/64 and max |s'''| = 52.5, both at τ = 1/2; |s''''| = 840 at the ends.
+        assert!(s[1] >= 140.0 / 64.0 && s[1] < 140.0 / 64.0 + 1e-3, "{s:?}");
+        assert!(s[3] >= 52.5 && s[3] < 52.5 + 0.5, "{s:?}");
+        assert!(s[4] >= 840.0 && s[4] < 841.0, "{s:?}");
+        let p2p = Trajectory::PointToPoint(PointToPoint {
+            waypoints_rad: vec![[0.0, 0.3], [1.0, -0.4], [0.2, 0.1]],
+            move_s: 1.2,
+            hold_s: 0.3,
+            speed_scale: 1.7,
+        });
+        let sine = Trajectory::Sinusoid(Sinusoid {
+            center_rad: [0.1, 0.0],
+            amplitude_rad: [0.5, -0.2],
+            frequency_hz: [0.7, 1.3],
+            phase_rad: [0.3, -1.0],
+            speed_scale: 1.5,
+            duration_s: 3.0,
+        });
+        for traj in [p2p, sine] {
+            let b = traj.rate_bounds();
+            let mut seen = [[0.0f64; 2]; 3];
+            for k in 0..=40_000 {
+                let d = traj.derivatives(k as f64 * 1e-4);
+                for order in 0..3 {
+                    for i in 0..2 {
+                        assert!(d[order + 1][i].abs() <= b[order][i], "order {} joint {i}", order + 1);
+                        seen[order][i] = seen[order][i].max(d[order + 1][i].abs());
+                    }
+                }
+            }
+            for order in 0..3 {
+                for i in 0..2 {
+                    assert!(seen[order][i] > 0.99 * b[order][i], "loose: order {} {seen:?} {b:?}", order + 1);
+                }
+            }
+        }
     }
 
     #[test]
