@@ -18,7 +18,7 @@ use fw_core::{
 };
 use nalgebra::{DMatrix, DVector};
 use plant::plant::Plant;
-use plant::trajectory::{Sample, Trajectory};
+use plant::trajectory::{RateBounds, Sample, Trajectory};
 
 /// Which feedforward the controller runs, as the certificate needs to know it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -264,15 +264,65 @@ pub fn dense_r<const M: usize>(r: &RMatrix<M>) -> DMatrix<f64> {
     })
 }
 
-/// Desired-state samples along a trajectory every `step_s` (FF7 and the rigid baseline: a priori).
+/// Desired-state samples every `step_s`, and what bounds them between the samples.
+///
+/// With `reference_rates` (FF7 and the rigid baseline: the desired state is a function of the
+/// reference alone), the suprema over time that the certificates need are **proven**: a sample
+/// set every `step_s` covers every `t` of `[t_0, t_K + step_s]` within `step_s`, and each bounded
+/// quantity gets the Lipschitz margin `step_s · sup|d/dt|`, its rate bounded from these proven
+/// bounds on the link reference's derivatives (see `sdp::time_bounds`). Without them (FF8, whose
+/// `θ_md` reads the measured state) the samples are the run's ticks: an a-posteriori bound.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesiredSamples {
+    /// `θ_d, θ̇_d, θ̈_d` at `t_0 + k·step_s`.
+    pub samples: Vec<Desired>,
+    /// Spacing, s.
+    pub step_s: f64,
+    /// Proven `[sup|θ̇_ld,i|, sup|θ̈_ld,i|, sup|θ⃛_ld,i|]` per link joint `i` over all time.
+    pub reference_rates: Option<Vec<[f64; 3]>>,
+}
+
+impl DesiredSamples {
+    /// Samples whose in-between is not bounded (the run's own ticks: a posteriori).
+    pub fn sampled(samples: Vec<Desired>, step_s: f64) -> Self {
+        Self { samples, step_s, reference_rates: None }
+    }
+
+    /// Samples of a reference with proven derivative bounds `rates` (`[k-1][i] ≥ sup|θ_i⁽ᵏ⁾|`).
+    pub fn with_rates<const M: usize>(samples: Vec<Desired>, step_s: f64, rates: &RateBounds<M>) -> Self {
+        let per_joint = (0..M).map(|i| [rates[0][i], rates[1][i], rates[2][i]]).collect();
+        Self { samples, step_s, reference_rates: Some(per_joint) }
+    }
+
+    /// Whether the suprema between samples are proven (a priori).
+    pub fn proven(&self) -> bool {
+        self.reference_rates.is_some()
+    }
+}
+
+impl std::ops::Deref for DesiredSamples {
+    type Target = [Desired];
+    fn deref(&self) -> &[Desired] {
+        &self.samples
+    }
+}
+
+/// Desired-state samples along a trajectory every `step_s`, from `t = 0` to the trajectory's end
+/// (it is held afterwards), with the trajectory's proven derivative bounds (FF7 and the rigid
+/// baseline: a priori; FF8's would be those of a motionless plant, so it gets none).
 pub fn desired_along<const M: usize>(
     system: &mut ErrorSystem<'_, M>,
     trajectory: &Trajectory<M>,
     step_s: f64,
-) -> Vec<Desired> {
+) -> DesiredSamples {
     let steps = (trajectory.duration_s() / step_s).ceil() as usize;
     let x = vec![0.0; 4 * M];
-    (0..=steps).map(|k| system.desired(&trajectory.sample(k as f64 * step_s), &x, &x)).collect()
+    let samples = (0..=steps).map(|k| system.desired(&trajectory.sample(k as f64 * step_s), &x, &x)).collect();
+    if system.kind == FeedforwardKind::Ff8 {
+        DesiredSamples::sampled(samples, step_s)
+    } else {
+        DesiredSamples::with_rates(samples, step_s, &trajectory.rate_bounds())
+    }
 }
 
 /// `M(q)` as a matrix.

@@ -27,6 +27,7 @@ pub mod error_system;
 mod options;
 pub mod paper;
 pub mod report;
+pub mod sampled;
 pub mod sdp;
 #[doc(hidden)]
 pub mod testing;
@@ -34,7 +35,8 @@ pub mod ticks;
 
 pub use options::Options;
 
-use error_system::{Desired, ErrorSystem};
+use error_system::{Desired, DesiredSamples, ErrorSystem};
+pub use sampled::{LoopModel, LoopScalar};
 use paper::constants::Knowledge;
 use paper::lyapunov::InitialV;
 use paper::{Variant, paper_variants};
@@ -113,6 +115,7 @@ pub fn certify_run<const M: usize>(
     plant: &plant::plant::Plant<M>,
     config: &fw_core::Config<M>,
     trace: &[plant::closed_loop::TraceRow<M>],
+    loop_model: &LoopModel<M>,
     options: &Options,
 ) -> Result<RunCertificate, CertifyError> {
     let start = std::time::Instant::now();
@@ -123,7 +126,14 @@ pub fn certify_run<const M: usize>(
         error_system::FeedforwardKind::Ff8 => Knowledge::APosteriori,
         _ => Knowledge::APriori,
     };
-    let desired: Vec<Desired> = ticks.iter().map(|t| t.desired.clone()).collect();
+    let samples: Vec<Desired> = ticks.iter().map(|t| t.desired.clone()).collect();
+    let step_s = loop_model.sample_period_s * stride as f64;
+    // FF7 and the rigid baseline: θ_d is a function of the reference, whose derivative bounds are
+    // proven, so the suprema between the ticks are too (a priori). FF8 reads the measured state.
+    let desired = match (&loop_model.reference_rates, knowledge) {
+        (Some(rates), Knowledge::APriori) => DesiredSamples::with_rates(samples, step_s, rates),
+        _ => DesiredSamples::sampled(samples, step_s),
+    };
     let initial = ticks.first().map_or(InitialV::ZERO, |t| t.initial_v(&system.p, &system.dv));
     let variants = paper_variants(&system, &desired, knowledge, &initial, options);
     let mut checked = Vec::with_capacity(variants.len());
@@ -145,7 +155,12 @@ pub fn certify_run<const M: usize>(
             angle_error: t.angle_error.clone(),
             velocity_error: t.velocity_error.clone(),
         });
-        Some(match initial.map(|i| sdp::certify(&system, &desired, &i, &sdp::SdpOptions::default())) {
+        let certified = match (initial, loop_model.sampled_data()) {
+            (Some(i), Ok(sampled)) => Some(sdp::certify(&system, &desired, &sampled, &i, &sdp::SdpOptions::default())),
+            (Some(_), Err(noisy)) => Some(Err(sdp::SdpError::Unsupported(noisy.to_string()))),
+            (None, _) => None,
+        };
+        Some(match certified {
             Some(Ok(c)) => {
                 let check = sdp::check_sdp_run(&system, &c, &ticks).map_err(CertifyError::SdpEnvelope)?;
                 SdpOutcome { certificate: Some(c), check: Some(check), note: None }

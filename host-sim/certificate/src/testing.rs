@@ -31,6 +31,22 @@ pub fn short_run<const M: usize>(
     closed_loop::run(plant, &mut controller, trajectory, &timing, &closed_loop::Sensors::default(), |_| {}).unwrap().0
 }
 
+/// The loop [`short_run`] runs: the f64 controller at the configuration's period, noise-free,
+/// unquantized, undelayed sensors.
+pub fn short_run_loop<const M: usize>(
+    plant: &Plant<M>,
+    config: &Config<M>,
+    trajectory: &Trajectory<M>,
+) -> crate::LoopModel<M> {
+    crate::LoopModel::new(
+        plant,
+        &closed_loop::Sensors::default(),
+        config.sample_period_s,
+        crate::LoopScalar::F64,
+        trajectory,
+    )
+}
+
 /// The shipped arm `planar2` with the controller and trajectory of host-sim's
 /// `scenarios/planar2.toml` (feedforward `feedforward`, speed scale 1), as host-sim builds them.
 pub fn planar2_scenario(feedforward: FeedforwardKind) -> (Plant<2>, Config<2>, Trajectory<2>) {

@@ -52,9 +52,28 @@ pub(crate) fn certify<const M: usize>(
         options.scaling_search_rounds = 0;
     }
     options.sdp = section.sdp;
-    match certificate::certify_run(&experiment.plant, &experiment.config, trace, &options) {
+    let loop_model = loop_model(experiment);
+    match certificate::certify_run(&experiment.plant, &experiment.config, trace, &loop_model, &options) {
         Ok(c) => Ok((Some(c), None)),
         Err(e @ (CertifyError::Envelope(_) | CertifyError::SdpEnvelope(_))) => Err(ScenarioError::Certificate(e)),
         Err(e) => Ok((None, Some(e.to_string()))),
     }
+}
+
+/// The digital loop of `experiment` as the certificate models it (one source: the scenario).
+pub fn loop_model<const M: usize>(experiment: &Experiment<M>) -> certificate::LoopModel<M> {
+    use super::schema::ScalarName;
+    let scalar = match experiment.scalar {
+        ScalarName::F32 => certificate::LoopScalar::F32,
+        ScalarName::F64 => certificate::LoopScalar::F64,
+        ScalarName::I32F32 => certificate::LoopScalar::Fixed { lsb: 2f64.powi(-32) },
+        ScalarName::I16F16 => certificate::LoopScalar::Fixed { lsb: 2f64.powi(-16) },
+    };
+    certificate::LoopModel::new(
+        &experiment.plant,
+        &experiment.sensors,
+        experiment.timing.sample_period_s,
+        scalar,
+        &experiment.trajectory,
+    )
 }

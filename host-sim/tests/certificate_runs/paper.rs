@@ -362,7 +362,8 @@ fn ff8_trajectory_bounds_are_a_posteriori_and_certified_runs_stay_under_their_en
     let trace = short_run(&plant, &config, &trajectory, 1.5);
     let options =
         certificate::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: true };
-    let run = certificate::certify_run(&plant, &config, &trace, &options).unwrap();
+    let loop_model = certificate::testing::short_run_loop(&plant, &config, &trajectory);
+    let run = certificate::certify_run(&plant, &config, &trace, &loop_model, &options).unwrap();
     assert_eq!(run.knowledge, Knowledge::APosteriori);
     let certified: Vec<_> = run.variants.iter().filter(|v| v.variant.certificate.certified).collect();
     assert!(!certified.is_empty(), "spong1 FF8 (χ = 0) must be certified");

@@ -5,9 +5,10 @@
 //! `certificate::testing::planar2_scenario`, which a test here holds equal to the shipped scenario.)
 
 use certificate::coordinates::Coordinates;
-use certificate::error_system::{Desired, ErrorSystem, FeedforwardKind, desired_along, mass_matrix};
+use certificate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind, desired_along, mass_matrix};
+use certificate::sampled::SampledData;
 use certificate::sdp::*;
-use certificate::testing::{planar2_scenario, short_run};
+use certificate::testing::{planar2_scenario, short_run, short_run_loop};
 use certificate::ticks::{self, Tick};
 use fw_core::Config;
 use host_sim::controllers::ControllerKind;
@@ -102,7 +103,8 @@ fn test_options() -> SdpOptions {
 struct Checked<const M: usize> {
     cert: SdpCertificate,
     run: SdpRunCheck,
-    desired: Vec<Desired>,
+    desired: DesiredSamples,
+    sampled: SampledData,
     initial: SdpInitial,
     ticks: Vec<Tick>,
 }
@@ -112,13 +114,14 @@ fn certify_and_check<const M: usize>(name: &str, ff: ControllerKind, speed: f64,
     let trace = short_run(&plant, &config, &trajectory, duration_s);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     let ticks = ticks::ticks(&mut system, &trace, 1);
-    let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
-        ticks.iter().map(|t| t.desired.clone()).collect()
+    let desired = if system.kind == FeedforwardKind::Ff8 {
+        DesiredSamples::sampled(ticks.iter().map(|t| t.desired.clone()).collect(), config.sample_period_s)
     } else {
         desired_along(&mut system, &trajectory, 1e-4)
     };
     let initial = initial_of(&ticks[0]);
-    let cert = certify(&system, &desired, &initial, &test_options()).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
+    let sampled = short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap();
+    let cert = certify(&system, &desired, &sampled, &initial, &test_options()).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
     let run = check_sdp_run(&system, &cert, &ticks).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
     eprintln!(
         "{name} {ff:?}: σ = {:.3} 1/s, bound {:.3e} rad, measured {:.3e} rad, ratio {:.1}, V/envelope ≤ {:.3}, \
@@ -137,8 +140,8 @@ fn certify_and_check<const M: usize>(name: &str, ff: ControllerKind, speed: f64,
     assert!(run.min_envelope_margin >= -1e-9, "{run:?}");
     assert!(cert.ultimate_link_error_bound_rad >= run.measured_ultimate_link_error_rad);
     assert!(cert.hessian_min_eigenvalue > 0.0 && cert.kappa > 0.0 && cert.kinetic_weight > 0.0);
-    reverify(&system, &desired, &initial, &cert, &test_options()).unwrap();
-    Checked { cert, run, desired, initial, ticks }
+    reverify(&system, &desired, &sampled, &initial, &cert, &test_options()).unwrap();
+    Checked { cert, run, desired, sampled, initial, ticks }
 }
 
 #[test]
@@ -151,18 +154,18 @@ fn planar2_ff7_is_certified_at_speed_1_and_a_perturbed_candidate_fails_verificat
     // σ doubled, Π perturbed, a multiplier shrunk: each must fail the exact vertex check.
     let mut wrong = c.cert.clone();
     wrong.sigma_per_s *= 2.0;
-    let e = reverify(&system, &c.desired, &c.initial, &wrong, &options).unwrap_err();
+    let e = reverify(&system, &c.desired, &c.sampled, &c.initial, &wrong, &options).unwrap_err();
     assert!(matches!(e, SdpError::Verification(_)), "{e}");
     let mut wrong = c.cert.clone();
     wrong.pi[0][2] += 0.2 * (wrong.pi[0][2].abs() + 1.0);
-    assert!(reverify(&system, &c.desired, &c.initial, &wrong, &options).is_err());
+    assert!(reverify(&system, &c.desired, &c.sampled, &c.initial, &wrong, &options).is_err());
     let mut wrong = c.cert.clone();
     wrong.lambda[0] *= 0.5;
-    assert!(reverify(&system, &c.desired, &c.initial, &wrong, &options).is_err());
+    assert!(reverify(&system, &c.desired, &c.sampled, &c.initial, &wrong, &options).is_err());
     // A certificate that claims a smaller ultimate bound than its matrices give is rejected too.
     let mut wrong = c.cert.clone();
     wrong.ultimate_link_error_bound_rad *= 0.5;
-    assert!(reverify(&system, &c.desired, &c.initial, &wrong, &options).is_err());
+    assert!(reverify(&system, &c.desired, &c.sampled, &c.initial, &wrong, &options).is_err());
     let _ = (&c.run, &c.ticks);
 }
 
@@ -216,12 +219,12 @@ fn study() {
         let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         let ticks = ticks::ticks(&mut system, &trace, 1);
-        let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
-            ticks.iter().map(|t| t.desired.clone()).collect()
+        let desired = if system.kind == FeedforwardKind::Ff8 {
+            DesiredSamples::sampled(ticks.iter().map(|t| t.desired.clone()).collect(), config.sample_period_s)
         } else {
             desired_along(&mut system, &trajectory, 1e-4)
         };
-        match certify(&system, &desired, &initial_of(&ticks[0]), &SdpOptions::default()) {
+        match certify(&system, &desired, &short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap(), &initial_of(&ticks[0]), &SdpOptions::default()) {
             Ok(cert) => {
                 let run = check_sdp_run(&system, &cert, &ticks).unwrap();
                 println!(
@@ -261,7 +264,7 @@ fn speed_scan() {
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         let ticks = ticks::ticks(&mut system, &trace, 1);
         let desired = desired_along(&mut system, &trajectory, 1e-4);
-        match certify(&system, &desired, &initial_of(&ticks[0]), &SdpOptions::default()) {
+        match certify(&system, &desired, &short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap(), &initial_of(&ticks[0]), &SdpOptions::default()) {
             Ok(cert) => {
                 let run = check_sdp_run(&system, &cert, &ticks).unwrap();
                 println!(

@@ -72,6 +72,12 @@ pub struct SdpCertificate {
     pub method: String,
     /// What it assumes.
     pub assumptions: Vec<String>,
+    /// The sampled-data part of `disturbance_bound` (working coordinates, N·m).
+    pub sampled_disturbance_bound: Vec<f64>,
+    /// The motor-error hypotheses that part assumes (checked along the run).
+    pub motor_error_hypotheses: super::sampled_terms::MotorErrorHypotheses,
+    /// The loop it is for.
+    pub sampled_data: crate::sampled::SampledData,
     /// Seconds (fit, SDPs, verification).
     pub solve_time_s: f64,
     /// SDPs solved.

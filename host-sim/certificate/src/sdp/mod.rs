@@ -92,7 +92,9 @@ mod lmi;
 mod options;
 mod search;
 mod setup;
+mod sampled_terms;
 mod solve;
+mod time_bounds;
 mod verify;
 
 #[cfg(test)]
@@ -103,5 +105,6 @@ pub use check::{SdpEnvelopeViolated, SdpRunCheck, check_sdp_run};
 pub use error::SdpError;
 pub use features::{AffineDynamics, AffineMatrix, Feature, Parametrization, affine_dynamics};
 pub use options::SdpOptions;
+pub use sampled_terms::MotorErrorHypotheses;
 pub use search::certify;
 pub use verify::reverify;

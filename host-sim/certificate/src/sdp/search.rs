@@ -10,19 +10,21 @@ use super::options::SdpOptions;
 use super::setup::Setup;
 use super::solve::{Scaling, solve};
 use super::verify::{Verified, verify};
-use crate::error_system::{Desired, ErrorSystem, FeedforwardKind};
+use crate::sampled::SampledData;
+use crate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind};
 use nalgebra::DMatrix;
 
 /// Find, verify and return the SDP certificate for `system` along the desired-state samples
 /// `desired` (a priori for FF7 and the rigid baseline; FF8's are the run's) from `initial`.
 pub fn certify<const M: usize>(
     system: &ErrorSystem<'_, M>,
-    desired: &[Desired],
+    desired: &DesiredSamples,
+    sampled: &SampledData,
     initial: &SdpInitial,
     options: &SdpOptions,
 ) -> Result<SdpCertificate, SdpError> {
     let start = std::time::Instant::now();
-    let setup = Setup::new(system, desired, initial, options)?;
+    let setup = Setup::new(system, desired, sampled, initial, options)?;
     let n = setup.n;
     let scaling = Scaling::new(&setup.p, &setup.dynamics.mass.constant, &setup.w_bar);
     let factors: Vec<f64> = if setup.coupled.is_empty() { vec![f64::INFINITY] } else { options.region_factors.clone() };
@@ -117,7 +119,10 @@ pub fn certify<const M: usize>(
                 parameters.len(),
                 setup.labels.join(", "),
             ),
-            assumptions: assumptions(system.kind, options),
+            assumptions: assumptions(system.kind, desired.proven(), sampled, options),
+            sampled_disturbance_bound: setup.sampled_bound.iter().copied().collect(),
+            motor_error_hypotheses: setup.hypotheses.clone(),
+            sampled_data: sampled.clone(),
             solve_time_s: 0.0,
             sdp_solves: 0,
         });
@@ -129,20 +134,30 @@ pub fn certify<const M: usize>(
 }
 
 /// What an SDP certificate assumes (listed in it).
-fn assumptions(kind: FeedforwardKind, options: &SdpOptions) -> Vec<String> {
+fn assumptions(kind: FeedforwardKind, proven: bool, sampled: &SampledData, options: &SdpOptions) -> Vec<String> {
     vec![
-        "continuous-time loop: the 10 kHz sampling, quantization and f32 rounding are covered only as far as the \
-         disturbance margin covers them (the run check tests |w_i| ≤ w̄_i with the applied torque)"
-            .into(),
+        format!(
+            "{}; the hold, delay, quantization and rounding enter w̄'s motor rows as a derived bound that assumes \
+             |Δθ_m| ≤ E, |Δθ̇_m| ≤ Γ, |Δθ̈_m| ≤ A (stated; checked at every integrator substep of the run)",
+            sampled.describe()
+        ),
         "exact plant parameters (the controller's model is the plant's), static K_v, no torque saturation".into(),
         "linear springs with the controller's R their linear part (r̄ = gravity)".into(),
         "M, the Christoffel slices and ∇r̄ affine in the stated trigonometric features (fit checked at random \
          configurations); features treated as independent in [−1, 1]"
             .into(),
-        format!(
-            "desired-state suprema (θ̇_d box, w̄) over the time samples, widened by {:.0} % ({})",
-            100.0 * options.disturbance_margin,
-            if kind == FeedforwardKind::Ff8 { "FF8: the run's own ticks, an a-posteriori bound" } else { "a priori" }
-        ),
+        if proven {
+            format!(
+                "desired-state suprema (θ̇_d box, w̄) over all time, proven: the samples plus a Lipschitz margin from \
+                 the trajectory's derived derivative bounds (a priori; then widened by a further {:.0} % safety factor)",
+                100.0 * options.disturbance_margin
+            )
+        } else {
+            format!(
+                "desired-state suprema (θ̇_d box, w̄) over the time samples only, widened by {:.0} % ({})",
+                100.0 * options.disturbance_margin,
+                if kind == FeedforwardKind::Ff8 { "FF8: the run's own ticks, an a-posteriori bound" } else { "not proven between samples" }
+            )
+        },
     ]
 }

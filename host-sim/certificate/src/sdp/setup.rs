@@ -8,7 +8,10 @@ use super::error::SdpError;
 use super::features::{AffineDynamics, Feature, Parametrization, affine_dynamics};
 use super::options::SdpOptions;
 use crate::coordinates::Coordinates;
-use crate::error_system::{Desired, ErrorSystem, FeedforwardKind, dense_r, mass_matrix};
+use super::sampled_terms::{MotorErrorHypotheses, sampled_terms};
+use super::time_bounds::{desired_rates, disturbance_rate};
+use crate::sampled::SampledData;
+use crate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind, dense_r, mass_matrix};
 use nalgebra::{DMatrix, DVector};
 
 /// What every SDP of one certification shares (working coordinates).
@@ -24,8 +27,12 @@ pub(super) struct Setup {
     pub(super) labels: Vec<String>,
     /// `w̄` (widened by the disturbance margin).
     pub(super) w_bar: DVector<f64>,
-    /// `sup|θ̇_dj|`.
+    /// `sup|θ̇_dj|` (proven between the samples when the reference's rates are).
     pub(super) velocity_box: Vec<f64>,
+    /// The sampled-data part of `w̄` (included in it).
+    pub(super) sampled_bound: DVector<f64>,
+    /// What that part assumes of the motor error.
+    pub(super) hypotheses: MotorErrorHypotheses,
     /// Velocity coordinates `C` depends on: the region is needed on those.
     pub(super) coupled: Vec<usize>,
     /// `s_g`.
@@ -44,7 +51,8 @@ impl Setup {
     /// Check that the method applies to `system`, fit its dynamics and bound `w̄` over `desired`.
     pub(super) fn new<const M: usize>(
         system: &ErrorSystem<'_, M>,
-        desired: &[Desired],
+        desired: &DesiredSamples,
+        sampled: &SampledData,
         initial: &SdpInitial,
         options: &SdpOptions,
     ) -> Result<Self, SdpError> {
@@ -68,10 +76,22 @@ impl Setup {
         let parametrization = Parametrization::planar(M);
         let dynamics = affine_dynamics(system, &coordinates, &parametrization, options.fit_tolerance)?;
         let labels: Vec<String> = parametrization.features.iter().map(Feature::label).collect();
-        let w_bar = disturbance_bounds(system, &coordinates, &dynamics, desired) * (1.0 + options.disturbance_margin);
-        let velocity_box: Vec<f64> = (0..n)
-            .map(|j| desired.iter().map(|d| (d.velocity[j] * coordinates.scale[j]).abs()).fold(0.0, f64::max))
-            .collect();
+        let d0 = coordinates.form(&system.d0);
+        let (mut w_bar, mut velocity_box) = disturbance_bounds(system, &coordinates, &dynamics, desired);
+        // Between the samples: the Lipschitz margins of time_bounds.rs (proven), when the
+        // desired state is a function of the reference alone.
+        let rates = desired.reference_rates.as_ref().map(|r| desired_rates(system, &coordinates, &dynamics, r));
+        if let Some(rates) = &rates {
+            let rigid = system.kind == FeedforwardKind::Rigid;
+            w_bar += disturbance_rate(&dynamics, &d0, rigid, rates) * desired.step_s;
+            for (j, v) in velocity_box.iter_mut().enumerate() {
+                *v += rates.rates[1][j] * desired.step_s;
+            }
+        }
+        let (sampled_bound, hypotheses) =
+            sampled_terms(system, &coordinates, &dynamics, desired, desired.step_s, rates.as_ref(), sampled)
+                .map_err(SdpError::Unsupported)?;
+        let w_bar = (w_bar + coordinates.force(&system.coulomb_nm)) * (1.0 + options.disturbance_margin) + &sampled_bound;
         // Velocity coordinates C depends on: the region is needed on those.
         let coupled: Vec<usize> = (0..n)
             .filter(|&j| dynamics.christoffel[j].constant.amax() > 0.0 || !dynamics.christoffel[j].terms.is_empty())
@@ -92,6 +112,8 @@ impl Setup {
             labels,
             w_bar,
             velocity_box,
+            sampled_bound,
+            hypotheses,
             coupled,
             gradient_weight,
             p,
@@ -115,13 +137,15 @@ impl Setup {
     }
 }
 
-/// A priori `w̄_i` (working coordinates): sup over the desired samples and every configuration.
+/// `max_k F_i(t_k)` (working coordinates, without Coulomb friction): the sup over every
+/// configuration of `|w_i|` at each desired sample, and the largest `|θ̇_dj|` over the samples.
+/// [`Setup::new`] adds the margins that cover the time between the samples.
 fn disturbance_bounds<const M: usize>(
     system: &ErrorSystem<'_, M>,
     coordinates: &Coordinates,
     dynamics: &AffineDynamics,
-    desired: &[Desired],
-) -> DVector<f64> {
+    desired: &[crate::error_system::Desired],
+) -> (DVector<f64>, Vec<f64>) {
     let n = 2 * M;
     let d0 = coordinates.form(&system.d0);
     let mut bound = DVector::<f64>::zeros(n);
@@ -151,5 +175,8 @@ fn disturbance_bounds<const M: usize>(
             bound[i] = bound[i].max(s);
         }
     }
-    bound + coordinates.force(&system.coulomb_nm)
+    let velocity_box = (0..n)
+        .map(|j| desired.iter().map(|d| (d.velocity[j] * coordinates.scale[j]).abs()).fold(0.0, f64::max))
+        .collect();
+    (bound, velocity_box)
 }

@@ -9,7 +9,8 @@ use super::error::SdpError;
 use super::lmi::{Decision, Problem};
 use super::options::SdpOptions;
 use super::setup::Setup;
-use crate::error_system::{Desired, ErrorSystem};
+use crate::sampled::SampledData;
+use crate::error_system::{DesiredSamples, ErrorSystem};
 use nalgebra::{DMatrix, DVector};
 
 /// `λ_max(D A D)` with `D = diag(1/sqrt|A_ii|)` (a congruence: same inertia as `A`), and the
@@ -93,12 +94,13 @@ pub(super) fn verify(problem: &Problem, d: &Decision, sigma: f64) -> Result<Veri
 /// recomputed ultimate bound matches the certificate's.
 pub fn reverify<const M: usize>(
     system: &ErrorSystem<'_, M>,
-    desired: &[Desired],
+    desired: &DesiredSamples,
+    sampled: &SampledData,
     initial: &SdpInitial,
     certificate: &SdpCertificate,
     options: &SdpOptions,
 ) -> Result<(), SdpError> {
-    let setup = Setup::new(system, desired, initial, options)?;
+    let setup = Setup::new(system, desired, sampled, initial, options)?;
     let (problem, _) = Problem::new(&setup, &certificate.region_rad_per_s, options)?;
     let d = Decision {
         q: certificate.q_matrix(),

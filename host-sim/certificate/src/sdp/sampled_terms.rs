@@ -1,0 +1,114 @@
+//! The sampled-data disturbance of [`crate::sampled`] as a bound on the motor rows of `w̄`, and
+//! the hypotheses on the motor error it uses (checked at every integrator substep of a run).
+//!
+//! Motor side, joint `i` (`N` its gear ratio, `h` the period, `d` the delay):
+//! `δ̄_i = h sup|u̇_ff| + K_p q̄ + K_p((d+1)h Γ + d h V_1) + K_v((d+1)h A + d h V_2) + ρ̄`, with
+//! - `V_1 ≥ sup|θ̇_md|`, `V_2 ≥ sup|θ̈_md|`: the desired-state samples plus the proven margins of
+//!   `time_bounds.rs` (FF7, rigid); FF8: the run's ticks (a posteriori);
+//! - `sup|u̇_ff| ≤ sup|ġ|/N` for FF7 (`u_ff = −k(δ_d) = g/N`), `0` for the rigid baseline; FF8's
+//!   is not derived here (FF8 is a posteriori);
+//! - `Γ ≥ |Δθ̇_m|`, `A ≥ |Δθ̈_m|`, `E ≥ |Δθ_m|`: **hypotheses** fixed a priori from the reference
+//!   (`Γ = max(V_1, γ_0)`, `A = max(V_2, α_0)`, `E = max(sup|θ_md − θ_md(0)|, ε_0)`: the motor
+//!   error no larger than the motor's desired motion) and checked along the run at every
+//!   substep, like the region and no-saturation hypotheses;
+//! - `ρ̄` the controller's rounding: for a floating scalar of unit roundoff `u`, with
+//!   `γ_k = ku/(1 − ku)` and the stated count `k = 16` of roundings along any path of the torque
+//!   expression `u_ff − K_p(θ̂_m − (Nθ_ld − δ_d)) − K_v(θ̂̇_m − (Nθ̇_ld + δ̇_d))` (conversions in,
+//!   products, sums), the standard bound `γ_k Σ|terms|`, the terms bounded by
+//!   `|θ̂_m| ≤ X + E`, `|Nθ_ld| ≤ X + |δ_d|`, `|θ̂̇_m| ≤ V_1 + Γ`, plus the gravity evaluation
+//!   error `(s_e + γ_k) Σ_s|c_s|` (fw-core's `sin_cos_f32` absolute error `s_e = 2.5e-7` on its
+//!   accurate range; `Σ_s|c_s| = Σ_f|G_f|_ii`, the gravity coefficients, read off the affine
+//!   `∇g`) entering `u_ff` with `1/N`, `θ_md` with `K_p/(NK)`, and `θ̇_md` with
+//!   `K_v sup|θ̇_l|/(NK)`. A fixed-point scalar's rounding is not derived here: refused.
+
+use super::features::AffineDynamics;
+use super::time_bounds::DesiredRates;
+use crate::coordinates::Coordinates;
+use crate::error_system::{Desired, ErrorSystem, FeedforwardKind};
+use crate::sampled::{LoopScalar, SampledData};
+use nalgebra::DVector;
+
+/// Roundings along any path of the torque expression (module docs).
+pub const ROUNDINGS: f64 = 16.0;
+/// fw-core's `sin_cos_f32` absolute error on its accurate range (its test asserts it).
+pub const SIN_COS_F32_ABS_ERROR: f64 = 2.5e-7;
+/// Floors of the hypotheses `Γ` (rad/s), `A` (rad/s²), `E` (rad), motor side.
+pub const HYPOTHESIS_FLOORS: [f64; 3] = [0.05, 0.5, 0.01];
+
+/// The hypotheses on the motor error the sampled-data term uses (motor side, per joint).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MotorErrorHypotheses {
+    /// `E ≥ |Δθ_m,i|`, rad.
+    pub angle_rad: Vec<f64>,
+    /// `Γ ≥ |Δθ̇_m,i|`, rad/s.
+    pub velocity_rad_per_s: Vec<f64>,
+    /// `A ≥ |Δθ̈_m,i|`, rad/s².
+    pub acceleration_rad_per_s2: Vec<f64>,
+}
+
+/// `δ̄` (working coordinates, motor rows; link rows zero) and the hypotheses it uses.
+pub(super) fn sampled_terms<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    coordinates: &Coordinates,
+    dynamics: &AffineDynamics,
+    desired: &[Desired],
+    step_s: f64,
+    rates: Option<&DesiredRates>,
+    data: &SampledData,
+) -> Result<(DVector<f64>, MotorErrorHypotheses), String> {
+    if let LoopScalar::Fixed { .. } = data.scalar
+        && data.period_s > 0.0
+    {
+        return Err("the rounding of a fixed-point controller is not derived: no sampled-data certificate".into());
+    }
+    let n = 2 * M;
+    let gear = *system.plant().model().gear_ratio();
+    let sup = |f: &dyn Fn(&Desired) -> f64| desired.iter().map(f).fold(0.0, f64::max);
+    let start = desired.first().map_or(0.0, |d| d.angle[M]);
+    let mut out = DVector::zeros(n);
+    let mut hyp = MotorErrorHypotheses { angle_rad: vec![], velocity_rad_per_s: vec![], acceleration_rad_per_s2: vec![] };
+    let form = coordinates.form(&system.r);
+    for i in 0..M {
+        let m = M + i;
+        let (kp, kv, ni) = (system.kp[i], system.kv[i], gear[i]);
+        // Motor side = N × working coordinates for angles and their rates.
+        let margin = |k: usize| rates.map_or(0.0, |r| ni * r.rates[k][m] * step_s);
+        let v1 = sup(&|d| d.velocity[m].abs()) + margin(1);
+        let v2 = sup(&|d| d.acceleration[m].abs()) + rates.map_or(0.0, |r| ni * r.rates[2][m] * step_s);
+        let x = sup(&|d| d.angle[m].abs()) + margin(0);
+        let travel = sup(&|d| (d.angle[m] - start).abs()) + margin(0);
+        let [g0, a0, e0] = HYPOTHESIS_FLOORS;
+        let (gamma, accel, err) = (v1.max(g0), v2.max(a0), travel.max(e0));
+        let (h, delay) = (data.period_s, data.delay_samples as f64);
+        let ff_rate = match (system.kind, rates) {
+            (FeedforwardKind::Ff7, Some(r)) => r.gravity_rate[i] / ni,
+            _ => 0.0,
+        };
+        let hold = h * ff_rate
+            + kp * data.motor_half_count_rad[i]
+            + kp * ((delay + 1.0) * h * gamma + delay * h * v1)
+            + kv * ((delay + 1.0) * h * accel + delay * h * v2);
+        let u = data.unit_roundoff();
+        let rounding = if u == 0.0 || h == 0.0 {
+            0.0
+        } else {
+            let gk = ROUNDINGS * u / (1.0 - ROUNDINGS * u);
+            // Gravity coefficients Σ_s|c_s| of row i, the static deflection |δ_d| = |g|/(NK) ≤ that/(NK).
+            let coefficients: f64 = dynamics.rbar_gradient.terms.iter().map(|(_, a)| a[(i, i)].abs()).sum();
+            let nk = form[(i, i)] / ni; // N K (motor side) from N²K.
+            let deflection = coefficients / nk;
+            let link_speed = rates.map_or(v1 / ni, |r| r.rates[0][i]);
+            let rigid = system.kind == FeedforwardKind::Rigid;
+            let gravity_error = if rigid { 0.0 } else { (SIN_COS_F32_ABS_ERROR + gk) * coefficients };
+            let u_ff = if rigid { 0.0 } else { coefficients / ni };
+            gk * (u_ff + kp * (2.0 * x + err + 2.0 * deflection) + kv * (2.0 * v1 + gamma))
+                + gravity_error * (1.0 / ni + kp / nk + kv * link_speed / nk)
+        };
+        out[m] = hold + rounding;
+        hyp.angle_rad.push(err);
+        hyp.velocity_rad_per_s.push(gamma);
+        hyp.acceleration_rad_per_s2.push(accel);
+    }
+    // Motor-side torques to working coordinates.
+    Ok((coordinates.force(&out), hyp))
+}

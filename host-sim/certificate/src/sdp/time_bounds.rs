@@ -1,0 +1,116 @@
+//! Suprema over time **proven**, not sampled: bounds on the time derivatives of the desired
+//! state `θ_d(t)` (working coordinates) from the proven bounds on the link reference's
+//! derivatives ([`plant::trajectory::RateBounds`]) and the checked affine form of `∇r̄ = ∇g`,
+//! and from those the Lipschitz constants of `w̄`'s integrand and of `|θ̇_d|`.
+//!
+//! **Why it covers the time between samples.** A function `f` with `|ḟ| ≤ L` on `[t_0, t_K + h]`
+//! sampled every `h` at `t_0, …, t_K` satisfies `sup|f| ≤ max_k |f(t_k)| + L h` (every `t` is
+//! within `h` of a sample). `w̄_i` is the supremum of `F_i(t) = Σ_k |a_{k,i}(t)|` (the affine
+//! parts of `w` in the features, see `setup.rs`), and `F_i` is Lipschitz with
+//! `Σ_k sup|ȧ_{k,i}|`: a sum of absolute values of `C¹` functions.
+//!
+//! **The desired state's derivatives.** Link side `θ_ld` is the reference: `R_k = sup|θ_ld⁽ᵏ⁾|`,
+//! `k = 1, 2, 3`, proven by the trajectory. Motor side, in link-side coordinates `θ_md/N`:
+//! - rigid baseline: `θ_md/N = θ_ld`;
+//! - FF7 with linear springs (the SDP refuses others): (5.35) is
+//!   `θ_md/N = θ_ld + g(θ_ld)/(N²K)` per joint, so `d⁽ᵏ⁾(θ_md/N) = θ_ld⁽ᵏ⁾ + y⁽ᵏ⁻¹⁾/(N²K)` with
+//!   `y = ∇g(θ_ld) θ̇_ld = d g/dt`.
+//!
+//! With `∇g = G_0 + Σ_f φ_f(θ) G_f` (the checked fit, `φ_f = cos` or `sin` of a partial sum
+//! `ψ_f` of link angles, so `|φ_f| ≤ 1`, `|φ̇_f| ≤ |ψ̇_f|`, `|φ̈_f| ≤ |ψ̈_f| + ψ̇_f²`) and `|·|` taken
+//! entrywise, `Ĝ = |G_0| + Σ_f |G_f|`, `p_f⁽ᵏ⁾ = Σ_{i ∈ ψ_f} R_k,i ≥ |ψ_f⁽ᵏ⁾|`:
+//! - `|y| ≤ Ĝ R_1`,
+//! - `|ẏ| ≤ Σ_f p_f⁽¹⁾ |G_f| R_1 + Ĝ R_2`,
+//! - `|ÿ| ≤ Σ_f (p_f⁽²⁾ + (p_f⁽¹⁾)²) |G_f| R_1 + 2 Σ_f p_f⁽¹⁾ |G_f| R_2 + Ĝ R_3`,
+//!
+//! from `ẏ = Σ φ̇_f G_f θ̇ + ∇g θ̈` and `ÿ = Σ φ̈_f G_f θ̇ + 2 Σ φ̇_f G_f θ̈ + ∇g θ⃛`.
+
+use super::features::{AffineDynamics, Feature};
+use crate::coordinates::Coordinates;
+use crate::error_system::{ErrorSystem, FeedforwardKind};
+use nalgebra::{DMatrix, DVector};
+
+/// Proven bounds on the desired state's time derivatives (working coordinates, all `n`).
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct DesiredRates {
+    /// `sup|θ̇_d|`, `sup|θ̈_d|`, `sup|θ⃛_d|` per coordinate.
+    pub(super) rates: [DVector<f64>; 3],
+    /// `sup|d/dt g(θ_ld)|` (link rows; zero on motor rows), N·m/s.
+    pub(super) gravity_rate: DVector<f64>,
+}
+
+/// The bounds of the module docs for `system`'s feedforward from the link reference's proven
+/// `[sup|θ̇_ld|, sup|θ̈_ld|, sup|θ⃛_ld|]` per joint.
+pub(super) fn desired_rates<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    coordinates: &Coordinates,
+    dynamics: &AffineDynamics,
+    reference: &[[f64; 3]],
+) -> DesiredRates {
+    let n = 2 * M;
+    let link = |k: usize| DVector::from_fn(M, |i, _| reference[i][k]);
+    let (r1, r2, r3) = (link(0), link(1), link(2));
+    let block = |a: &DMatrix<f64>| a.view((0, 0), (M, M)).abs();
+    let grad = &dynamics.rbar_gradient;
+    let mut g_hat = block(&grad.constant);
+    for (_, a) in &grad.terms {
+        g_hat += block(a);
+    }
+    let partial = |f: &Feature, r: &DVector<f64>| {
+        let (Feature::Cos { first, last } | Feature::Sin { first, last }) = *f;
+        r.rows(first, last - first + 1).sum()
+    };
+    let features = &dynamics.parametrization.features;
+    let mut y = &g_hat * &r1;
+    let mut y1 = &g_hat * &r2;
+    let mut y2 = &g_hat * &r3;
+    for (f, a) in &grad.terms {
+        let (p1, p2) = (partial(&features[*f], &r1), partial(&features[*f], &r2));
+        let a = block(a);
+        y1 += &a * &r1 * p1;
+        y2 += &a * &r1 * (p2 + p1 * p1) + &a * &r2 * (2.0 * p1);
+    }
+    let form = coordinates.form(&system.r);
+    let motor_gain = |i: usize| match system.kind {
+        // θ_md/N = θ_ld + g/(N²K): N²K is the link diagonal of the springs' R in these coordinates.
+        FeedforwardKind::Ff7 => 1.0 / form[(i, i)],
+        _ => 0.0,
+    };
+    let both = |link: &DVector<f64>, extra: &DVector<f64>| {
+        DVector::from_fn(n, |i, _| if i < M { link[i] } else { link[i - M] + motor_gain(i - M) * extra[i - M] })
+    };
+    let rates = [both(&r1, &y), both(&r2, &y1), both(&r3, &y2)];
+    y.extend(std::iter::repeat_n(0.0, M));
+    DesiredRates { rates, gravity_rate: y }
+}
+
+/// `sup|Ḟ_i|` of `F_i = Σ_k |a_{k,i}|`, `a_0 = −A_0θ̈_d − Σ_j θ̇_dj C^(j)_0 θ̇_d − D_0θ̇_d [− r(θ_d)]`,
+/// `a_f = −A_f θ̈_d − Σ_j θ̇_dj C^(j)_f θ̇_d` (working coordinates; the bracket for the rigid
+/// baseline, whose `r̄(θ_d) + Rθ_d = r(θ_d) = [g(θ_ld); 0]`).
+pub(super) fn disturbance_rate(
+    dynamics: &AffineDynamics,
+    d0: &DMatrix<f64>,
+    rigid: bool,
+    bounds: &DesiredRates,
+) -> DVector<f64> {
+    let [r1, r2, r3] = &bounds.rates;
+    let n = r1.len();
+    let k = dynamics.parametrization.features.len();
+    let mut parts = vec![DVector::<f64>::zeros(n); k + 1];
+    parts[0] += dynamics.mass.constant.abs() * r3 + d0.abs() * r2;
+    for (f, a) in &dynamics.mass.terms {
+        parts[f + 1] += a.abs() * r3;
+    }
+    for (j, slice) in dynamics.christoffel.iter().enumerate() {
+        // d/dt (θ̇_j C θ̇) = θ̈_j C θ̇ + θ̇_j C θ̈.
+        let rate = |c: &DMatrix<f64>| c.abs() * r1 * r2[j] + c.abs() * r2 * r1[j];
+        parts[0] += rate(&slice.constant);
+        for (f, a) in &slice.terms {
+            parts[f + 1] += rate(a);
+        }
+    }
+    if rigid {
+        parts[0] += &bounds.gravity_rate;
+    }
+    parts.iter().fold(DVector::zeros(n), |acc, p| acc + p)
+}
