@@ -36,10 +36,10 @@ pub mod ticks;
 pub use options::Options;
 
 use error_system::{Desired, DesiredSamples, ErrorSystem};
-pub use sampled::{LoopModel, LoopScalar};
 use paper::constants::Knowledge;
 use paper::lyapunov::InitialV;
 use paper::{Variant, paper_variants};
+pub use sampled::{LoopModel, LoopScalar};
 
 /// A certificate variant with its check along the run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -118,6 +118,19 @@ pub fn certify_run<const M: usize>(
     loop_model: &LoopModel<M>,
     options: &Options,
 ) -> Result<RunCertificate, CertifyError> {
+    certify_run_substeps(plant, config, trace, &[], loop_model, options)
+}
+
+/// [`certify_run`] whose SDP check also runs at the integrator's substeps `substeps` (from
+/// [`plant::closed_loop::run_substeps`]), with the held torque: between the ticks.
+pub fn certify_run_substeps<const M: usize>(
+    plant: &plant::plant::Plant<M>,
+    config: &fw_core::Config<M>,
+    trace: &[plant::closed_loop::TraceRow<M>],
+    substeps: &[plant::closed_loop::TraceRow<M>],
+    loop_model: &LoopModel<M>,
+    options: &Options,
+) -> Result<RunCertificate, CertifyError> {
     let start = std::time::Instant::now();
     let mut system = ErrorSystem::new(plant, config).map_err(CertifyError::NotApplicable)?;
     let stride = if M <= 2 { 1 } else { 10 };
@@ -162,7 +175,14 @@ pub fn certify_run<const M: usize>(
         };
         Some(match certified {
             Some(Ok(c)) => {
-                let check = sdp::check_sdp_run(&system, &c, &ticks).map_err(CertifyError::SdpEnvelope)?;
+                let fine = if substeps.is_empty() {
+                    None
+                } else {
+                    let (rows, held) = ticks::merged_with_hold(trace, substeps);
+                    Some(ticks::with_hold(ticks::ticks(&mut system, &rows, 1), &held))
+                };
+                let rows = fine.as_deref().unwrap_or(&ticks);
+                let check = sdp::check_sdp_run(&system, &c, rows).map_err(CertifyError::SdpEnvelope)?;
                 SdpOutcome { certificate: Some(c), check: Some(check), note: None }
             }
             Some(Err(e)) => SdpOutcome { certificate: None, check: None, note: Some(e.to_string()) },

@@ -38,6 +38,14 @@ pub struct Tick {
     pub angle_error: DVector<f64>,
     /// `Δθ̇`.
     pub velocity_error: DVector<f64>,
+    /// `Δθ̈` under the applied torque.
+    pub acceleration_error: DVector<f64>,
+    /// The continuous-time control law `u_c(t)` at this state (f64, unclamped), N·m.
+    pub continuous_torque_nm: Vec<f64>,
+    /// The applied torque, N·m.
+    pub torque_nm: Vec<f64>,
+    /// How long the applied torque has been held, s (0 at a tick; see [`with_hold`]).
+    pub held_s: f64,
     /// `M(θ)`.
     pub mass: DMatrix<f64>,
     /// `Ṁ(θ, θ̇)`.
@@ -50,6 +58,38 @@ pub struct Tick {
     pub deflection_rad: Vec<f64>,
     /// Any joint saturated.
     pub saturated: bool,
+}
+
+/// Tick rows and substep rows ([`plant::closed_loop::run_substeps`]) in time order (a tick
+/// before the substep row that ends the previous period at the same instant, whose torque is
+/// the held one).
+pub fn merged<const M: usize>(trace: &[TraceRow<M>], substeps: &[TraceRow<M>]) -> Vec<TraceRow<M>> {
+    merged_with_hold(trace, substeps).0
+}
+
+/// [`merged`], and how long each row's torque has been held (for [`with_hold`]): `0` at the
+/// ticks, `t − t_k` at the substeps of period `k` (`substeps.len()/trace.len()` per period).
+pub fn merged_with_hold<const M: usize>(
+    trace: &[TraceRow<M>],
+    substeps: &[TraceRow<M>],
+) -> (Vec<TraceRow<M>>, Vec<f64>) {
+    let per = substeps.len() / trace.len().max(1);
+    let mut rows = Vec::with_capacity(trace.len() + substeps.len());
+    for (k, tick) in trace.iter().enumerate() {
+        rows.push((*tick, 0.0));
+        for s in substeps.iter().skip(k * per).take(per) {
+            rows.push((*s, s.time_s - tick.time_s));
+        }
+    }
+    rows.into_iter().unzip()
+}
+
+/// Set each tick's hold time (from [`merged_with_hold`]).
+pub fn with_hold(mut ticks: Vec<Tick>, held_s: &[f64]) -> Vec<Tick> {
+    for (t, h) in ticks.iter_mut().zip(held_s) {
+        t.held_s = *h;
+    }
+    ticks
 }
 
 /// The error-system data of every `stride`-th row of `trace`.
@@ -65,12 +105,17 @@ pub fn ticks<const M: usize>(system: &mut ErrorSystem<'_, M>, trace: &[TraceRow<
             let mut x_rate = vec![0.0; 4 * M];
             system.plant().derivative(&x, &row.torque_nm, &mut x_rate);
             let desired = system.desired(&reference_of(row), &x, &x_rate);
+            let continuous = system.dual_output(&reference_of(row), &x, &x_rate).torque_nm.map(|v| v.re).to_vec();
             let (q, qd) = (&x[..n], &x[n..]);
             let dynamics = system.plant().dynamics();
             Tick {
                 time_s: row.time_s,
                 angle_error: DVector::from_column_slice(q) - &desired.angle,
                 velocity_error: DVector::from_column_slice(qd) - &desired.velocity,
+                acceleration_error: DVector::from_column_slice(&x_rate[n..]) - &desired.acceleration,
+                continuous_torque_nm: continuous,
+                torque_nm: row.torque_nm.to_vec(),
+                held_s: 0.0,
                 mass: mass_matrix(system.plant(), q),
                 mass_rate: to(dynamics.mass_matrix_rate(q, qd)),
                 coriolis: to(dynamics.coriolis_christoffel(q, qd)),

@@ -208,8 +208,39 @@ pub fn run_observed<C: Stepper<M>, const M: usize>(
     trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
+    progress: impl FnMut(f64),
+    observe: impl FnMut(&Measurement<C::Scalar, M>, &Reference<C::Scalar, M>, &Output<C::Scalar, M>),
+) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
+    run_impl(plant, controller, trajectory, timing, sensors, progress, observe, None::<fn(TraceRow<M>)>)
+}
+
+/// [`run`], also returning the plant between the ticks: one row per RK4 substep end (so the
+/// last of each period is the state at the next tick, still under the held torque), with the
+/// torque held over that period, the reference at that time and the tick's saturation flags.
+/// The run itself is the same, bit for bit. (The adaptive integrator records no substeps.)
+pub fn run_substeps<C: Stepper<M>, const M: usize>(
+    plant: &Plant<M>,
+    controller: &mut C,
+    trajectory: &Trajectory<M>,
+    timing: &Timing,
+    sensors: &Sensors,
+) -> Result<(Vec<TraceRow<M>>, Summary, Vec<TraceRow<M>>), RunError<C::Error>> {
+    let mut substeps = Vec::new();
+    let (trace, summary) =
+        run_impl(plant, controller, trajectory, timing, sensors, |_| {}, |_, _, _| {}, Some(|row| substeps.push(row)))?;
+    Ok((trace, summary, substeps))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_impl<C: Stepper<M>, const M: usize>(
+    plant: &Plant<M>,
+    controller: &mut C,
+    trajectory: &Trajectory<M>,
+    timing: &Timing,
+    sensors: &Sensors,
     mut progress: impl FnMut(f64),
     mut observe: impl FnMut(&Measurement<C::Scalar, M>, &Reference<C::Scalar, M>, &Output<C::Scalar, M>),
+    mut substep: Option<impl FnMut(TraceRow<M>)>,
 ) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
     let period = timing.sample_period_s;
     let ticks = (timing.duration_s / period).round() as usize;
@@ -294,8 +325,23 @@ pub fn run_observed<C: Stepper<M>, const M: usize>(
         match timing.integrator {
             Integrator::Rk4 { substeps } => {
                 let h = period / substeps.max(1) as f64;
+                let tick_row = *trace.last().expect("pushed above");
                 for s in 0..substeps.max(1) {
                     rk4_step(&held, t + s as f64 * h, &mut x, h);
+                    let Some(substep) = substep.as_mut() else { continue };
+                    let ts = t + (s + 1) as f64 * h;
+                    let r = trajectory.sample(ts);
+                    substep(TraceRow {
+                        time_s: ts,
+                        link_angle_desired_rad: r.angle_rad,
+                        link_velocity_desired_rad_per_s: r.velocity_rad_per_s,
+                        link_acceleration_desired_rad_per_s2: r.acceleration_rad_per_s2,
+                        link_angle_rad: core::array::from_fn(|i| x[i]),
+                        link_velocity_rad_per_s: core::array::from_fn(|i| x[2 * M + i]),
+                        motor_velocity_rad_per_s: core::array::from_fn(|i| x[3 * M + i]),
+                        motor_angle_rad: core::array::from_fn(|i| x[M + i]),
+                        ..tick_row
+                    });
                 }
             }
             Integrator::Dopri54 { rtol, atol } => {

@@ -8,4 +8,5 @@
 //! - [`sdp`]: the SDP certificate.
 
 mod paper;
+mod sampled;
 mod sdp;

@@ -121,7 +121,8 @@ fn certify_and_check<const M: usize>(name: &str, ff: ControllerKind, speed: f64,
     };
     let initial = initial_of(&ticks[0]);
     let sampled = short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap();
-    let cert = certify(&system, &desired, &sampled, &initial, &test_options()).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
+    let cert = certify(&system, &desired, &sampled, &initial, &test_options())
+        .unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
     let run = check_sdp_run(&system, &cert, &ticks).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
     eprintln!(
         "{name} {ff:?}: σ = {:.3} 1/s, bound {:.3e} rad, measured {:.3e} rad, ratio {:.1}, V/envelope ≤ {:.3}, \
@@ -224,7 +225,13 @@ fn study() {
         } else {
             desired_along(&mut system, &trajectory, 1e-4)
         };
-        match certify(&system, &desired, &short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap(), &initial_of(&ticks[0]), &SdpOptions::default()) {
+        match certify(
+            &system,
+            &desired,
+            &short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap(),
+            &initial_of(&ticks[0]),
+            &SdpOptions::default(),
+        ) {
             Ok(cert) => {
                 let run = check_sdp_run(&system, &cert, &ticks).unwrap();
                 println!(
@@ -264,7 +271,13 @@ fn speed_scan() {
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         let ticks = ticks::ticks(&mut system, &trace, 1);
         let desired = desired_along(&mut system, &trajectory, 1e-4);
-        match certify(&system, &desired, &short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap(), &initial_of(&ticks[0]), &SdpOptions::default()) {
+        match certify(
+            &system,
+            &desired,
+            &short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap(),
+            &initial_of(&ticks[0]),
+            &SdpOptions::default(),
+        ) {
             Ok(cert) => {
                 let run = check_sdp_run(&system, &cert, &ticks).unwrap();
                 println!(

@@ -21,6 +21,16 @@ pub struct SdpRunCheck {
     pub velocity_box_violations: usize,
     /// Ticks with saturation.
     pub saturated_ticks: usize,
+    /// Rows where a motor-error hypothesis of the sampled-data term (`|Δθ_m| ≤ E`,
+    /// `|Δθ̇_m| ≤ Γ`, `|Δθ̈_m| ≤ A`) failed.
+    pub motor_hypothesis_violations: usize,
+    /// Rows where the applied torque left the sampled-data bound around the continuous law:
+    /// `|u − u_c(t)| > floor + (held + d h) · rate` (a loop slower or later than modelled).
+    pub hold_violations: usize,
+    /// Largest `|u − u_c|` over that bound.
+    pub worst_hold_ratio: f64,
+    /// Rows checked (ticks and, when given, integrator substeps).
+    pub rows_checked: usize,
     /// All hypotheses held at every tick.
     pub hypotheses_hold: bool,
     /// `min_t (envelope − V)/envelope`.
@@ -69,6 +79,10 @@ pub fn check_sdp_run<const M: usize>(
         region_violations: 0,
         velocity_box_violations: 0,
         saturated_ticks: 0,
+        motor_hypothesis_violations: 0,
+        hold_violations: 0,
+        worst_hold_ratio: 0.0,
+        rows_checked: ticks.len(),
         hypotheses_hold: true,
         min_envelope_margin: f64::INFINITY,
         max_envelope_ratio: 0.0,
@@ -104,6 +118,24 @@ pub fn check_sdp_run<const M: usize>(
                 && vd[j].abs() > certificate.desired_velocity_bound[j] * (1.0 + 1e-12)
         }));
         out.saturated_ticks += usize::from(tick.saturated);
+        let h = &certificate.motor_error_hypotheses;
+        out.motor_hypothesis_violations += usize::from((0..M).any(|i| {
+            tick.angle_error[M + i].abs() > h.angle_rad[i]
+                || tick.velocity_error[M + i].abs() > h.velocity_rad_per_s[i]
+                || tick.acceleration_error[M + i].abs() > h.acceleration_rad_per_s2[i]
+        }));
+        if certificate.sampled_data.period_s > 0.0 {
+            let ratio = (0..M)
+                .map(|i| {
+                    let allowed = h.hold_floor_nm[i] + (tick.held_s + h.delay_s) * h.hold_rate_nm_per_s[i];
+                    // Rounding of the comparison itself (the f64 law, N·m scale).
+                    let slack = 1e-12 * (1.0 + tick.torque_nm[i].abs());
+                    (tick.torque_nm[i] - tick.continuous_torque_nm[i]).abs() / (allowed + slack)
+                })
+                .fold(0.0, f64::max);
+            out.worst_hold_ratio = out.worst_hold_ratio.max(ratio);
+            out.hold_violations += usize::from(ratio > 1.0);
+        }
         let v = certificate.value(&tick.mass, &tick.angle_error, &tick.velocity_error);
         let link_error = tick.angle_error.rows(0, M).norm();
         if tick.time_s >= half {
@@ -114,7 +146,9 @@ pub fn check_sdp_run<const M: usize>(
     out.hypotheses_hold = out.disturbance_violations == 0
         && out.region_violations == 0
         && out.velocity_box_violations == 0
-        && out.saturated_ticks == 0;
+        && out.saturated_ticks == 0
+        && out.motor_hypothesis_violations == 0
+        && out.hold_violations == 0;
     for (t, v) in values {
         let envelope = certificate.envelope(t - t0);
         // Relative to the certificate's own scale (round-off in V, ~1e-31 at a zero error).

@@ -90,9 +90,9 @@ mod error;
 mod features;
 mod lmi;
 mod options;
+mod sampled_terms;
 mod search;
 mod setup;
-mod sampled_terms;
 mod solve;
 mod time_bounds;
 mod verify;
@@ -107,4 +107,5 @@ pub use features::{AffineDynamics, AffineMatrix, Feature, Parametrization, affin
 pub use options::SdpOptions;
 pub use sampled_terms::MotorErrorHypotheses;
 pub use search::certify;
+pub use setup::disturbance_and_velocity_bounds;
 pub use verify::reverify;

@@ -14,6 +14,11 @@ pub struct SdpOptions {
     pub min_region_rad_per_s: f64,
     /// Relative widening of each `w̄_i` (time sampling of the suprema, controller sampling).
     pub disturbance_margin: f64,
+    /// The sampled-data term's hypotheses on the motor error, as a fraction of the motor's desired
+    /// motion (`|Δθ̇_m| ≤ f sup|θ̇_md|`, …; checked at every substep of the run).
+    pub motor_error_fraction: f64,
+    /// The hypothesis `|Δθ̈_m| ≤ a sup|θ̈_md|` of the sampled-data term (checked likewise).
+    pub motor_acceleration_factor: f64,
     /// Relative margin `δ` the SDP is solved with (`σ(1+δ)`, `(1−δ)Λ`).
     pub solve_margin: f64,
     /// Largest fit residual, relative to the matrix's largest entry.
@@ -30,6 +35,8 @@ impl Default for SdpOptions {
             region_factors: vec![40.0, 12.0, 4.0, 1.5],
             min_region_rad_per_s: 0.05,
             disturbance_margin: 0.05,
+            motor_error_fraction: 0.05,
+            motor_acceleration_factor: 2.0,
             solve_margin: 1e-4,
             fit_tolerance: 1e-9,
             max_parameters: 10,

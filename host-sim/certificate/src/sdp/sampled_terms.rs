@@ -8,9 +8,12 @@
 //! - `sup|u̇_ff| ≤ sup|ġ|/N` for FF7 (`u_ff = −k(δ_d) = g/N`), `0` for the rigid baseline; FF8's
 //!   is not derived here (FF8 is a posteriori);
 //! - `Γ ≥ |Δθ̇_m|`, `A ≥ |Δθ̈_m|`, `E ≥ |Δθ_m|`: **hypotheses** fixed a priori from the reference
-//!   (`Γ = max(V_1, γ_0)`, `A = max(V_2, α_0)`, `E = max(sup|θ_md − θ_md(0)|, ε_0)`: the motor
-//!   error no larger than the motor's desired motion) and checked along the run at every
-//!   substep, like the region and no-saturation hypotheses;
+//!   (`Γ = max(f V_1, γ_0)`, `E = max(f sup|θ_md − θ_md(0)|, ε_0)` with
+//!   `f` = [`super::SdpOptions::motor_error_fraction`], and `A = max(a V_2, α_0)` with
+//!   `a` = [`super::SdpOptions::motor_acceleration_factor`]: the motor error a fraction of the
+//!   motor's desired motion, its acceleration that of the desired one; the rigid baseline's
+//!   rotor accelerates beyond `θ̈_md = Nθ̈_ld` to deflect the spring) and checked along the run at every substep, like the region and
+//!   no-saturation hypotheses — a hypothesis, not a derived bound;
 //! - `ρ̄` the controller's rounding: for a floating scalar of unit roundoff `u`, with
 //!   `γ_k = ku/(1 − ku)` and the stated count `k = 16` of roundings along any path of the torque
 //!   expression `u_ff − K_p(θ̂_m − (Nθ_ld − δ_d)) − K_v(θ̂̇_m − (Nθ̇_ld + δ̇_d))` (conversions in,
@@ -44,6 +47,13 @@ pub struct MotorErrorHypotheses {
     pub velocity_rad_per_s: Vec<f64>,
     /// `A ≥ |Δθ̈_m,i|`, rad/s².
     pub acceleration_rad_per_s2: Vec<f64>,
+    /// The held torque's drift rate `sup|u̇_ff| + K_pΓ + K_vA`, N·m/s (motor side): the run check
+    /// tests `|u − u_c(t)| ≤ floor + (held + d h) · rate` at every row, `u_c` the continuous law.
+    pub hold_rate_nm_per_s: Vec<f64>,
+    /// The rest of `δ̄`: quantization, the delay's reference skew, rounding, N·m (motor side).
+    pub hold_floor_nm: Vec<f64>,
+    /// `d h`, s.
+    pub delay_s: f64,
 }
 
 /// `δ̄` (working coordinates, motor rows; link rows zero) and the hypotheses it uses.
@@ -55,6 +65,7 @@ pub(super) fn sampled_terms<const M: usize>(
     step_s: f64,
     rates: Option<&DesiredRates>,
     data: &SampledData,
+    (fraction, acceleration_factor): (f64, f64),
 ) -> Result<(DVector<f64>, MotorErrorHypotheses), String> {
     if let LoopScalar::Fixed { .. } = data.scalar
         && data.period_s > 0.0
@@ -66,7 +77,14 @@ pub(super) fn sampled_terms<const M: usize>(
     let sup = |f: &dyn Fn(&Desired) -> f64| desired.iter().map(f).fold(0.0, f64::max);
     let start = desired.first().map_or(0.0, |d| d.angle[M]);
     let mut out = DVector::zeros(n);
-    let mut hyp = MotorErrorHypotheses { angle_rad: vec![], velocity_rad_per_s: vec![], acceleration_rad_per_s2: vec![] };
+    let mut hyp = MotorErrorHypotheses {
+        angle_rad: vec![],
+        velocity_rad_per_s: vec![],
+        acceleration_rad_per_s2: vec![],
+        hold_rate_nm_per_s: vec![],
+        hold_floor_nm: vec![],
+        delay_s: data.delay_samples as f64 * data.period_s,
+    };
     let form = coordinates.form(&system.r);
     for i in 0..M {
         let m = M + i;
@@ -78,16 +96,16 @@ pub(super) fn sampled_terms<const M: usize>(
         let x = sup(&|d| d.angle[m].abs()) + margin(0);
         let travel = sup(&|d| (d.angle[m] - start).abs()) + margin(0);
         let [g0, a0, e0] = HYPOTHESIS_FLOORS;
-        let (gamma, accel, err) = (v1.max(g0), v2.max(a0), travel.max(e0));
+        let (gamma, accel, err) =
+            ((fraction * v1).max(g0), (acceleration_factor * v2).max(a0), (fraction * travel).max(e0));
         let (h, delay) = (data.period_s, data.delay_samples as f64);
         let ff_rate = match (system.kind, rates) {
             (FeedforwardKind::Ff7, Some(r)) => r.gravity_rate[i] / ni,
             _ => 0.0,
         };
-        let hold = h * ff_rate
-            + kp * data.motor_half_count_rad[i]
-            + kp * ((delay + 1.0) * h * gamma + delay * h * v1)
-            + kv * ((delay + 1.0) * h * accel + delay * h * v2);
+        let rate = ff_rate + kp * gamma + kv * accel;
+        let skew = kp * data.motor_half_count_rad[i] + delay * h * (kp * v1 + kv * v2);
+        let hold = (delay + 1.0) * h * rate + skew;
         let u = data.unit_roundoff();
         let rounding = if u == 0.0 || h == 0.0 {
             0.0
@@ -105,6 +123,8 @@ pub(super) fn sampled_terms<const M: usize>(
                 + gravity_error * (1.0 / ni + kp / nk + kv * link_speed / nk)
         };
         out[m] = hold + rounding;
+        hyp.hold_rate_nm_per_s.push(rate);
+        hyp.hold_floor_nm.push(skew + rounding);
         hyp.angle_rad.push(err);
         hyp.velocity_rad_per_s.push(gamma);
         hyp.acceleration_rad_per_s2.push(accel);

@@ -10,8 +10,8 @@ use super::options::SdpOptions;
 use super::setup::Setup;
 use super::solve::{Scaling, solve};
 use super::verify::{Verified, verify};
-use crate::sampled::SampledData;
 use crate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind};
+use crate::sampled::SampledData;
 use nalgebra::DMatrix;
 
 /// Find, verify and return the SDP certificate for `system` along the desired-state samples
@@ -156,7 +156,11 @@ fn assumptions(kind: FeedforwardKind, proven: bool, sampled: &SampledData, optio
             format!(
                 "desired-state suprema (θ̇_d box, w̄) over the time samples only, widened by {:.0} % ({})",
                 100.0 * options.disturbance_margin,
-                if kind == FeedforwardKind::Ff8 { "FF8: the run's own ticks, an a-posteriori bound" } else { "not proven between samples" }
+                if kind == FeedforwardKind::Ff8 {
+                    "FF8: the run's own ticks, an a-posteriori bound"
+                } else {
+                    "not proven between samples"
+                }
             )
         },
     ]

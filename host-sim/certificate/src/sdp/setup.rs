@@ -7,11 +7,11 @@ use super::certificate::SdpInitial;
 use super::error::SdpError;
 use super::features::{AffineDynamics, Feature, Parametrization, affine_dynamics};
 use super::options::SdpOptions;
-use crate::coordinates::Coordinates;
 use super::sampled_terms::{MotorErrorHypotheses, sampled_terms};
 use super::time_bounds::{desired_rates, disturbance_rate};
-use crate::sampled::SampledData;
+use crate::coordinates::Coordinates;
 use crate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind, dense_r, mass_matrix};
+use crate::sampled::SampledData;
 use nalgebra::{DMatrix, DVector};
 
 /// What every SDP of one certification shares (working coordinates).
@@ -88,10 +88,19 @@ impl Setup {
                 *v += rates.rates[1][j] * desired.step_s;
             }
         }
-        let (sampled_bound, hypotheses) =
-            sampled_terms(system, &coordinates, &dynamics, desired, desired.step_s, rates.as_ref(), sampled)
-                .map_err(SdpError::Unsupported)?;
-        let w_bar = (w_bar + coordinates.force(&system.coulomb_nm)) * (1.0 + options.disturbance_margin) + &sampled_bound;
+        let (sampled_bound, hypotheses) = sampled_terms(
+            system,
+            &coordinates,
+            &dynamics,
+            desired,
+            desired.step_s,
+            rates.as_ref(),
+            sampled,
+            (options.motor_error_fraction, options.motor_acceleration_factor),
+        )
+        .map_err(SdpError::Unsupported)?;
+        let w_bar =
+            (w_bar + coordinates.force(&system.coulomb_nm)) * (1.0 + options.disturbance_margin) + &sampled_bound;
         // Velocity coordinates C depends on: the region is needed on those.
         let coupled: Vec<usize> = (0..n)
             .filter(|&j| dynamics.christoffel[j].constant.amax() > 0.0 || !dynamics.christoffel[j].terms.is_empty())
@@ -179,4 +188,17 @@ fn disturbance_bounds<const M: usize>(
         .map(|j| desired.iter().map(|d| (d.velocity[j] * coordinates.scale[j]).abs()).fold(0.0, f64::max))
         .collect();
     (bound, velocity_box)
+}
+
+/// `w̄` and the desired-velocity box (working coordinates) the SDP would use for `system` along
+/// `desired` and the loop `sampled`, without solving it.
+pub fn disturbance_and_velocity_bounds<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    desired: &DesiredSamples,
+    sampled: &SampledData,
+    options: &SdpOptions,
+) -> Result<(Vec<f64>, Vec<f64>), SdpError> {
+    let q = desired.first().map_or_else(|| DVector::zeros(2 * M), |d| d.angle.clone());
+    let setup = Setup::new(system, desired, sampled, &SdpInitial::zero(q), options)?;
+    Ok((setup.w_bar.iter().copied().collect(), setup.velocity_box))
 }

@@ -9,8 +9,8 @@ use super::error::SdpError;
 use super::lmi::{Decision, Problem};
 use super::options::SdpOptions;
 use super::setup::Setup;
-use crate::sampled::SampledData;
 use crate::error_system::{DesiredSamples, ErrorSystem};
+use crate::sampled::SampledData;
 use nalgebra::{DMatrix, DVector};
 
 /// `λ_max(D A D)` with `D = diag(1/sqrt|A_ii|)` (a congruence: same inertia as `A`), and the
