@@ -224,12 +224,15 @@ pub fn run_substeps<C: Stepper<M>, const M: usize>(
     trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
-) -> Result<(Vec<TraceRow<M>>, Summary, Vec<TraceRow<M>>), RunError<C::Error>> {
+) -> Result<SubstepRun<M>, RunError<C::Error>> {
     let mut substeps = Vec::new();
     let (trace, summary) =
         run_impl(plant, controller, trajectory, timing, sensors, |_| {}, |_, _, _| {}, Some(|row| substeps.push(row)))?;
     Ok((trace, summary, substeps))
 }
+
+/// A run's ticks, summary and substep rows ([`run_substeps`]).
+pub type SubstepRun<const M: usize> = (Vec<TraceRow<M>>, Summary, Vec<TraceRow<M>>);
 
 #[allow(clippy::too_many_arguments)]
 fn run_impl<C: Stepper<M>, const M: usize>(

@@ -27,7 +27,7 @@
 use super::features::AffineDynamics;
 use super::time_bounds::DesiredRates;
 use crate::coordinates::Coordinates;
-use crate::error_system::{Desired, ErrorSystem, FeedforwardKind};
+use crate::error_system::{Desired, DesiredSamples, ErrorSystem, FeedforwardKind};
 use crate::sampled::{LoopScalar, SampledData};
 use nalgebra::DVector;
 
@@ -61,8 +61,7 @@ pub(super) fn sampled_terms<const M: usize>(
     system: &ErrorSystem<'_, M>,
     coordinates: &Coordinates,
     dynamics: &AffineDynamics,
-    desired: &[Desired],
-    step_s: f64,
+    desired: &DesiredSamples,
     rates: Option<&DesiredRates>,
     data: &SampledData,
     (fraction, acceleration_factor): (f64, f64),
@@ -73,6 +72,7 @@ pub(super) fn sampled_terms<const M: usize>(
         return Err("the rounding of a fixed-point controller is not derived: no sampled-data certificate".into());
     }
     let n = 2 * M;
+    let step_s = desired.step_s;
     let gear = *system.plant().model().gear_ratio();
     let sup = |f: &dyn Fn(&Desired) -> f64| desired.iter().map(f).fold(0.0, f64::max);
     let start = desired.first().map_or(0.0, |d| d.angle[M]);

@@ -93,7 +93,6 @@ impl Setup {
             &coordinates,
             &dynamics,
             desired,
-            desired.step_s,
             rates.as_ref(),
             sampled,
             (options.motor_error_fraction, options.motor_acceleration_factor),
