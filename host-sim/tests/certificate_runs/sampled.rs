@@ -219,3 +219,38 @@ fn spong1_certified_envelope_holds_at_every_substep_and_a_late_torque_is_caught(
         certified_between_ticks_and_one_tick_late_is_caught::<1>("spong1", ff);
     }
 }
+
+/// The f32 controller's torque stays within the derived rounding (and hold) bound of the
+/// continuous law at every tick and substep.
+#[test]
+fn spong1_f32_controller_stays_within_the_derived_rounding_bound() {
+    use certificate::sdp::{SdpInitial, certify, check_sdp_run};
+    use certificate::ticks;
+    let (plant, config, trajectory) = scenario::<1>("spong1", ControllerKind::Ff7);
+    let mut system = ErrorSystem::new(&plant, &config).unwrap();
+    let mut controller = config.validate::<f32>().unwrap();
+    let (rows, held) = run_rows(&plant, &config, &trajectory, &mut controller, 0.5);
+    let rows = ticks::with_hold(ticks::ticks(&mut system, &rows, 1), &held);
+    let desired = desired_along(&mut system, &trajectory, 1e-4);
+    let sampled = certificate::LoopModel::new(
+        &plant,
+        &plant::closed_loop::Sensors::default(),
+        config.sample_period_s,
+        certificate::LoopScalar::F32,
+        &trajectory,
+    )
+    .sampled_data()
+    .unwrap();
+    let t0 = &rows[0];
+    let initial = SdpInitial {
+        configuration_rad: &t0.desired.angle + &t0.angle_error,
+        angle_error: t0.angle_error.clone(),
+        velocity_error: t0.velocity_error.clone(),
+    };
+    let options = SdpOptions { sigma_grid_per_s: vec![10.0, 30.0], golden_iterations: 1, ..SdpOptions::default() };
+    let cert = certify(&system, &desired, &sampled, &initial, &options).unwrap();
+    let check = check_sdp_run(&system, &cert, &rows).unwrap();
+    eprintln!("spong1 FF7 f32: worst hold ratio {:.3}, {check:?}", check.worst_hold_ratio);
+    assert_eq!(check.hold_violations, 0, "{check:?}");
+    assert!(check.hypotheses_hold, "{check:?}");
+}
