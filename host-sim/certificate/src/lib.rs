@@ -16,8 +16,10 @@
 //! - [`ticks`]: what both run checks need of each tick of a run, computed once.
 //! - [`report`]: the certificate table `host-sim demo` prints.
 //!
-//! What it assumes, stated in every report: the continuous-time loop (the firmware is sampled at
-//! the tick rate; the run check evaluates the hypotheses at the ticks only), exact plant
+//! What it assumes, stated in every report: the paper's certificate, the continuous-time loop
+//! (its run check evaluates the hypotheses at the ticks); the SDP certificate, the sampled loop
+//! of the run's [`LoopModel`] ([`sampled`]; checked at the substeps with
+//! [`certify_run_substeps`]); exact plant
 //! parameters (the controller's model is the plant's), configuration suprema from a sampled grid,
 //! static `K_v`, no torque saturation, spring deflections inside the range the spring bounds
 //! cover.

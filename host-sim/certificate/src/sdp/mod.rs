@@ -62,17 +62,20 @@
 //!
 //! **What it does not do.** Only planar arms (others are rejected by the fit, not attempted);
 //! the quasi-static deflection `K⁻¹e_nom(t)` is not subtracted (the whole `w` is a disturbance);
-//! static `K_v` only; the a-priori `w̄` is a time-sampled supremum.
+//! static `K_v` only; the sampled-data term's motor-error hypotheses are checked along the run,
+//! not derived from the invariant set.
 //!
-//! **Assumptions** (listed in every certificate): the continuous-time loop (the firmware is
-//! sampled; sampling, quantization and `f32` rounding are outside `w̄` unless the margin covers
-//! them — the run check tests `|w_i| ≤ w̄_i` with the `e` of the applied torque), exact plant
+//! **Assumptions** (listed in every certificate): the sampled loop of [`crate::LoopModel`] (the
+//! hold, delay, quantization and rounding bounded in `w̄`'s motor rows by `sampled_terms.rs`,
+//! under motor-error hypotheses the run check tests at every row), exact plant
 //! parameters, static `K_v`, no saturation, linear springs with the controller's `R` their linear
-//! part, the desired-state suprema taken over time samples (FF8: over the run's ticks, an
-//! a-posteriori bound), planar (affine-in-features) dynamics as checked by the fit.
+//! part, the desired-state suprema proven between samples (`time_bounds.rs`; FF8: over the
+//! run's ticks, an a-posteriori bound), planar (affine-in-features) dynamics as checked by the fit.
 //!
 //! **Files.**
 //! - `features.rs`: the trigonometric features and the checked affine fit of `M`, `C^(j)`, `∇r̄`.
+//! - `time_bounds.rs`: the desired state's derivative bounds and the Lipschitz margins of `w̄`.
+//! - `sampled_terms.rs`: the sampled-data part of `w̄` and its hypotheses.
 //! - `setup.rs`: what every SDP of one certification shares (applicability, the fit, `w̄`, the
 //!   velocity box, the matrices in working coordinates).
 //! - `lmi.rs`: the vertices of the parameter box, the decision, the dissipation matrix.
