@@ -14,23 +14,29 @@
 //!   certificates).
 //! - [`coordinates`]: constant diagonal changes of coordinates (motor side, link side, scaled).
 //! - [`ticks`]: what both run checks need of each tick of a run, computed once.
+//! - [`envelope`]: the named tolerance of the envelope comparison both run checks use.
 //! - [`report`]: the certificate table `host-sim demo` prints.
 //!
 //! What it assumes, stated in every report: the paper's certificate, the continuous-time loop
-//! (its run check evaluates the hypotheses at the ticks); the SDP certificate, the sampled loop
-//! of the run's [`LoopModel`] ([`sampled`]; checked at the substeps with
-//! [`certify_run_substeps`]); exact plant
-//! parameters (the controller's model is the plant's), configuration suprema from a sampled grid,
-//! static `K_v`, no torque saturation, spring deflections inside the range the spring bounds
-//! cover.
+//! (the firmware is sampled at the run's tick rate, the controller's `sample_period_s`, checked
+//! against the trace; its run check evaluates the hypotheses at the ticks); the SDP
+//! certificate, the sampled loop of the run's [`LoopModel`] ([`sampled`]; checked at the
+//! substeps with [`certify_run_substeps`]); exact plant parameters (the controller's model is the
+//! plant's: [`error_system::model_mismatch`] refuses otherwise), configuration suprema from a
+//! sampled grid (so the paper certificate's verdict is an estimate), static `K_v`, no torque
+//! saturation, spring deflections inside the range the spring bounds cover. FF8's certificates
+//! are a posteriori ([`paper::constants::Knowledge`], the one label every printer shows).
 
 pub mod coordinates;
+pub mod envelope;
 pub mod error_system;
 mod options;
 pub mod paper;
 pub mod report;
 pub mod sampled;
 pub mod sdp;
+#[cfg(test)]
+mod soundness_tests;
 #[doc(hidden)]
 pub mod testing;
 pub mod ticks;
@@ -57,8 +63,11 @@ pub struct CheckedVariant {
 pub struct RunCertificate {
     /// Feedforward.
     pub feedforward: error_system::FeedforwardKind,
-    /// A priori (FF7, rigid) or a posteriori (FF8) trajectory bounds.
+    /// A priori (FF7, rigid) or a posteriori (FF8) trajectory bounds: the one value every
+    /// printer labels the run's certificates with ([`Knowledge::label`]).
     pub knowledge: Knowledge,
+    /// The controller's sample period the run ticked at, s (checked against the trace).
+    pub sample_period_s: f64,
     /// One per coordinate system.
     pub variants: Vec<CheckedVariant>,
     /// The SDP certificate and its check, when requested.
@@ -135,12 +144,20 @@ pub fn certify_run_substeps<const M: usize>(
 ) -> Result<RunCertificate, CertifyError> {
     let start = std::time::Instant::now();
     let mut system = ErrorSystem::new(plant, config).map_err(CertifyError::NotApplicable)?;
+    if let (Some(first), Some(last)) = (trace.first(), trace.last())
+        && trace.len() > 1
+    {
+        let trace_s = (last.time_s - first.time_s) / (trace.len() - 1) as f64;
+        if (trace_s - system.sample_period_s).abs() > 1e-9 * system.sample_period_s {
+            return Err(CertifyError::NotApplicable(error_system::NotApplicable::SamplePeriodMismatch {
+                config_s: system.sample_period_s,
+                trace_s,
+            }));
+        }
+    }
     let stride = if M <= 2 { 1 } else { 10 };
     let ticks = ticks::ticks(&mut system, trace, stride);
-    let knowledge = match system.kind {
-        error_system::FeedforwardKind::Ff8 => Knowledge::APosteriori,
-        _ => Knowledge::APriori,
-    };
+    let knowledge = Knowledge::of(system.kind);
     let samples: Vec<Desired> = ticks.iter().map(|t| t.desired.clone()).collect();
     let step_s = loop_model.sample_period_s * stride as f64;
     // FF7 and the rigid baseline: θ_d is a function of the reference, whose derivative bounds are
@@ -196,6 +213,7 @@ pub fn certify_run_substeps<const M: usize>(
     Ok(RunCertificate {
         feedforward: system.kind,
         knowledge,
+        sample_period_s: system.sample_period_s,
         variants: checked,
         sdp,
         check_stride: stride,

@@ -78,6 +78,8 @@ pub struct SdpCertificate {
     pub motor_error_hypotheses: super::sampled_terms::MotorErrorHypotheses,
     /// The loop it is for.
     pub sampled_data: crate::sampled::SampledData,
+    /// A priori (FF7, rigid) or a posteriori (FF8: its `θ̇_d` box and `w̄` come from the run).
+    pub knowledge: crate::paper::constants::Knowledge,
     /// Seconds (fit, SDPs, verification).
     pub solve_time_s: f64,
     /// SDPs solved.

@@ -10,7 +10,8 @@ use super::options::SdpOptions;
 use super::setup::Setup;
 use super::solve::{Scaling, solve};
 use super::verify::{Verified, verify};
-use crate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind};
+use crate::error_system::{DesiredSamples, ErrorSystem};
+use crate::paper::constants::Knowledge;
 use crate::sampled::SampledData;
 use nalgebra::DMatrix;
 
@@ -119,7 +120,8 @@ pub fn certify<const M: usize>(
                 parameters.len(),
                 setup.labels.join(", "),
             ),
-            assumptions: assumptions(system.kind, desired.proven(), sampled, options),
+            knowledge: Knowledge::of(system.kind),
+            assumptions: assumptions(system, desired.proven(), sampled, options),
             sampled_disturbance_bound: setup.sampled_bound.iter().copied().collect(),
             motor_error_hypotheses: setup.hypotheses.clone(),
             sampled_data: sampled.clone(),
@@ -134,34 +136,48 @@ pub fn certify<const M: usize>(
 }
 
 /// What an SDP certificate assumes (listed in it).
-fn assumptions(kind: FeedforwardKind, proven: bool, sampled: &SampledData, options: &SdpOptions) -> Vec<String> {
+fn assumptions<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    proven: bool,
+    sampled: &SampledData,
+    options: &SdpOptions,
+) -> Vec<String> {
+    let knowledge = Knowledge::of(system.kind);
     vec![
         format!(
-            "{}; the hold, delay, quantization and rounding enter w̄'s motor rows as a derived bound that assumes \
-             |Δθ_m| ≤ E, |Δθ̇_m| ≤ Γ, |Δθ̈_m| ≤ A (stated; checked at every integrator substep of the run)",
-            sampled.describe()
+            "{} (the controller's sample_period_s is the run's, {}); the hold, delay, quantization and rounding enter \
+             w̄'s motor rows as a derived bound that assumes |Δθ_m| ≤ E, |Δθ̇_m| ≤ Γ, |Δθ̈_m| ≤ A (stated; checked at \
+             every integrator substep of the run)",
+            sampled.describe(),
+            crate::report::rate_label(system.sample_period_s)
         ),
-        "exact plant parameters (the controller's model is the plant's), static K_v, no torque saturation".into(),
-        "linear springs with the controller's R their linear part (r̄ = gravity)".into(),
+        "exact plant parameters (the controller's model is the plant's, checked field by field), static K_v, no \
+         torque saturation"
+            .into(),
+        "springs linear at every deflection (decided from the law) with the controller's R their linear part \
+         (r̄ = gravity)"
+            .into(),
         "M, the Christoffel slices and ∇r̄ affine in the stated trigonometric features (fit checked at random \
          configurations); features treated as independent in [−1, 1]"
             .into(),
         if proven {
             format!(
                 "desired-state suprema (θ̇_d box, w̄) over all time, proven: the samples plus a Lipschitz margin from \
-                 the trajectory's derived derivative bounds (a priori; then widened by a further {:.0} % safety factor)",
+                 the trajectory's derived derivative bounds ({}; then widened by a further {:.0} % safety factor)",
+                knowledge.label(),
                 100.0 * options.disturbance_margin
             )
         } else {
             format!(
-                "desired-state suprema (θ̇_d box, w̄) over the time samples only, widened by {:.0} % ({})",
+                "desired-state suprema (θ̇_d box, w̄) over the time samples only, widened by {:.0} % ({}{})",
                 100.0 * options.disturbance_margin,
-                if kind == FeedforwardKind::Ff8 {
-                    "FF8: the run's own ticks, an a-posteriori bound"
-                } else {
-                    "not proven between samples"
-                }
+                knowledge.label(),
+                if knowledge == Knowledge::APosteriori { ": FF8's are the run's own ticks" } else { "" }
             )
         },
+        format!(
+            "envelope crossings up to {:.0e} of the certificate's level counted as round-off",
+            crate::envelope::ENVELOPE_RELATIVE_TOLERANCE
+        ),
     ]
 }
