@@ -17,14 +17,15 @@
 //! - [`envelope`]: the named tolerance of the envelope comparison both run checks use.
 //! - [`report`]: the certificate table `host-sim demo` prints.
 //!
-//! What it assumes, stated in every report: the continuous-time loop (the firmware is sampled at
-//! the run's tick rate, the controller's `sample_period_s`, checked against the trace; the run
-//! check evaluates the hypotheses at the ticks only), exact plant parameters (the controller's
-//! model is the plant's: [`error_system::model_mismatch`] refuses otherwise), configuration
-//! suprema from a sampled grid (so the paper certificate's verdict is an estimate), static `K_v`,
-//! no torque saturation, spring deflections inside the range the spring bounds cover. FF8's
-//! certificates are a posteriori ([`paper::constants::Knowledge`], the one label every printer
-//! shows).
+//! What it assumes, stated in every report: the paper's certificate, the continuous-time loop
+//! (the firmware is sampled at the run's tick rate, the controller's `sample_period_s`, checked
+//! against the trace; its run check evaluates the hypotheses at the ticks); the SDP
+//! certificate, the sampled loop of the run's [`LoopModel`] ([`sampled`]; checked at the
+//! substeps with [`certify_run_substeps`]); exact plant parameters (the controller's model is the
+//! plant's: [`error_system::model_mismatch`] refuses otherwise), configuration suprema from a
+//! sampled grid (so the paper certificate's verdict is an estimate), static `K_v`, no torque
+//! saturation, spring deflections inside the range the spring bounds cover. FF8's certificates
+//! are a posteriori ([`paper::constants::Knowledge`], the one label every printer shows).
 
 pub mod coordinates;
 pub mod envelope;
@@ -32,6 +33,7 @@ pub mod error_system;
 mod options;
 pub mod paper;
 pub mod report;
+pub mod sampled;
 pub mod sdp;
 #[cfg(test)]
 mod soundness_tests;
@@ -41,10 +43,11 @@ pub mod ticks;
 
 pub use options::Options;
 
-use error_system::{Desired, ErrorSystem};
+use error_system::{Desired, DesiredSamples, ErrorSystem};
 use paper::constants::Knowledge;
 use paper::lyapunov::InitialV;
 use paper::{Variant, paper_variants};
+pub use sampled::{LoopModel, LoopScalar};
 
 /// A certificate variant with its check along the run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -123,6 +126,20 @@ pub fn certify_run<const M: usize>(
     plant: &plant::plant::Plant<M>,
     config: &fw_core::Config<M>,
     trace: &[plant::closed_loop::TraceRow<M>],
+    loop_model: &LoopModel<M>,
+    options: &Options,
+) -> Result<RunCertificate, CertifyError> {
+    certify_run_substeps(plant, config, trace, &[], loop_model, options)
+}
+
+/// [`certify_run`] whose SDP check also runs at the integrator's substeps `substeps` (from
+/// [`plant::closed_loop::run_substeps`]), with the held torque: between the ticks.
+pub fn certify_run_substeps<const M: usize>(
+    plant: &plant::plant::Plant<M>,
+    config: &fw_core::Config<M>,
+    trace: &[plant::closed_loop::TraceRow<M>],
+    substeps: &[plant::closed_loop::TraceRow<M>],
+    loop_model: &LoopModel<M>,
     options: &Options,
 ) -> Result<RunCertificate, CertifyError> {
     let start = std::time::Instant::now();
@@ -141,7 +158,14 @@ pub fn certify_run<const M: usize>(
     let stride = if M <= 2 { 1 } else { 10 };
     let ticks = ticks::ticks(&mut system, trace, stride);
     let knowledge = Knowledge::of(system.kind);
-    let desired: Vec<Desired> = ticks.iter().map(|t| t.desired.clone()).collect();
+    let samples: Vec<Desired> = ticks.iter().map(|t| t.desired.clone()).collect();
+    let step_s = loop_model.sample_period_s * stride as f64;
+    // FF7 and the rigid baseline: θ_d is a function of the reference, whose derivative bounds are
+    // proven, so the suprema between the ticks are too (a priori). FF8 reads the measured state.
+    let desired = match (&loop_model.reference_rates, knowledge) {
+        (Some(rates), Knowledge::APriori) => DesiredSamples::with_rates(samples, step_s, rates),
+        _ => DesiredSamples::sampled(samples, step_s),
+    };
     let initial = ticks.first().map_or(InitialV::ZERO, |t| t.initial_v(&system.p, &system.dv));
     let variants = paper_variants(&system, &desired, knowledge, &initial, options);
     let mut checked = Vec::with_capacity(variants.len());
@@ -163,9 +187,21 @@ pub fn certify_run<const M: usize>(
             angle_error: t.angle_error.clone(),
             velocity_error: t.velocity_error.clone(),
         });
-        Some(match initial.map(|i| sdp::certify(&system, &desired, &i, &sdp::SdpOptions::default())) {
+        let certified = match (initial, loop_model.sampled_data()) {
+            (Some(i), Ok(sampled)) => Some(sdp::certify(&system, &desired, &sampled, &i, &sdp::SdpOptions::default())),
+            (Some(_), Err(noisy)) => Some(Err(sdp::SdpError::Unsupported(noisy.to_string()))),
+            (None, _) => None,
+        };
+        Some(match certified {
             Some(Ok(c)) => {
-                let check = sdp::check_sdp_run(&system, &c, &ticks).map_err(CertifyError::SdpEnvelope)?;
+                let fine = if substeps.is_empty() {
+                    None
+                } else {
+                    let (rows, held) = ticks::merged_with_hold(trace, substeps);
+                    Some(ticks::with_hold(ticks::ticks(&mut system, &rows, 1), &held))
+                };
+                let rows = fine.as_deref().unwrap_or(&ticks);
+                let check = sdp::check_sdp_run(&system, &c, rows).map_err(CertifyError::SdpEnvelope)?;
                 SdpOutcome { certificate: Some(c), check: Some(check), note: None }
             }
             Some(Err(e)) => SdpOutcome { certificate: None, check: None, note: Some(e.to_string()) },

@@ -37,7 +37,8 @@ fn a_harmonic_drive_with_a_late_corner_is_not_taken_for_a_linear_spring() {
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     let desired = desired_along(&mut system, &trajectory, 1e-2);
     let initial = SdpInitial::zero(desired[0].angle.clone());
-    let err = certify(&system, &desired, &initial, &SdpOptions::default()).unwrap_err();
+    let err = certify(&system, &desired, &crate::sampled::SampledData::continuous(2), &initial, &SdpOptions::default())
+        .unwrap_err();
     match err {
         SdpError::NeedsDeflectionRange { joint, linear_range_rad } => {
             assert_eq!(joint, 1);
@@ -65,7 +66,11 @@ fn a_plant_whose_link_2_is_10_percent_heavier_than_the_model_is_refused() {
     assert_eq!(ErrorSystem::new(&heavy, &config).unwrap_err(), want);
     let trace = short_run(&heavy, &config, &trajectory, 0.05);
     let options = Options { points_per_joint: 8, search_points_per_joint: 4, scaling_search_rounds: 0, sdp: true };
-    assert_eq!(certify_run(&heavy, &config, &trace, &options).unwrap_err(), CertifyError::NotApplicable(want));
+    assert_eq!(
+        certify_run(&heavy, &config, &trace, &crate::testing::short_run_loop(&heavy, &config, &trajectory), &options)
+            .unwrap_err(),
+        CertifyError::NotApplicable(want)
+    );
     // Every other field of the model is compared too, and named.
     let refused = |edit: &dyn Fn(&mut plant::arm::Arm)| {
         let mut arm = plant::load::load_named("planar2").unwrap();
@@ -97,7 +102,9 @@ fn the_run_states_its_own_sample_rate_and_a_trace_at_another_rate_is_refused() {
     config.sample_period_s = 1e-3;
     let trace = short_run(&plant, &config, &trajectory, 0.05);
     let options = Options { points_per_joint: 8, search_points_per_joint: 4, scaling_search_rounds: 0, sdp: false };
-    let run = certify_run(&plant, &config, &trace, &options).unwrap();
+    let run =
+        certify_run(&plant, &config, &trace, &crate::testing::short_run_loop(&plant, &config, &trajectory), &options)
+            .unwrap();
     assert_eq!(run.sample_period_s, 1e-3);
     assert_eq!(run.knowledge, Knowledge::APosteriori);
     let text = crate::report::assumptions([&run]);
@@ -106,7 +113,9 @@ fn the_run_states_its_own_sample_rate_and_a_trace_at_another_rate_is_refused() {
     assert!(lines.lines().all(|l| l.contains(" a posteriori ")), "{lines}");
     // The same trace claimed for a 10 kHz controller.
     config.sample_period_s = 1e-4;
-    match certify_run(&plant, &config, &trace, &options).unwrap_err() {
+    match certify_run(&plant, &config, &trace, &crate::testing::short_run_loop(&plant, &config, &trajectory), &options)
+        .unwrap_err()
+    {
         CertifyError::NotApplicable(NotApplicable::SamplePeriodMismatch { config_s, trace_s }) => {
             assert_eq!(config_s, 1e-4);
             assert!((trace_s - 1e-3).abs() < 1e-12, "{trace_s}");

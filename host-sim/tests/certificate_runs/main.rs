@@ -10,4 +10,5 @@
 
 mod grid_samples;
 mod paper;
+mod sampled;
 mod sdp;

@@ -365,7 +365,8 @@ fn ff8_trajectory_bounds_are_a_posteriori_and_certified_runs_stay_under_their_en
     let trace = short_run(&plant, &config, &trajectory, 1.5);
     let options =
         certificate::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: true };
-    let run = certificate::certify_run(&plant, &config, &trace, &options).unwrap();
+    let loop_model = certificate::testing::short_run_loop(&plant, &config, &trajectory);
+    let run = certificate::certify_run(&plant, &config, &trace, &loop_model, &options).unwrap();
     assert_eq!(run.knowledge, Knowledge::APosteriori);
     let certified: Vec<_> = run.variants.iter().filter(|v| v.variant.certificate.certified).collect();
     assert!(!certified.is_empty(), "spong1 FF8 (χ = 0) must be certified");
@@ -439,7 +440,14 @@ fn printed_rows_say_a_priori_for_ff7_and_a_posteriori_for_ff8_and_certified_pape
     {
         let (config, trajectory) = scenario::<1>("spong1", ff, &arm);
         let trace = short_run(&plant, &config, &trajectory, 0.5);
-        let run = certificate::certify_run(&plant, &config, &trace, &options).unwrap();
+        let run = certificate::certify_run(
+            &plant,
+            &config,
+            &trace,
+            &certificate::testing::short_run_loop(&plant, &config, &trajectory),
+            &options,
+        )
+        .unwrap();
         let lines = certificate::report::lines("spong1", &run);
         assert_eq!(lines.lines().count(), run.variants.len());
         for line in lines.lines() {
@@ -465,13 +473,26 @@ fn a_plant_heavier_than_the_controllers_model_is_refused_and_the_exact_one_is_ce
     let options =
         certificate::Options { points_per_joint: 16, search_points_per_joint: 8, scaling_search_rounds: 1, sdp: false };
     let exact = Plant::<1>::new(&arm).unwrap();
-    let run = certificate::certify_run(&exact, &config, &short_run(&exact, &config, &trajectory, 0.5), &options);
+    let run = certificate::certify_run(
+        &exact,
+        &config,
+        &short_run(&exact, &config, &trajectory, 0.5),
+        &certificate::testing::short_run_loop(&exact, &config, &trajectory),
+        &options,
+    );
     assert!(run.unwrap().variants.iter().any(|v| v.variant.certificate.certified));
     let mut heavy_arm = arm.clone();
     heavy_arm.joints[0].link.mass_kg *= 1.1;
     let heavy = Plant::<1>::new(&heavy_arm).unwrap();
     let trace = short_run(&heavy, &config, &trajectory, 0.5);
-    let err = certificate::certify_run(&heavy, &config, &trace, &options).unwrap_err();
+    let err = certificate::certify_run(
+        &heavy,
+        &config,
+        &trace,
+        &certificate::testing::short_run_loop(&heavy, &config, &trajectory),
+        &options,
+    )
+    .unwrap_err();
     assert_eq!(
         err,
         certificate::CertifyError::NotApplicable(certificate::error_system::NotApplicable::ModelMismatch {

@@ -10,20 +10,22 @@ use super::options::SdpOptions;
 use super::setup::Setup;
 use super::solve::{Scaling, solve};
 use super::verify::{Verified, verify};
-use crate::error_system::{Desired, ErrorSystem};
+use crate::error_system::{DesiredSamples, ErrorSystem};
 use crate::paper::constants::Knowledge;
+use crate::sampled::SampledData;
 use nalgebra::DMatrix;
 
 /// Find, verify and return the SDP certificate for `system` along the desired-state samples
 /// `desired` (a priori for FF7 and the rigid baseline; FF8's are the run's) from `initial`.
 pub fn certify<const M: usize>(
     system: &ErrorSystem<'_, M>,
-    desired: &[Desired],
+    desired: &DesiredSamples,
+    sampled: &SampledData,
     initial: &SdpInitial,
     options: &SdpOptions,
 ) -> Result<SdpCertificate, SdpError> {
     let start = std::time::Instant::now();
-    let setup = Setup::new(system, desired, initial, options)?;
+    let setup = Setup::new(system, desired, sampled, initial, options)?;
     let n = setup.n;
     let scaling = Scaling::new(&setup.p, &setup.dynamics.mass.constant, &setup.w_bar);
     let factors: Vec<f64> = if setup.coupled.is_empty() { vec![f64::INFINITY] } else { options.region_factors.clone() };
@@ -119,7 +121,10 @@ pub fn certify<const M: usize>(
                 setup.labels.join(", "),
             ),
             knowledge: Knowledge::of(system.kind),
-            assumptions: assumptions(system, options),
+            assumptions: assumptions(system, desired.proven(), sampled, options),
+            sampled_disturbance_bound: setup.sampled_bound.iter().copied().collect(),
+            motor_error_hypotheses: setup.hypotheses.clone(),
+            sampled_data: sampled.clone(),
             solve_time_s: 0.0,
             sdp_solves: 0,
         });
@@ -131,12 +136,19 @@ pub fn certify<const M: usize>(
 }
 
 /// What an SDP certificate assumes (listed in it).
-fn assumptions<const M: usize>(system: &ErrorSystem<'_, M>, options: &SdpOptions) -> Vec<String> {
+fn assumptions<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    proven: bool,
+    sampled: &SampledData,
+    options: &SdpOptions,
+) -> Vec<String> {
     let knowledge = Knowledge::of(system.kind);
     vec![
         format!(
-            "continuous-time loop: the {} sampling, quantization and f32 rounding are covered only as far as the \
-             disturbance margin covers them (the run check tests |w_i| ≤ w̄_i with the applied torque)",
+            "{} (the controller's sample_period_s is the run's, {}); the hold, delay, quantization and rounding enter \
+             w̄'s motor rows as a derived bound that assumes |Δθ_m| ≤ E, |Δθ̇_m| ≤ Γ, |Δθ̈_m| ≤ A (stated; checked at \
+             every integrator substep of the run)",
+            sampled.describe(),
             crate::report::rate_label(system.sample_period_s)
         ),
         "exact plant parameters (the controller's model is the plant's, checked field by field), static K_v, no \
@@ -148,12 +160,21 @@ fn assumptions<const M: usize>(system: &ErrorSystem<'_, M>, options: &SdpOptions
         "M, the Christoffel slices and ∇r̄ affine in the stated trigonometric features (fit checked at random \
          configurations); features treated as independent in [−1, 1]"
             .into(),
-        format!(
-            "desired-state suprema (θ̇_d box, w̄) over the time samples, widened by {:.0} % ({}{})",
-            100.0 * options.disturbance_margin,
-            knowledge.label(),
-            if knowledge == Knowledge::APosteriori { ": FF8's are the run's own ticks" } else { "" }
-        ),
+        if proven {
+            format!(
+                "desired-state suprema (θ̇_d box, w̄) over all time, proven: the samples plus a Lipschitz margin from \
+                 the trajectory's derived derivative bounds ({}; then widened by a further {:.0} % safety factor)",
+                knowledge.label(),
+                100.0 * options.disturbance_margin
+            )
+        } else {
+            format!(
+                "desired-state suprema (θ̇_d box, w̄) over the time samples only, widened by {:.0} % ({}{})",
+                100.0 * options.disturbance_margin,
+                knowledge.label(),
+                if knowledge == Knowledge::APosteriori { ": FF8's are the run's own ticks" } else { "" }
+            )
+        },
         format!(
             "envelope crossings up to {:.0e} of the certificate's level counted as round-off",
             crate::envelope::ENVELOPE_RELATIVE_TOLERANCE
