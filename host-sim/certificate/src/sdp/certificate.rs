@@ -78,6 +78,22 @@ pub struct SdpCertificate {
     pub solve_time_s: f64,
     /// SDPs solved.
     pub sdp_solves: usize,
+    /// Where the time went (wall-clock seconds summed over candidates).
+    pub profile: SdpProfile,
+}
+
+/// Wall-clock seconds of one certification by phase (summed over candidates; with parallel
+/// candidates the sums can exceed the elapsed time).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SdpProfile {
+    /// Setup: applicability, the fit, `w̄`, the velocity box.
+    pub setup_s: f64,
+    /// Vertex problems and the solver's data (`A`, `b`, cones).
+    pub assembly_s: f64,
+    /// Clarabel.
+    pub clarabel_s: f64,
+    /// The exact re-verification of every candidate.
+    pub verify_s: f64,
 }
 
 impl SdpCertificate {

@@ -98,7 +98,7 @@ mod verify;
 #[cfg(test)]
 mod tests;
 
-pub use certificate::{SdpCertificate, SdpInitial};
+pub use certificate::{SdpCertificate, SdpInitial, SdpProfile};
 pub use check::{SdpEnvelopeViolated, SdpRunCheck, check_sdp_run};
 pub use error::SdpError;
 pub use features::{AffineDynamics, AffineMatrix, Feature, Parametrization, affine_dynamics};

@@ -3,7 +3,7 @@
 //! `log σ` around the best grid point; every candidate is verified exactly, and the smallest
 //! verified ultimate bound `sqrt(2V_∞/κ)` on `‖Δθ_l‖` wins.
 
-use super::certificate::{SdpCertificate, SdpInitial};
+use super::certificate::{SdpCertificate, SdpInitial, SdpProfile};
 use super::error::SdpError;
 use super::lmi::{Decision, Problem};
 use super::options::SdpOptions;
@@ -24,6 +24,7 @@ pub fn certify<const M: usize>(
 ) -> Result<SdpCertificate, SdpError> {
     let start = std::time::Instant::now();
     let setup = Setup::new(system, desired, initial, options)?;
+    let mut profile = SdpProfile { setup_s: start.elapsed().as_secs_f64(), ..SdpProfile::default() };
     let n = setup.n;
     let scaling = Scaling::new(&setup.p, &setup.dynamics.mass.constant, &setup.w_bar);
     let factors: Vec<f64> = if setup.coupled.is_empty() { vec![f64::INFINITY] } else { options.region_factors.clone() };
@@ -32,18 +33,23 @@ pub fn certify<const M: usize>(
     let mut solves = 0usize;
     for &factor in &factors {
         let region = setup.region(factor, options);
+        let t = std::time::Instant::now();
         let (problem, parameters) = Problem::new(&setup, &region, options)?;
+        profile.assembly_s += t.elapsed().as_secs_f64();
         // Bound for one σ: verified or an explanation.
         let mut attempt = |sigma: f64| -> Option<(f64, Decision, Verified)> {
             solves += 1;
-            let d = match solve(&problem, &scaling, sigma, options.solve_margin) {
+            let d = match solve(&problem, &scaling, sigma, options.solve_margin, &mut profile) {
                 Ok(d) => d,
                 Err(e) => {
                     last_failure = e;
                     return None;
                 }
             };
-            match verify(&problem, &d, sigma) {
+            let t = std::time::Instant::now();
+            let verified = verify(&problem, &d, sigma);
+            profile.verify_s += t.elapsed().as_secs_f64();
+            match verified {
                 Ok(v) => Some(((2.0 * v.ultimate_v / v.kappa).sqrt(), d, v)),
                 Err(e) => {
                     last_failure = format!("σ = {sigma:.4} 1/s: {e}");
@@ -122,11 +128,13 @@ pub fn certify<const M: usize>(
             assumptions: assumptions(system, options),
             solve_time_s: 0.0,
             sdp_solves: 0,
+            profile: SdpProfile::default(),
         });
     }
     let mut cert = best.ok_or(SdpError::Infeasible { last: last_failure })?;
     cert.solve_time_s = start.elapsed().as_secs_f64();
     cert.sdp_solves = solves;
+    cert.profile = profile;
     Ok(cert)
 }
 

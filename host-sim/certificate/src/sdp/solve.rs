@@ -2,6 +2,7 @@
 //! constraint as a PSD or nonnegative cone in `svec` form, the objective `V_∞`. The result is a
 //! candidate only: [`super::verify`] decides.
 
+use super::certificate::SdpProfile;
 use super::lmi::{Decision, Problem};
 use super::verify::max_multiple;
 use clarabel::algebra::CscMatrix;
@@ -90,7 +91,15 @@ enum Constraint<'a> {
 }
 
 /// Solve the SDP at `σ` in the units of `scaling`; returns the candidate (unverified).
-pub(super) fn solve(problem: &Problem, scaling: &Scaling, sigma: f64, margin: f64) -> Result<Decision, String> {
+/// Time spent is added to `profile` (assembly, Clarabel).
+pub(super) fn solve(
+    problem: &Problem,
+    scaling: &Scaling,
+    sigma: f64,
+    margin: f64,
+    profile: &mut SdpProfile,
+) -> Result<Decision, String> {
+    let start = std::time::Instant::now();
     let nv = variables(problem.n);
     let mut constraints: Vec<Constraint<'_>> = Vec::new();
     let sc = scaling;
@@ -197,8 +206,11 @@ pub(super) fn solve(problem: &Problem, scaling: &Scaling, sigma: f64, margin: f6
         .chordal_decomposition_enable(false)
         .build()
         .map_err(|e| format!("settings: {e:?}"))?;
+    profile.assembly_s += start.elapsed().as_secs_f64();
+    let start = std::time::Instant::now();
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("setup: {e:?}"))?;
     solver.solve();
+    profile.clarabel_s += start.elapsed().as_secs_f64();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(sc.decision(&solver.solution.x)),
         s => Err(format!("Clarabel: {s:?} at σ = {sigma:.4} 1/s")),

@@ -1,0 +1,68 @@
+//! Times the SDP certificate (default search) on whole scenario runs: solves, seconds by phase,
+//! verified bound. `cargo run --release -p host-sim --example sdp_timing [spong1|planar2 ...]`.
+//! Timings are printed, never asserted.
+use certificate::error_system::{Desired, ErrorSystem, FeedforwardKind, desired_along};
+use certificate::sdp::{SdpInitial, SdpOptions, certify};
+use certificate::testing::short_run;
+use certificate::ticks;
+use host_sim::controllers::ControllerKind;
+use host_sim::scenario::{Experiment, Scenario, scenario_path};
+use plant::load::load_named;
+
+fn row<const M: usize>(name: &str, ff: ControllerKind, speed: f64) {
+    let arm = load_named(name).expect("arm");
+    let mut s = Scenario::from_file(&scenario_path(name)).expect("scenario");
+    s.controller.kind = ff;
+    s.trajectory.scale_speed(speed);
+    let Experiment { plant, config, trajectory, .. } = s.build::<M>(&arm).expect("build");
+    let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
+    let mut system = ErrorSystem::new(&plant, &config).expect("system");
+    let ticks = ticks::ticks(&mut system, &trace, 1);
+    let desired: Vec<Desired> = if system.kind == FeedforwardKind::Ff8 {
+        ticks.iter().map(|t| t.desired.clone()).collect()
+    } else {
+        desired_along(&mut system, &trajectory, 1e-4)
+    };
+    let t0 = &ticks[0];
+    let initial = SdpInitial {
+        configuration_rad: &t0.desired.angle + &t0.angle_error,
+        angle_error: t0.angle_error.clone(),
+        velocity_error: t0.velocity_error.clone(),
+    };
+    let start = std::time::Instant::now();
+    match certify(&system, &desired, &initial, &SdpOptions::default()) {
+        Ok(c) => {
+            let p = c.profile;
+            println!(
+                "| {name} | {} | {speed} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.4e} | {:.3} |",
+                system.kind.label(),
+                c.vertices,
+                c.sdp_solves,
+                start.elapsed().as_secs_f64(),
+                p.setup_s,
+                p.assembly_s,
+                p.clarabel_s,
+                p.verify_s,
+                c.ultimate_link_error_bound_rad,
+                c.sigma_per_s,
+            );
+        }
+        Err(e) => println!("| {name} | {} | {speed} | not certified: {e} |", system.kind.label()),
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let names: Vec<&str> =
+        if args.is_empty() { vec!["spong1", "planar2"] } else { args.iter().map(String::as_str).collect() };
+    println!("| arm | FF | speed | vertices | solves | s | setup s | assembly s | Clarabel s | verify s | bound rad | σ 1/s |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for name in names {
+        for ff in [ControllerKind::Rigid, ControllerKind::Ff7, ControllerKind::Ff8] {
+            match name {
+                "spong1" => row::<1>(name, ff, 1.0),
+                _ => row::<2>(name, ff, 1.0),
+            }
+        }
+    }
+}
