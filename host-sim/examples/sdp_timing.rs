@@ -1,6 +1,7 @@
 //! Times the SDP certificate (default search) on whole scenario runs: solves, seconds by phase,
 //! verified bound. `cargo run --release -p host-sim --example sdp_timing [spong1|planar2 ...]`.
-//! Timings are printed, never asserted.
+//! Timings are printed, never asserted; on a loaded machine the CPU seconds (all threads) are the
+//! comparable number, the wall-clock seconds depend on what else runs.
 use certificate::error_system::{Desired, ErrorSystem, FeedforwardKind, desired_along};
 use certificate::sdp::{SdpInitial, SdpOptions, certify};
 use certificate::testing::short_run;
@@ -29,16 +30,17 @@ fn row<const M: usize>(name: &str, ff: ControllerKind, speed: f64) {
         angle_error: t0.angle_error.clone(),
         velocity_error: t0.velocity_error.clone(),
     };
-    let start = std::time::Instant::now();
+    let (start, cpu0) = (std::time::Instant::now(), cpu_s());
     match certify(&system, &desired, &initial, &SdpOptions::default()) {
         Ok(c) => {
             let p = c.profile;
             println!(
-                "| {name} | {} | {speed} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.4e} | {:.3} |",
+                "| {name} | {} | {speed} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.4e} | {:.3} |",
                 system.kind.label(),
                 c.vertices,
                 c.sdp_solves,
                 start.elapsed().as_secs_f64(),
+                cpu_s() - cpu0,
                 p.setup_s,
                 p.assembly_s,
                 p.clarabel_s,
@@ -51,12 +53,22 @@ fn row<const M: usize>(name: &str, ff: ControllerKind, speed: f64) {
     }
 }
 
+/// CPU seconds of this process, all threads (Linux `/proc/self/stat`, 100 ticks/s); 0 elsewhere.
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat.rsplit(')').next().unwrap_or("").split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let names: Vec<&str> =
         if args.is_empty() { vec!["spong1", "planar2"] } else { args.iter().map(String::as_str).collect() };
-    println!("| arm | FF | speed | vertices | solves | s | setup s | assembly s | Clarabel s | verify s | bound rad | σ 1/s |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!(
+        "| arm | FF | speed | vertices | solves | wall s | CPU s | setup s | assembly s | Clarabel s | verify s | bound rad | σ 1/s |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for name in names {
         for ff in [ControllerKind::Rigid, ControllerKind::Ff7, ControllerKind::Ff8] {
             match name {

@@ -13,9 +13,104 @@ use super::verify::{Verified, verify};
 use crate::error_system::{Desired, ErrorSystem};
 use crate::paper::constants::Knowledge;
 use nalgebra::DMatrix;
+use rayon::prelude::*;
+
+/// One verified candidate: bound, `σ`, decision, verified numbers.
+type Candidate = (f64, f64, Decision, Verified);
+
+/// The outcome of one region factor's `σ` search.
+struct FactorSearch {
+    best: Option<Candidate>,
+    solves: usize,
+    profile: SdpProfile,
+    last_failure: Option<String>,
+}
+
+/// Keep `cand` if it is strictly better than `best` (ties keep the earlier candidate).
+fn keep(best: &mut Option<Candidate>, cand: Option<Candidate>) {
+    if let Some(c) = cand
+        && best.as_ref().is_none_or(|x| c.0 < x.0)
+    {
+        *best = Some(c);
+    }
+}
+
+/// The `σ` search of one region (`problem`): the log grid (candidates solved in parallel, the
+/// winner chosen in grid order), then a golden section on `log σ` between the grid neighbours of
+/// the best point, each iteration reusing the interior point of the previous one.
+fn search_factor(problem: &Problem, scaling: &Scaling, options: &SdpOptions) -> FactorSearch {
+    // Bound for one σ: verified or an explanation.
+    let attempt = |sigma: f64| -> (Result<Candidate, String>, SdpProfile) {
+        let mut profile = SdpProfile::default();
+        let d = match solve(problem, scaling, sigma, options.solve_margin, &mut profile) {
+            Ok(d) => d,
+            Err(e) => return (Err(e), profile),
+        };
+        let t = std::time::Instant::now();
+        let verified = verify(problem, &d, sigma);
+        profile.verify_s += t.elapsed().as_secs_f64();
+        match verified {
+            Ok(v) => (Ok(((2.0 * v.ultimate_v / v.kappa).sqrt(), sigma, d, v)), profile),
+            Err(e) => (Err(format!("σ = {sigma:.4} 1/s: {e}")), profile),
+        }
+    };
+    let mut out = FactorSearch { best: None, solves: 0, profile: SdpProfile::default(), last_failure: None };
+    let record = |out: &mut FactorSearch, (r, p): (Result<Candidate, String>, SdpProfile)| -> Option<Candidate> {
+        out.solves += 1;
+        out.profile.assembly_s += p.assembly_s;
+        out.profile.clarabel_s += p.clarabel_s;
+        out.profile.verify_s += p.verify_s;
+        match r {
+            Ok(c) => Some(c),
+            Err(e) => {
+                out.last_failure = Some(e);
+                None
+            }
+        }
+    };
+    let grid = &options.sigma_grid_per_s;
+    let results: Vec<_> = grid.par_iter().map(|&sigma| attempt(sigma)).collect();
+    for r in results {
+        let c = record(&mut out, r);
+        keep(&mut out.best, c);
+    }
+    let Some(s_best) = out.best.as_ref().map(|x| x.1) else { return out };
+    let idx = grid.iter().position(|s| *s == s_best).unwrap_or(0);
+    let (mut lo, mut hi) = (grid[idx.saturating_sub(1)].ln(), grid[(idx + 1).min(grid.len() - 1)].ln());
+    if options.golden_iterations == 0 {
+        return out;
+    }
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    let value = |c: &Option<Candidate>| c.as_ref().map_or(f64::INFINITY, |x| x.0);
+    let (mut a, mut b) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
+    let (ra, rb) = rayon::join(|| attempt(a.exp()), || attempt(b.exp()));
+    let (mut fa, mut fb) = (record(&mut out, ra), record(&mut out, rb));
+    for iteration in 0..options.golden_iterations {
+        let (va, vb) = (value(&fa), value(&fb));
+        keep(&mut out.best, fa.clone());
+        keep(&mut out.best, fb.clone());
+        if iteration + 1 == options.golden_iterations {
+            break;
+        }
+        if va < vb {
+            hi = b;
+            (b, fb) = (a, fa);
+            a = hi - ratio * (hi - lo);
+            fa = record(&mut out, attempt(a.exp()));
+        } else {
+            lo = a;
+            (a, fa) = (b, fb);
+            b = lo + ratio * (hi - lo);
+            fb = record(&mut out, attempt(b.exp()));
+        }
+    }
+    out
+}
 
 /// Find, verify and return the SDP certificate for `system` along the desired-state samples
 /// `desired` (a priori for FF7 and the rigid baseline; FF8's are the run's) from `initial`.
+/// The region factors are searched in parallel; the winner is the smallest verified bound, ties
+/// broken by the factor's index, so the result does not depend on the number of threads.
 pub fn certify<const M: usize>(
     system: &ErrorSystem<'_, M>,
     desired: &[Desired],
@@ -28,114 +123,74 @@ pub fn certify<const M: usize>(
     let n = setup.n;
     let scaling = Scaling::new(&setup.p, &setup.dynamics.mass.constant, &setup.w_bar);
     let factors: Vec<f64> = if setup.coupled.is_empty() { vec![f64::INFINITY] } else { options.region_factors.clone() };
-    let mut best: Option<SdpCertificate> = None;
+    let searched: Vec<Result<_, SdpError>> = factors
+        .par_iter()
+        .map(|&factor| {
+            let region = setup.region(factor, options);
+            let t = std::time::Instant::now();
+            let (problem, parameters) = Problem::new(&setup, &region, options)?;
+            let assembly_s = t.elapsed().as_secs_f64();
+            let mut found = search_factor(&problem, &scaling, options);
+            found.profile.assembly_s += assembly_s;
+            Ok((factor, region, problem, parameters, found))
+        })
+        .collect();
+    let mut best: Option<(f64, Vec<f64>, Problem, Vec<String>, Candidate)> = None;
     let mut last_failure = String::from("nothing tried");
     let mut solves = 0usize;
-    for &factor in &factors {
-        let region = setup.region(factor, options);
-        let t = std::time::Instant::now();
-        let (problem, parameters) = Problem::new(&setup, &region, options)?;
-        profile.assembly_s += t.elapsed().as_secs_f64();
-        // Bound for one σ: verified or an explanation.
-        let mut attempt = |sigma: f64| -> Option<(f64, Decision, Verified)> {
-            solves += 1;
-            let d = match solve(&problem, &scaling, sigma, options.solve_margin, &mut profile) {
-                Ok(d) => d,
-                Err(e) => {
-                    last_failure = e;
-                    return None;
-                }
-            };
-            let t = std::time::Instant::now();
-            let verified = verify(&problem, &d, sigma);
-            profile.verify_s += t.elapsed().as_secs_f64();
-            match verified {
-                Ok(v) => Some(((2.0 * v.ultimate_v / v.kappa).sqrt(), d, v)),
-                Err(e) => {
-                    last_failure = format!("σ = {sigma:.4} 1/s: {e}");
-                    None
-                }
-            }
-        };
-        let mut best_here: Option<(f64, f64, Decision, Verified)> = None;
-        for &sigma in &options.sigma_grid_per_s {
-            if let Some((b, d, v)) = attempt(sigma)
-                && best_here.as_ref().is_none_or(|x| b < x.0)
-            {
-                best_here = Some((b, sigma, d, v));
-            }
+    for r in searched {
+        let (factor, region, problem, parameters, found) = r?;
+        solves += found.solves;
+        profile.assembly_s += found.profile.assembly_s;
+        profile.clarabel_s += found.profile.clarabel_s;
+        profile.verify_s += found.profile.verify_s;
+        if let Some(e) = found.last_failure {
+            last_failure = e;
         }
-        let Some((_, s_best, _, _)) = best_here.as_ref() else { continue };
-        // Golden section on log σ between the grid neighbours of the best point.
-        let grid = &options.sigma_grid_per_s;
-        let idx = grid.iter().position(|s| s == s_best).unwrap_or(0);
-        let (mut lo, mut hi) = (grid[idx.saturating_sub(1)].ln(), grid[(idx + 1).min(grid.len() - 1)].ln());
-        let ratio = 0.5 * (5f64.sqrt() - 1.0);
-        for _ in 0..options.golden_iterations {
-            let a = hi - ratio * (hi - lo);
-            let b = lo + ratio * (hi - lo);
-            let fa = attempt(a.exp());
-            let fb = attempt(b.exp());
-            let va = fa.as_ref().map_or(f64::INFINITY, |x| x.0);
-            let vb = fb.as_ref().map_or(f64::INFINITY, |x| x.0);
-            for cand in [fa, fb].into_iter().flatten() {
-                if best_here.as_ref().is_none_or(|x| cand.0 < x.0) {
-                    let sigma = if cand.0 == va { a.exp() } else { b.exp() };
-                    best_here = Some((cand.0, sigma, cand.1, cand.2));
-                }
-            }
-            if va < vb {
-                hi = b;
-            } else {
-                lo = a;
-            }
-        }
-        let (bound, sigma, d, v) = best_here.expect("checked above");
-        if best.as_ref().is_some_and(|b| b.ultimate_link_error_bound_rad <= bound) {
+        let Some(cand) = found.best else { continue };
+        if best.as_ref().is_some_and(|b| b.4.0 <= cand.0) {
             continue;
         }
-        let rows = |a: &DMatrix<f64>| (0..n).map(|r| (0..n).map(|c| a[(r, c)]).collect()).collect();
-        best = Some(SdpCertificate {
-            coordinates: setup.coordinates.clone(),
-            q: rows(&d.q),
-            pi: rows(&d.pi),
-            kinetic_weight: d.mu,
-            lambda: d.lambda.iter().copied().collect(),
-            disturbance_bound: setup.w_bar.iter().copied().collect(),
-            desired_velocity_bound: setup.velocity_box.clone(),
-            region_rad_per_s: region.clone(),
-            sigma_per_s: sigma,
-            initial_v: v.initial_v,
-            ultimate_v: v.ultimate_v,
-            region_level: v.region_level,
-            kappa: v.kappa,
-            hessian_min_eigenvalue: v.hessian_min,
-            ultimate_link_error_bound_rad: bound,
-            link_error_bound_rad: (2.0 * v.initial_v.max(v.ultimate_v) / v.kappa).sqrt(),
-            worst_vertex_eigenvalue: v.worst_eigenvalue,
-            vertices: problem.vertices.len(),
-            parameters: parameters.clone(),
-            feedforward: system.kind,
-            method: format!(
-                "matrix-weighted V (8.19 with Q, Π), dissipation LMI V̇ ≤ −σV + Σλ_i w_i² at {} vertices of a {}-parameter box \
-                 (features {}), region Σ(Δθ̇_j/γ_j)² ≤ 1 with γ = {factor}×sup|θ̇_dj|, Clarabel SDP per σ (log grid + golden section, \
-                 {solves} solves so far), candidate re-verified by exact eigenvalues at every vertex",
-                problem.vertices.len(),
-                parameters.len(),
-                setup.labels.join(", "),
-            ),
-            knowledge: Knowledge::of(system.kind),
-            assumptions: assumptions(system, options),
-            solve_time_s: 0.0,
-            sdp_solves: 0,
-            profile: SdpProfile::default(),
-        });
+        best = Some((factor, region, problem, parameters, cand));
     }
-    let mut cert = best.ok_or(SdpError::Infeasible { last: last_failure })?;
-    cert.solve_time_s = start.elapsed().as_secs_f64();
-    cert.sdp_solves = solves;
-    cert.profile = profile;
-    Ok(cert)
+    let (factor, region, problem, parameters, (bound, sigma, d, v)) =
+        best.ok_or(SdpError::Infeasible { last: last_failure })?;
+    let rows = |a: &DMatrix<f64>| (0..n).map(|r| (0..n).map(|c| a[(r, c)]).collect()).collect();
+    Ok(SdpCertificate {
+        coordinates: setup.coordinates.clone(),
+        q: rows(&d.q),
+        pi: rows(&d.pi),
+        kinetic_weight: d.mu,
+        lambda: d.lambda.iter().copied().collect(),
+        disturbance_bound: setup.w_bar.iter().copied().collect(),
+        desired_velocity_bound: setup.velocity_box.clone(),
+        region_rad_per_s: region,
+        sigma_per_s: sigma,
+        initial_v: v.initial_v,
+        ultimate_v: v.ultimate_v,
+        region_level: v.region_level,
+        kappa: v.kappa,
+        hessian_min_eigenvalue: v.hessian_min,
+        ultimate_link_error_bound_rad: bound,
+        link_error_bound_rad: (2.0 * v.initial_v.max(v.ultimate_v) / v.kappa).sqrt(),
+        worst_vertex_eigenvalue: v.worst_eigenvalue,
+        vertices: problem.vertices.len(),
+        method: format!(
+            "matrix-weighted V (8.19 with Q, Π), dissipation LMI V̇ ≤ −σV + Σλ_i w_i² at {} vertices of a {}-parameter box \
+             (features {}), region Σ(Δθ̇_j/γ_j)² ≤ 1 with γ = {factor}×sup|θ̇_dj|, Clarabel SDP per σ (log grid + golden section, \
+             {solves} solves), candidate re-verified by exact eigenvalues at every vertex",
+            problem.vertices.len(),
+            parameters.len(),
+            setup.labels.join(", "),
+        ),
+        parameters,
+        feedforward: system.kind,
+        knowledge: Knowledge::of(system.kind),
+        assumptions: assumptions(system, options),
+        solve_time_s: start.elapsed().as_secs_f64(),
+        sdp_solves: solves,
+        profile,
+    })
 }
 
 /// What an SDP certificate assumes (listed in it).
