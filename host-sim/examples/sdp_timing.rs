@@ -35,9 +35,10 @@ fn row<const M: usize>(name: &str, ff: ControllerKind, speed: f64) {
         Ok(c) => {
             let p = c.profile;
             println!(
-                "| {name} | {} | {speed} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.4e} | {:.3} |",
+                "| {name} | {} | {speed} | {} | {} / {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.4e} | {:.3} |",
                 system.kind.label(),
                 c.vertices,
+                c.profile.candidates,
                 c.sdp_solves,
                 start.elapsed().as_secs_f64(),
                 cpu_s() - cpu0,
@@ -66,7 +67,7 @@ fn main() {
     let names: Vec<&str> =
         if args.is_empty() { vec!["spong1", "planar2"] } else { args.iter().map(String::as_str).collect() };
     println!(
-        "| arm | FF | speed | vertices | solves | wall s | CPU s | setup s | assembly s | Clarabel s | verify s | bound rad | σ 1/s |"
+        "| arm | FF | speed | vertices | σ tried / SDPs | wall s | CPU s | setup s | assembly s | Clarabel s | verify s | bound rad | σ 1/s |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for name in names {

@@ -76,7 +76,7 @@ pub struct SdpCertificate {
     pub knowledge: crate::paper::constants::Knowledge,
     /// Seconds (fit, SDPs, verification).
     pub solve_time_s: f64,
-    /// SDPs solved.
+    /// SDPs solved (Clarabel calls, vertex-generation rounds included).
     pub sdp_solves: usize,
     /// Where the time went (wall-clock seconds summed over candidates).
     pub profile: SdpProfile,
@@ -92,8 +92,10 @@ pub struct SdpProfile {
     pub assembly_s: f64,
     /// Clarabel.
     pub clarabel_s: f64,
-    /// The exact re-verification of every candidate.
+    /// The exact re-verification of every candidate (and the vertex-generation checks).
     pub verify_s: f64,
+    /// `σ` candidates tried (each verified exactly at every vertex when the solver returns one).
+    pub candidates: usize,
 }
 
 impl SdpCertificate {

@@ -20,6 +20,13 @@ pub struct SdpOptions {
     pub fit_tolerance: f64,
     /// Largest number of box parameters (2^k vertex LMIs).
     pub max_parameters: usize,
+    /// Vertex generation: each SDP poses only a working set of vertex LMIs, and after each solve
+    /// up to this many of the vertices the candidate violates (at the nominal `σ`, the exact
+    /// check's test) join the set; repeated until no vertex is violated, then the candidate is
+    /// verified at every vertex as always. The working set is carried from one `σ` to the next.
+    /// A relaxation, so the optimum is no worse than the full SDP's. 0: every vertex from the
+    /// start (the full SDP).
+    pub vertex_batch: usize,
 }
 
 impl Default for SdpOptions {
@@ -33,6 +40,7 @@ impl Default for SdpOptions {
             solve_margin: 1e-4,
             fit_tolerance: 1e-9,
             max_parameters: 10,
+            vertex_batch: 8,
         }
     }
 }

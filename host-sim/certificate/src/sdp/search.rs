@@ -9,7 +9,7 @@ use super::lmi::{Decision, Problem};
 use super::options::SdpOptions;
 use super::setup::Setup;
 use super::solve::{Scaling, solve};
-use super::verify::{Verified, verify};
+use super::verify::{Verified, scaled_max_eigenvalue, verify};
 use crate::error_system::{Desired, ErrorSystem};
 use crate::paper::constants::Knowledge;
 use nalgebra::DMatrix;
@@ -35,28 +35,65 @@ fn keep(best: &mut Option<Candidate>, cand: Option<Candidate>) {
     }
 }
 
-/// The `σ` search of one region (`problem`): the log grid (candidates solved in parallel, the
-/// winner chosen in grid order), then a golden section on `log σ` between the grid neighbours of
-/// the best point, each iteration reusing the interior point of the previous one.
-fn search_factor(problem: &Problem, scaling: &Scaling, options: &SdpOptions) -> FactorSearch {
-    // Bound for one σ: verified or an explanation.
-    let attempt = |sigma: f64| -> (Result<Candidate, String>, SdpProfile) {
-        let mut profile = SdpProfile::default();
-        let d = match solve(problem, scaling, sigma, options.solve_margin, &mut profile) {
+/// Solve at `σ` with vertex generation ([`SdpOptions::vertex_batch`]) from the working set
+/// `active` (grown in place), then verify the candidate exactly at every vertex.
+fn attempt(
+    problem: &Problem,
+    scaling: &Scaling,
+    options: &SdpOptions,
+    active: &mut Vec<usize>,
+    sigma: f64,
+) -> (Result<Candidate, String>, SdpProfile) {
+    let mut profile = SdpProfile::default();
+    if options.vertex_batch == 0 || active.is_empty() {
+        *active = (0..problem.vertices.len()).collect();
+    }
+    let d = loop {
+        let d = match solve(problem, active, scaling, sigma, options.solve_margin, &mut profile) {
             Ok(d) => d,
             Err(e) => return (Err(e), profile),
         };
-        let t = std::time::Instant::now();
-        let verified = verify(problem, &d, sigma);
-        profile.verify_s += t.elapsed().as_secs_f64();
-        match verified {
-            Ok(v) => (Ok(((2.0 * v.ultimate_v / v.kappa).sqrt(), sigma, d, v)), profile),
-            Err(e) => (Err(format!("σ = {sigma:.4} 1/s: {e}")), profile),
+        if active.len() == problem.vertices.len() {
+            break d;
         }
+        // The vertices outside the working set that the candidate violates, worst first.
+        let t = std::time::Instant::now();
+        let mut violated: Vec<(f64, usize)> = (0..problem.vertices.len())
+            .filter(|i| !active.contains(i))
+            .filter_map(|i| {
+                let (top, tol) = scaled_max_eigenvalue(&problem.dissipation(&d, &problem.vertices[i], sigma, 1.0));
+                (top > -tol).then_some((top, i))
+            })
+            .collect();
+        profile.verify_s += t.elapsed().as_secs_f64();
+        if violated.is_empty() {
+            break d;
+        }
+        violated.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+        active.extend(violated.iter().take(options.vertex_batch).map(|x| x.1));
+        active.sort_unstable();
     };
+    let t = std::time::Instant::now();
+    let verified = verify(problem, &d, sigma);
+    profile.verify_s += t.elapsed().as_secs_f64();
+    match verified {
+        Ok(v) => (Ok(((2.0 * v.ultimate_v / v.kappa).sqrt(), sigma, d, v)), profile),
+        Err(e) => (Err(format!("σ = {sigma:.4} 1/s: {e}")), profile),
+    }
+}
+
+/// The `σ` search of one region (`problem`): the log grid, then a golden section on `log σ`
+/// between the grid neighbours of the best point, each iteration reusing the interior point of
+/// the previous one. Sequential, so the vertex working set carries from one `σ` to the next.
+fn search_factor(problem: &Problem, scaling: &Scaling, options: &SdpOptions) -> FactorSearch {
+    // The first and the last vertex (a single vertex LMI already bounds the objective below).
+    let mut active: Vec<usize> = vec![0, problem.vertices.len() - 1];
+    active.dedup();
+    let mut attempt = |sigma: f64| attempt(problem, scaling, options, &mut active, sigma);
     let mut out = FactorSearch { best: None, solves: 0, profile: SdpProfile::default(), last_failure: None };
     let record = |out: &mut FactorSearch, (r, p): (Result<Candidate, String>, SdpProfile)| -> Option<Candidate> {
-        out.solves += 1;
+        out.solves += p.candidates;
+        out.profile.candidates += 1;
         out.profile.assembly_s += p.assembly_s;
         out.profile.clarabel_s += p.clarabel_s;
         out.profile.verify_s += p.verify_s;
@@ -69,9 +106,8 @@ fn search_factor(problem: &Problem, scaling: &Scaling, options: &SdpOptions) -> 
         }
     };
     let grid = &options.sigma_grid_per_s;
-    let results: Vec<_> = grid.par_iter().map(|&sigma| attempt(sigma)).collect();
-    for r in results {
-        let c = record(&mut out, r);
+    for &sigma in grid {
+        let c = record(&mut out, attempt(sigma));
         keep(&mut out.best, c);
     }
     let Some(s_best) = out.best.as_ref().map(|x| x.1) else { return out };
@@ -83,8 +119,8 @@ fn search_factor(problem: &Problem, scaling: &Scaling, options: &SdpOptions) -> 
     let ratio = 0.5 * (5f64.sqrt() - 1.0);
     let value = |c: &Option<Candidate>| c.as_ref().map_or(f64::INFINITY, |x| x.0);
     let (mut a, mut b) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
-    let (ra, rb) = rayon::join(|| attempt(a.exp()), || attempt(b.exp()));
-    let (mut fa, mut fb) = (record(&mut out, ra), record(&mut out, rb));
+    let mut fa = record(&mut out, attempt(a.exp()));
+    let mut fb = record(&mut out, attempt(b.exp()));
     for iteration in 0..options.golden_iterations {
         let (va, vb) = (value(&fa), value(&fb));
         keep(&mut out.best, fa.clone());
@@ -144,6 +180,7 @@ pub fn certify<const M: usize>(
         profile.assembly_s += found.profile.assembly_s;
         profile.clarabel_s += found.profile.clarabel_s;
         profile.verify_s += found.profile.verify_s;
+        profile.candidates += found.profile.candidates;
         if let Some(e) = found.last_failure {
             last_failure = e;
         }

@@ -91,9 +91,11 @@ enum Constraint<'a> {
 }
 
 /// Solve the SDP at `σ` in the units of `scaling`; returns the candidate (unverified).
-/// Time spent is added to `profile` (assembly, Clarabel).
+/// Only the vertex LMIs of `active` (indices into `problem.vertices`) are posed: a relaxation,
+/// whose candidate [`super::verify`] checks at every vertex. Time spent is added to `profile`.
 pub(super) fn solve(
     problem: &Problem,
+    active: &[usize],
     scaling: &Scaling,
     sigma: f64,
     margin: f64,
@@ -107,7 +109,7 @@ pub(super) fn solve(
     let zw: Vec<f64> = zv.iter().chain(sc.w.iter()).copied().collect();
     let (zv, zw) = (DVector::from_vec(zv), DVector::from_vec(zw));
     let rate_energy = 1.0 / (sc.energy * sc.rate);
-    for v in &problem.vertices {
+    for v in active.iter().map(|&i| &problem.vertices[i]) {
         // −L ⪰ 0 at σ(1+δ) and (1−δ)Λ.
         constraints.push(Constraint::Psd(
             Box::new(move |d| -problem.dissipation(d, v, sigma * (1.0 + margin), 1.0 - margin)),
@@ -211,6 +213,7 @@ pub(super) fn solve(
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("setup: {e:?}"))?;
     solver.solve();
     profile.clarabel_s += start.elapsed().as_secs_f64();
+    profile.candidates += 1;
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(sc.decision(&solver.solution.x)),
         s => Err(format!("Clarabel: {s:?} at σ = {sigma:.4} 1/s")),

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 
 /// `λ_max(D A D)` with `D = diag(1/sqrt|A_ii|)` (a congruence: same inertia as `A`), and the
 /// rounding tolerance of that eigenvalue.
-fn scaled_max_eigenvalue(a: &DMatrix<f64>) -> (f64, f64) {
+pub(super) fn scaled_max_eigenvalue(a: &DMatrix<f64>) -> (f64, f64) {
     let n = a.nrows();
     let d: Vec<f64> = (0..n).map(|i| 1.0 / a[(i, i)].abs().max(f64::MIN_POSITIVE).sqrt()).collect();
     let s = DMatrix::from_fn(n, n, |r, c| a[(r, c)] * d[r] * d[c]);
