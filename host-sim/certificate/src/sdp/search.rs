@@ -18,6 +18,9 @@ use rayon::prelude::*;
 /// One verified candidate: bound, `σ`, decision, verified numbers.
 type Candidate = (f64, f64, Decision, Verified);
 
+/// One searched region: factor, half-widths, problem, parameter labels, its best candidate.
+type Searched = (f64, Vec<f64>, Problem, Vec<String>, Candidate);
+
 /// The outcome of one region factor's `σ` search.
 struct FactorSearch {
     best: Option<Candidate>,
@@ -171,7 +174,7 @@ pub fn certify<const M: usize>(
             Ok((factor, region, problem, parameters, found))
         })
         .collect();
-    let mut best: Option<(f64, Vec<f64>, Problem, Vec<String>, Candidate)> = None;
+    let mut best: Option<Searched> = None;
     let mut last_failure = String::from("nothing tried");
     let mut solves = 0usize;
     for r in searched {
