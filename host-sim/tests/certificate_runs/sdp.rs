@@ -316,3 +316,39 @@ fn an_envelope_crossing_beyond_the_named_tolerance_is_reported_and_round_off_is_
     assert_eq!(err.time_s, c.ticks[0].time_s);
     assert!(err.v > err.envelope, "{err}");
 }
+
+#[test]
+fn vertex_generation_is_verified_at_every_vertex_and_no_worse_than_the_full_sdp() {
+    // The working-set SDP is a relaxation of the full one: its verified bound may not exceed the
+    // full SDP's (beyond solver tolerance), and its certificate must pass the exact re-check that
+    // rebuilds every vertex LMI.
+    let (plant, config, trajectory) = scenario::<2>("planar2", ControllerKind::Ff8, 1.0);
+    let trace = short_run(&plant, &config, &trajectory, 1.0);
+    let mut system = ErrorSystem::new(&plant, &config).unwrap();
+    let ticks = ticks::ticks(&mut system, &trace, 1);
+    let desired: Vec<Desired> = ticks.iter().map(|t| t.desired.clone()).collect();
+    let initial = initial_of(&ticks[0]);
+    let generated = test_options();
+    assert!(generated.vertex_batch > 0);
+    let full = SdpOptions { vertex_batch: 0, ..test_options() };
+    let a = certify(&system, &desired, &initial, &generated).unwrap();
+    let b = certify(&system, &desired, &initial, &full).unwrap();
+    reverify(&system, &desired, &initial, &a, &full).unwrap();
+    reverify(&system, &desired, &initial, &b, &full).unwrap();
+    assert_eq!(a.vertices, b.vertices);
+    assert!(
+        a.ultimate_link_error_bound_rad <= b.ultimate_link_error_bound_rad * (1.0 + 1e-3),
+        "generated {:.6e} vs full {:.6e}",
+        a.ultimate_link_error_bound_rad,
+        b.ultimate_link_error_bound_rad
+    );
+    eprintln!(
+        "planar2 FF8: generated {:.6e} rad ({} SDPs, {:.2} s), full {:.6e} rad ({} SDPs, {:.2} s)",
+        a.ultimate_link_error_bound_rad,
+        a.sdp_solves,
+        a.solve_time_s,
+        b.ultimate_link_error_bound_rad,
+        b.sdp_solves,
+        b.solve_time_s
+    );
+}
