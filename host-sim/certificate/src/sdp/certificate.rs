@@ -82,8 +82,26 @@ pub struct SdpCertificate {
     pub knowledge: crate::paper::constants::Knowledge,
     /// Seconds (fit, SDPs, verification).
     pub solve_time_s: f64,
-    /// SDPs solved.
+    /// SDPs solved (Clarabel calls, vertex-generation rounds included).
     pub sdp_solves: usize,
+    /// Where the time went (wall-clock seconds summed over candidates).
+    pub profile: SdpProfile,
+}
+
+/// Wall-clock seconds of one certification by phase (summed over candidates; with parallel
+/// candidates the sums can exceed the elapsed time).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SdpProfile {
+    /// Setup: applicability, the fit, `w̄`, the velocity box.
+    pub setup_s: f64,
+    /// Vertex problems and the solver's data (`A`, `b`, cones).
+    pub assembly_s: f64,
+    /// Clarabel.
+    pub clarabel_s: f64,
+    /// The exact re-verification of every candidate (and the vertex-generation checks).
+    pub verify_s: f64,
+    /// `σ` candidates tried (each verified exactly at every vertex when the solver returns one).
+    pub candidates: usize,
 }
 
 impl SdpCertificate {

@@ -2,6 +2,7 @@
 //! constraint as a PSD or nonnegative cone in `svec` form, the objective `V_∞`. The result is a
 //! candidate only: [`super::verify`] decides.
 
+use super::certificate::SdpProfile;
 use super::lmi::{Decision, Problem};
 use super::verify::max_multiple;
 use clarabel::algebra::CscMatrix;
@@ -90,7 +91,17 @@ enum Constraint<'a> {
 }
 
 /// Solve the SDP at `σ` in the units of `scaling`; returns the candidate (unverified).
-pub(super) fn solve(problem: &Problem, scaling: &Scaling, sigma: f64, margin: f64) -> Result<Decision, String> {
+/// Only the vertex LMIs of `active` (indices into `problem.vertices`) are posed: a relaxation,
+/// whose candidate [`super::verify`] checks at every vertex. Time spent is added to `profile`.
+pub(super) fn solve(
+    problem: &Problem,
+    active: &[usize],
+    scaling: &Scaling,
+    sigma: f64,
+    margin: f64,
+    profile: &mut SdpProfile,
+) -> Result<Decision, String> {
+    let start = std::time::Instant::now();
     let nv = variables(problem.n);
     let mut constraints: Vec<Constraint<'_>> = Vec::new();
     let sc = scaling;
@@ -98,7 +109,7 @@ pub(super) fn solve(problem: &Problem, scaling: &Scaling, sigma: f64, margin: f6
     let zw: Vec<f64> = zv.iter().chain(sc.w.iter()).copied().collect();
     let (zv, zw) = (DVector::from_vec(zv), DVector::from_vec(zw));
     let rate_energy = 1.0 / (sc.energy * sc.rate);
-    for v in &problem.vertices {
+    for v in active.iter().map(|&i| &problem.vertices[i]) {
         // −L ⪰ 0 at σ(1+δ) and (1−δ)Λ.
         constraints.push(Constraint::Psd(
             Box::new(move |d| -problem.dissipation(d, v, sigma * (1.0 + margin), 1.0 - margin)),
@@ -197,8 +208,12 @@ pub(super) fn solve(problem: &Problem, scaling: &Scaling, sigma: f64, margin: f6
         .chordal_decomposition_enable(false)
         .build()
         .map_err(|e| format!("settings: {e:?}"))?;
+    profile.assembly_s += start.elapsed().as_secs_f64();
+    let start = std::time::Instant::now();
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("setup: {e:?}"))?;
     solver.solve();
+    profile.clarabel_s += start.elapsed().as_secs_f64();
+    profile.candidates += 1;
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(sc.decision(&solver.solution.x)),
         s => Err(format!("Clarabel: {s:?} at σ = {sigma:.4} 1/s")),
