@@ -264,11 +264,12 @@ fn check_model(arm: &Arm, file: &Path) -> Result<(), LoadError> {
 /// edit them; loading uses the embedded copies, [`shipped`]).
 pub const SHIPPED_ARMS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../arms");
 
-/// Names of the shipped arms.
-pub const SHIPPED_ARMS: &[&str] = &["spong1", "planar2", "rrr3", "ypr3", "puma6", "ur5"];
-
+/// The shipped arms are named once, here: the list and the embedded texts come from it.
 macro_rules! embedded {
     ($($name:literal),*) => {
+        /// Names of the shipped arms.
+        pub const SHIPPED_ARMS: &[&str] = &[$($name),*];
+
         /// The embedded `(arm.urdf, drives.toml)` texts of a shipped arm.
         pub fn shipped(name: &str) -> Option<(&'static str, &'static str)> {
             match name {
