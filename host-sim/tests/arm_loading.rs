@@ -76,17 +76,42 @@ fn a_waypoint_beyond_a_urdf_limit_is_rejected_with_the_joint_name() {
     assert_eq!(tight.build::<6>(&arm).unwrap().config.limits.link_angle_limit_rad, [4.0, 4.0, pi, 4.0, 4.0, 4.0]);
 }
 
-#[test]
-fn scenario_base_and_tip_pick_the_chain() {
-    let d = scratch("tip");
-    let arm_dir = d.join("ur5x");
-    std::fs::create_dir_all(&arm_dir).unwrap();
+/// The published UR5 with drives for its first three joints only and no `[chain]`: only the
+/// chain `--tip forearm_link` picks loads.
+fn ur5_first_three_joints(arm_dir: &Path) {
+    std::fs::create_dir_all(arm_dir).unwrap();
     std::fs::copy(Path::new(SHIPPED_ARMS_DIR).join("ur5/arm.urdf"), arm_dir.join("arm.urdf")).unwrap();
-    // Drives for the first three joints only, no [chain].
     let drives = std::fs::read_to_string(Path::new(SHIPPED_ARMS_DIR).join("ur5/drives.toml")).unwrap();
     let (a, b) = (drives.find("[chain]").unwrap(), drives.find("[joints.").unwrap());
     let w1 = drives.find("[joints.wrist_1_joint]").unwrap();
     std::fs::write(arm_dir.join("drives.toml"), format!("{}{}", &drives[..a], &drives[b..w1])).unwrap();
+}
+
+#[test]
+fn dynamics_and_export_take_base_and_tip() {
+    let d = scratch("cli-tip");
+    let arm_dir = d.join("ur5x");
+    ur5_first_three_joints(&arm_dir);
+    let bin = env!("CARGO_BIN_EXE_host-sim");
+    let arm = arm_dir.to_str().unwrap();
+    let out = Command::new(bin).args(["dynamics", arm, "--tip", "forearm_link"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let joints: Vec<&str> = v["joints"].as_array().unwrap().iter().map(|j| j.as_str().unwrap()).collect();
+    assert_eq!(joints, ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"]);
+    assert_eq!(v["mass_matrix"].as_array().map(Vec::len), Some(6), "[θ_l; θ_m] of 3 joints");
+    let out = Command::new(bin).args(["dynamics", arm]).output().unwrap();
+    assert!(!out.status.success(), "the whole chain needs drives for the wrists");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("wrist_1_joint"), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new(bin).args(["export", arm, "--base", "world", "--tip", "forearm_link"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("elbow_joint"), "{}", String::from_utf8_lossy(&out.stdout));
+}
+
+#[test]
+fn scenario_base_and_tip_pick_the_chain() {
+    let d = scratch("tip");
+    ur5_first_three_joints(&d.join("ur5x"));
     let text = format!("arm = \"ur5x\"\ntip = \"forearm_link\"\n{}", &SPONG1[SPONG1.find("[controller]").unwrap()..]);
     let s: Scenario = toml::from_str(&text).unwrap();
     let loaded = s.load_arm_reported(&d).unwrap();

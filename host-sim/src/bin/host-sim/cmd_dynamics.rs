@@ -1,16 +1,18 @@
 //! `host-sim dynamics`.
 
+use crate::arm_args::ArmArgs;
+
 #[derive(clap::Args)]
 pub(crate) struct Args {
-    /// Shipped arm name or directory with arm.urdf and drives.toml.
-    arm: String,
+    #[command(flatten)]
+    arm: ArmArgs,
     /// θ_l, θ_m, θ̇_l, θ̇_m (4m comma-separated numbers; default: all zero).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     state: Vec<f64>,
 }
 
 pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    let arm = plant::load::load_named(&args.arm)?;
+    let arm = args.arm.load()?.1.arm;
     let state = if args.state.is_empty() { vec![0.0; 4 * arm.joint_count()] } else { args.state };
     let v = host_sim::export::dynamics_json(&arm, &state)?;
     println!("{}", serde_json::to_string_pretty(&v)?);

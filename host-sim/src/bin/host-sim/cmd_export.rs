@@ -1,5 +1,6 @@
 //! `host-sim export`.
 
+use crate::arm_args::ArmArgs;
 use host_sim::export;
 use std::path::PathBuf;
 
@@ -13,8 +14,8 @@ enum Format {
 
 #[derive(clap::Args)]
 pub(crate) struct Args {
-    /// Shipped arm name or directory with arm.urdf and drives.toml.
-    arm: String,
+    #[command(flatten)]
+    arm: ArmArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Rust)]
     format: Format,
@@ -24,7 +25,7 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    let arm = plant::load::load_named(&args.arm)?;
+    let arm = args.arm.load()?.1.arm;
     let bytes = match args.format {
         Format::Rust => export::rust_source(&arm)?.into_bytes(),
         Format::Blob => export::blob(&arm)?,

@@ -2,6 +2,7 @@
 //! command line and dispatches; each subcommand is a `cmd_<name>.rs` beside it. Errors become
 //! text here, at the edge, and nowhere in the library.
 
+mod arm_args;
 mod cmd_check;
 mod cmd_demo;
 mod cmd_drives_template;
