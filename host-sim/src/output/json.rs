@@ -46,8 +46,29 @@ pub fn summary_json(run: &RunOutput) -> serde_json::Value {
                 })
             })
             .collect();
+        let names = run.trace.joint_names();
+        let sdp = c.sdp.as_ref().map(|outcome| match (&outcome.certificate, &outcome.check) {
+            (Some(cert), Some(check)) => serde_json::json!({
+                "certified": true,
+                "sigma_per_s": cert.sigma_per_s,
+                "ultimate_link_error_bound_rad": cert.ultimate_link_error_bound_rad,
+                "link_error_bound_rad": cert.link_error_bound_rad,
+                "measured_ultimate_link_error_rad": check.measured_ultimate_link_error_rad,
+                "conservatism_ratio": check.conservatism_ratio,
+                "hypotheses_hold": check.hypotheses_hold,
+                "joints": names.iter().enumerate().map(|(i, name)| serde_json::json!({
+                    "joint": name,
+                    "ultimate_error_bound_rad": cert.ultimate_joint_error_bound_rad[i],
+                    "error_bound_rad": cert.joint_error_bound_rad[i],
+                    "measured_ultimate_error_rad": check.measured_ultimate_joint_error_rad[i],
+                    "conservatism_ratio": check.joint_conservatism_ratio[i],
+                })).collect::<Vec<_>>(),
+            }),
+            _ => serde_json::json!({ "certified": false, "note": outcome.note }),
+        });
         serde_json::json!({
             "feedforward": c.feedforward.label(),
+            "sdp": sdp,
             "trajectory_bounds": c.knowledge,
             "basis": c.knowledge.label(),
             "sample_period_s": c.sample_period_s,

@@ -140,6 +140,29 @@ fn certify_and_check<const M: usize>(name: &str, ff: ControllerKind, speed: f64,
     assert!(run.hypotheses_hold, "{name} {ff:?}: {run:?}");
     assert!(run.min_envelope_margin >= -1e-9, "{run:?}");
     assert!(cert.ultimate_link_error_bound_rad >= run.measured_ultimate_link_error_rad);
+    // Per joint: |Δθ_l,i| ≤ b_i with max_i b_i ≤ ‖·‖ bound ≤ sqrt(Σ b_i²) (λ_max ≤ trace), and
+    // the run's own joint errors inside.
+    for (bounds, euclid) in [
+        (&cert.ultimate_joint_error_bound_rad, cert.ultimate_link_error_bound_rad),
+        (&cert.joint_error_bound_rad, cert.link_error_bound_rad),
+    ] {
+        assert_eq!(bounds.len(), M);
+        let largest = bounds.iter().copied().fold(0.0, f64::max);
+        let root_sum = bounds.iter().map(|b| b * b).sum::<f64>().sqrt();
+        assert!(largest <= euclid * (1.0 + 1e-9) && euclid <= root_sum * (1.0 + 1e-9), "{bounds:?} vs {euclid}");
+    }
+    for (i, (b, m)) in
+        cert.ultimate_joint_error_bound_rad.iter().zip(&run.measured_ultimate_joint_error_rad).enumerate()
+    {
+        assert!(m <= b, "{name} {ff:?}: joint {}: measured {m:.3e} rad beyond the bound {b:.3e} rad", i + 1);
+    }
+    let sci = |v: &[f64]| v.iter().map(|x| format!("{x:.3e}")).collect::<Vec<_>>().join(", ");
+    eprintln!(
+        "{name} {ff:?}: per-joint ultimate bounds [{}] rad, measured [{}] rad, ratios {:.2?}",
+        sci(&cert.ultimate_joint_error_bound_rad),
+        sci(&run.measured_ultimate_joint_error_rad),
+        run.joint_conservatism_ratio
+    );
     assert!(cert.hessian_min_eigenvalue > 0.0 && cert.kappa > 0.0 && cert.kinetic_weight > 0.0);
     reverify(&system, &desired, &sampled, &initial, &cert, &test_options()).unwrap();
     Checked { cert, run, desired, sampled, initial, ticks }
@@ -166,6 +189,13 @@ fn planar2_ff7_is_certified_at_speed_1_and_a_perturbed_candidate_fails_verificat
     // A certificate that claims a smaller ultimate bound than its matrices give is rejected too.
     let mut wrong = c.cert.clone();
     wrong.ultimate_link_error_bound_rad *= 0.5;
+    assert!(reverify(&system, &c.desired, &c.sampled, &c.initial, &wrong, &options).is_err());
+    // So is one that claims a smaller bound on one joint, ultimate or for all time.
+    let mut wrong = c.cert.clone();
+    wrong.ultimate_joint_error_bound_rad[1] *= 0.9;
+    assert!(reverify(&system, &c.desired, &c.sampled, &c.initial, &wrong, &options).is_err());
+    let mut wrong = c.cert.clone();
+    wrong.joint_error_bound_rad[0] *= 0.9;
     assert!(reverify(&system, &c.desired, &c.sampled, &c.initial, &wrong, &options).is_err());
     let _ = (&c.run, &c.ticks);
 }
@@ -368,4 +398,23 @@ fn vertex_generation_is_verified_at_every_vertex_and_no_worse_than_the_full_sdp(
         b.sdp_solves,
         b.solve_time_s
     );
+}
+
+/// `summary.json` states the SDP certificate's bound per joint, by name, beside the measured error.
+#[test]
+fn summary_json_states_the_sdp_bound_of_each_joint_by_name() {
+    use host_sim::scenario::{Variant, run_variant_with};
+    let variant = Variant { sdp: true, ..Variant::default() };
+    let out = run_variant_with("spong1", ControllerKind::Ff7, &variant, |_| {}).unwrap();
+    let summary = host_sim::output::json::summary_json(&out);
+    let sdp = &summary["certificate"]["sdp"];
+    assert_eq!(sdp["certified"], true, "{sdp}");
+    let joints = sdp["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 1);
+    assert_eq!(joints[0]["joint"], "joint1");
+    let bound = joints[0]["ultimate_error_bound_rad"].as_f64().unwrap();
+    let measured = joints[0]["measured_ultimate_error_rad"].as_f64().unwrap();
+    // One joint: the per-joint bound is the Euclidean one.
+    let euclid = sdp["ultimate_link_error_bound_rad"].as_f64().unwrap();
+    assert!(measured > 0.0 && measured <= bound && (bound - euclid).abs() <= 1e-9 * euclid, "{sdp}");
 }

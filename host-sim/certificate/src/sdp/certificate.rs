@@ -60,6 +60,11 @@ pub struct SdpCertificate {
     pub ultimate_link_error_bound_rad: f64,
     /// Bound on `‖Δθ_l‖` for all `t ≥ 0`, rad.
     pub link_error_bound_rad: f64,
+    /// Ultimate bound on each `|Δθ_l,i|`, rad: `sqrt(2V_∞ max_θ (LH(θ)⁻¹Lᵀ)_ii)` (at most the
+    /// Euclidean bound; the maximum over `θ` is attained at a mass vertex, `H⁻¹` being convex).
+    pub ultimate_joint_error_bound_rad: Vec<f64>,
+    /// Bound on each `|Δθ_l,i|` for all `t ≥ 0`, rad (level `max(V(0), V_∞)`).
+    pub joint_error_bound_rad: Vec<f64>,
     /// Worst verified vertex eigenvalue (scaled LMI; negative).
     pub worst_vertex_eigenvalue: f64,
     /// Number of vertex LMIs.

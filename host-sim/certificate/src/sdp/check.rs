@@ -45,6 +45,10 @@ pub struct SdpRunCheck {
     pub measured_ultimate_link_error_rad: f64,
     /// Bound / measured.
     pub conservatism_ratio: f64,
+    /// Largest `|Δθ_l,i|` per joint over the second half of the run, rad.
+    pub measured_ultimate_joint_error_rad: Vec<f64>,
+    /// Per joint: the certificate's ultimate joint bound / the measured one.
+    pub joint_conservatism_ratio: Vec<f64>,
 }
 
 /// `V` of a certified run crossed its envelope while every hypothesis held.
@@ -93,6 +97,8 @@ pub fn check_sdp_run<const M: usize>(
         max_envelope_ratio: 0.0,
         measured_ultimate_link_error_rad: 0.0,
         conservatism_ratio: f64::NAN,
+        measured_ultimate_joint_error_rad: vec![0.0; M],
+        joint_conservatism_ratio: vec![f64::NAN; M],
     };
     let t0 = ticks.first().map_or(0.0, |t| t.time_s);
     let half = ticks.last().map_or(0.0, |t| 0.5 * (t.time_s + t0));
@@ -145,6 +151,9 @@ pub fn check_sdp_run<const M: usize>(
         let link_error = tick.angle_error.rows(0, M).norm();
         if tick.time_s >= half {
             out.measured_ultimate_link_error_rad = out.measured_ultimate_link_error_rad.max(link_error);
+            for (worst, e) in out.measured_ultimate_joint_error_rad.iter_mut().zip(tick.angle_error.rows(0, M).iter()) {
+                *worst = worst.max(e.abs());
+            }
         }
         values.push((tick.time_s, v));
     }
@@ -170,5 +179,11 @@ pub fn check_sdp_run<const M: usize>(
         }
     }
     out.conservatism_ratio = certificate.ultimate_link_error_bound_rad / out.measured_ultimate_link_error_rad;
+    out.joint_conservatism_ratio = certificate
+        .ultimate_joint_error_bound_rad
+        .iter()
+        .zip(&out.measured_ultimate_joint_error_rad)
+        .map(|(b, m)| b / m)
+        .collect();
     Ok(out)
 }

@@ -54,7 +54,9 @@
 //! eigenvalue (after a Jacobi congruence scaling) must be negative beyond rounding; `κ` and the
 //! region level are recomputed exactly (Cholesky, eigenvalues) and `max(V(0), V_∞) ≤ ℓ` is checked
 //! with those values. Only then is the result a certificate:
-//! `V(t) ≤ e^{−σt}(V(0) − V_∞) + V_∞`, ultimate `‖Δθ_l‖ ≤ sqrt(2V_∞/κ)`. [`reverify`] repeats
+//! `V(t) ≤ e^{−σt}(V(0) − V_∞) + V_∞`, ultimate `‖Δθ_l‖ ≤ sqrt(2V_∞/κ)` and, per joint,
+//! `|Δθ_l,i| ≤ sqrt(2V_∞ max_θ (LH(θ)⁻¹Lᵀ)_ii)` (Cauchy–Schwarz in the `H` inner product; the
+//! maximum over the box is at a mass vertex since `H ↦ cᵀH⁻¹c` is convex and `H` affine). [`reverify`] repeats
 //! the check from the certificate's numbers alone; [`check_sdp_run`] checks `V` against the
 //! envelope and every hypothesis along a simulated run (a crossing with the hypotheses holding is
 //! an error). The SDP is posed in scaled units (quasi-static deflection, `ω = sqrt(P_ii/M_ii)`):

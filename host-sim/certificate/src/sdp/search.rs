@@ -215,6 +215,8 @@ pub fn certify<const M: usize>(
         hessian_min_eigenvalue: v.hessian_min,
         ultimate_link_error_bound_rad: bound,
         link_error_bound_rad: (2.0 * v.initial_v.max(v.ultimate_v) / v.kappa).sqrt(),
+        ultimate_joint_error_bound_rad: v.joint_bounds(v.ultimate_v),
+        joint_error_bound_rad: v.joint_bounds(v.initial_v.max(v.ultimate_v)),
         worst_vertex_eigenvalue: v.worst_eigenvalue,
         vertices: problem.vertices.len(),
         method: format!(

@@ -129,3 +129,62 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
         }
     }
 }
+
+/// `row_gains` against the closed form on a diagonal `H`, the bound attained at `z ∝ H⁻¹g`, no
+/// random state of `V ≤ ℓ` beyond it, and the vertex maximum covering the interior of an affine
+/// box (the convexity the per-joint bounds rest on).
+#[test]
+fn per_joint_gains_are_exact_tight_and_maximal_at_the_box_vertices() {
+    use super::verify::row_gains;
+    let h = DMatrix::from_diagonal(&DVector::from_vec(vec![4.0, 0.25, 9.0]));
+    let g = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    let gains = row_gains(&h, &g).unwrap();
+    assert!((gains[0] - 0.25).abs() < 1e-15 && (gains[1] - 4.0).abs() < 1e-15, "{gains:?}");
+    assert!(row_gains(&(-&h), &g).is_none(), "an indefinite H has no bound");
+
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let random_pd = |rng: &mut rand::rngs::StdRng, n: usize, shift: f64| {
+        let a = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+        &a * a.transpose() + DMatrix::identity(n, n) * shift
+    };
+    let n = 4;
+    let h = random_pd(&mut rng, n, 0.5);
+    let g = DMatrix::from_fn(2, n, |r, c| if r == c { 1.0 } else { 0.0 });
+    let gains = row_gains(&h, &g).unwrap();
+    let level = 0.7;
+    let hinv = h.clone().try_inverse().unwrap();
+    for (i, gain) in gains.iter().enumerate() {
+        let gi = g.row(i).transpose();
+        let z = &hinv * &gi * (2.0 * level / gain).sqrt();
+        assert!((0.5 * z.dot(&(&h * &z)) - level).abs() < 1e-12, "on the level set");
+        assert!((gi.dot(&z) - (2.0 * level * gain).sqrt()).abs() < 1e-12, "attained");
+    }
+    for _ in 0..2000 {
+        let z = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let z = &z * (2.0 * level / z.dot(&(&h * &z))).sqrt();
+        for (i, gain) in gains.iter().enumerate() {
+            assert!(z[i].abs() <= (2.0 * level * gain).sqrt() * (1.0 + 1e-12));
+        }
+    }
+
+    // H(p) = H0 + p1 A1 + p2 A2 with H ≻ 0 at the four vertices of |p| ≤ 1.
+    let h0 = random_pd(&mut rng, n, 3.0);
+    let sym = |rng: &mut rand::rngs::StdRng| {
+        let a = DMatrix::from_fn(n, n, |_, _| rng.random_range(-0.4..0.4));
+        (&a + a.transpose()) * 0.5
+    };
+    let (a1, a2) = (sym(&mut rng), sym(&mut rng));
+    let at = |p1: f64, p2: f64| &h0 + &a1 * p1 + &a2 * p2;
+    let mut vertex_max = [0.0_f64; 2];
+    for (p1, p2) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
+        for (m, g) in vertex_max.iter_mut().zip(row_gains(&at(p1, p2), &g).unwrap()) {
+            *m = m.max(g);
+        }
+    }
+    for _ in 0..2000 {
+        let (p1, p2) = (rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        for (m, g) in vertex_max.iter().zip(row_gains(&at(p1, p2), &g).unwrap()) {
+            assert!(g <= m * (1.0 + 1e-12), "interior gain {g} above the vertex maximum {m}");
+        }
+    }
+}

@@ -35,13 +35,25 @@ pub(super) fn max_multiple(h: &DMatrix<f64>, g: &DMatrix<f64>) -> Option<f64> {
     Some(if top > 0.0 { 1.0 / top } else { f64::INFINITY })
 }
 
+/// `diag(G H⁻¹ Gᵀ)` (needs `H ≻ 0`): on `½zᵀHz ≤ ℓ`, `|g_iᵀz| ≤ sqrt(2ℓ (GH⁻¹Gᵀ)_ii)`
+/// (Cauchy–Schwarz in the `H` inner product; equality at `z ∝ H⁻¹g_i`).
+pub(super) fn row_gains(h: &DMatrix<f64>, g: &DMatrix<f64>) -> Option<Vec<f64>> {
+    let x = h.clone().cholesky()?.solve(&g.transpose());
+    Some((0..g.nrows()).map(|i| g.row(i).transpose().dot(&x.column(i))).collect())
+}
+
 /// Verified numbers of a candidate.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(super) struct Verified {
     /// Largest scaled vertex eigenvalue (negative).
     pub(super) worst_eigenvalue: f64,
     /// `κ` with `H(θ) ⪰ κLᵀL` at every `M` vertex.
     pub(super) kappa: f64,
+    /// Per joint `i`, `max_θ (L H(θ)⁻¹ Lᵀ)_ii` over the `M` vertices, rad² per unit of `V`/2:
+    /// `|Δθ_l,i| ≤ sqrt(2V · link_gain_i)`. `H` is affine in the mass parameters and positive
+    /// definite at their vertices, and `H ↦ cᵀH⁻¹c` is convex on positive definite matrices, so
+    /// the maximum over the whole box is attained at a vertex.
+    pub(super) link_gain: Vec<f64>,
     /// Largest level whose sublevel set lies in the region.
     pub(super) region_level: f64,
     /// Smallest eigenvalue of `H(θ)` over the `M` vertices.
@@ -66,11 +78,16 @@ pub(super) fn verify(problem: &Problem, d: &Decision, sigma: f64) -> Result<Veri
     let mut kappa = f64::INFINITY;
     let mut region_level = f64::INFINITY;
     let mut hessian_min = f64::INFINITY;
+    let mut link_gain = vec![0.0_f64; problem.link.nrows()];
     for m in &problem.mass_vertices {
         let h = Problem::hessian(d, m);
         let e = h.clone().symmetric_eigen().eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
         hessian_min = hessian_min.min(e);
         kappa = kappa.min(max_multiple(&h, &problem.link).ok_or("H(θ) is not positive definite")?);
+        let gains = row_gains(&h, &problem.link).ok_or("H(θ) is not positive definite")?;
+        for (worst, g) in link_gain.iter_mut().zip(gains) {
+            *worst = worst.max(g);
+        }
         if let Some(f) = &problem.region {
             // V ≤ ℓ ⇒ ‖Fz‖² ≤ 2ℓ λ_max(F H⁻¹ Fᵀ) ≤ 1.
             region_level = region_level.min(0.5 * max_multiple(&h, f).ok_or("H(θ) is not positive definite")?);
@@ -85,13 +102,20 @@ pub(super) fn verify(problem: &Problem, d: &Decision, sigma: f64) -> Result<Veri
     if top > region_level * (1.0 - 1e-9) {
         return Err(format!("max(V(0), V_∞) = {top:.4e} exceeds the region level {region_level:.4e}"));
     }
-    Ok(Verified { worst_eigenvalue: worst, kappa, region_level, hessian_min, initial_v, ultimate_v })
+    Ok(Verified { worst_eigenvalue: worst, kappa, link_gain, region_level, hessian_min, initial_v, ultimate_v })
+}
+
+impl Verified {
+    /// Per-joint bound on `|Δθ_l,i|` where `V ≤ level`, rad.
+    pub(super) fn joint_bounds(&self, level: f64) -> Vec<f64> {
+        self.link_gain.iter().map(|g| (2.0 * level * g).sqrt()).collect()
+    }
 }
 
 /// Re-verify `certificate` from scratch: rebuild the vertex LMIs for its region from `system`,
 /// `desired` and `initial`, and check its `Q`, `Π`, `μ`, `λ` at its `σ` by exact eigenvalues,
 /// recomputing `κ`, the region level and `V_∞`; errors unless every check passes and the
-/// recomputed ultimate bound matches the certificate's.
+/// recomputed ultimate bounds (Euclidean and per joint) are no larger than the certificate's.
 pub fn reverify<const M: usize>(
     system: &ErrorSystem<'_, M>,
     desired: &DesiredSamples,
@@ -116,6 +140,28 @@ pub fn reverify<const M: usize>(
             "recomputed ultimate bound {bound:.6e} rad exceeds the stated {:.6e} rad",
             certificate.ultimate_link_error_bound_rad
         )));
+    }
+    let stated = [
+        ("ultimate", &certificate.ultimate_joint_error_bound_rad, v.ultimate_v),
+        ("all-time", &certificate.joint_error_bound_rad, v.initial_v.max(v.ultimate_v)),
+    ];
+    for (what, stated, level) in stated {
+        let recomputed = v.joint_bounds(level);
+        if stated.len() != recomputed.len() {
+            return Err(SdpError::Verification(format!(
+                "{what} per-joint bounds: {} stated for {} joints",
+                stated.len(),
+                recomputed.len()
+            )));
+        }
+        for (i, (b, s)) in recomputed.iter().zip(stated.iter()).enumerate() {
+            if !(*b <= s * (1.0 + 1e-9)) {
+                return Err(SdpError::Verification(format!(
+                    "recomputed {what} bound of joint {} {b:.6e} rad exceeds the stated {s:.6e} rad",
+                    i + 1
+                )));
+            }
+        }
     }
     Ok(())
 }
