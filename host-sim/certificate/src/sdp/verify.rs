@@ -155,7 +155,7 @@ pub fn reverify<const M: usize>(
             )));
         }
         for (i, (b, s)) in recomputed.iter().zip(stated.iter()).enumerate() {
-            if !(*b <= s * (1.0 + 1e-9)) {
+            if b.is_nan() || s.is_nan() || *b > s * (1.0 + 1e-9) {
                 return Err(SdpError::Verification(format!(
                     "recomputed {what} bound of joint {} {b:.6e} rad exceeds the stated {s:.6e} rad",
                     i + 1
