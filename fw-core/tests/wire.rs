@@ -29,7 +29,7 @@ fn every_code_table_round_trips_and_keeps_its_codes() {
     check_table!(Field, 0..=26);
     check_table!(FaultCode, (1..=5).chain([11, 12, 41, 42, 51, 52]));
     check_table!(ConfigErrorCode, 10..=23);
-    check_table!(Kind, *b"CTSRANOE");
+    check_table!(Kind, *b"CTSRANOEFW");
     check_table!(LinkError, 1..=7);
     check_table!(RejectionClass, 1..=3);
     check_table!(BlobErrorCode, 1..=11);

@@ -17,7 +17,9 @@
 //! host's `f32` outputs byte for byte; then the lock-step closed loop through the firmware
 //! (`tests/tests/qemu_closed_loop.rs`, ignored in a plain `cargo test`, run here with
 //! `--ignored`): host-sim's plant driven by the ARM binary must give the in-process trace bit
-//! for bit. It installs what that needs: `qemu-system-arm` (Debian), the `llvm-tools` rustup
+//! for bit; then the drive side of the link (`tests/tests/qemu_link.rs`, `drive_link`: the
+//! watchdog against a stalled, killed or corrupting host, frame storms, the deployment split
+//! against its replay). It installs what that needs: `qemu-system-arm` (Debian), the `llvm-tools` rustup
 //! component, `flip-link`, and for host-sim's SDP certificate the system OpenBLAS
 //! (`libopenblas-dev`, Debian). The fixed-point (`Q32`) controller gets the same treatment without an
 //! FPU (`boards/qemu-nofpu`, built for Cortex-M3 and Cortex-M0+, run on QEMU's Cortex-M3
@@ -314,6 +316,25 @@ fn qemu_closed_loop() -> Result<(), String> {
     run("closed loop through the firmware in QEMU (lock-step with host-sim's plant)", c)
 }
 
+/// The drive side of the link (`drive_link`) in QEMU: a stalled, killed or corrupting host and
+/// frame storms end in the watchdog fault; the deployment split equals its host replay.
+fn qemu_link() -> Result<(), String> {
+    let mut c = cargo();
+    c.args([
+        "test",
+        "-p",
+        "workspace-tests",
+        "--test",
+        "qemu_link",
+        "--",
+        "--ignored",
+        "--nocapture",
+        "--test-threads=1",
+    ]);
+    c.env("FW_DRIVE_LINK_ELF", elf("drive_link"));
+    run("drive link through the firmware in QEMU (watchdog, storms, deployment split)", c)
+}
+
 fn insn_count_tool() -> Option<PathBuf> {
     let candidates = [
         std::env::var("QEMU_INSN_COUNT").ok().map(PathBuf::from),
@@ -352,6 +373,11 @@ fn instruction_counts(tool: &Path, elf: &Path, machine: Option<&str>) -> Result<
         return Err(format!("{}: failed: {}", tool.display(), String::from_utf8_lossy(&out.stderr)));
     }
     let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    parse_counts(&text, elf)
+}
+
+/// The counting plugin's output: the marker overhead and the labelled rows, overhead subtracted.
+fn parse_counts(text: &str, elf: &Path) -> Result<(u64, Vec<CountRow>), String> {
     if let Some(e) = text.lines().find(|l| l.starts_with("error ")) {
         return Err(format!("{}: {e}", elf.display()));
     }
@@ -415,6 +441,42 @@ fn nofpu_report(tool: &Path) -> Result<String, String> {
     Ok(md + "\n")
 }
 
+/// `drive_link`'s receive path per frame and the spsc hand-off (`-append mode=insn`), and its
+/// flash beside `closed_loop`'s.
+fn drive_link_report(tool: &Path) -> Result<String, String> {
+    let mut c = Command::new(tool);
+    c.arg(elf("drive_link")).args(["-append", "mode=insn"]);
+    let out = c.output().map_err(|e| format!("{}: {e}", tool.display()))?;
+    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    let (overhead, rows) = parse_counts(&text, &elf("drive_link"))?;
+    let mut md = format!(
+        "`drive_link` (marker overhead of {overhead} subtracted): receive path = frame read from memory (sync, \
+         header, CRC) + decode + queue hand-off; hand-off = enqueue + dequeue of one message.\n\n\
+         | arm | M | region | instructions |\n|---|---|---|---|\n"
+    );
+    for (key, v) in rows {
+        let (arm, rest) = key.split_once(' ').unwrap_or((&key, ""));
+        let (m, region) = rest.split_once(' ').unwrap_or((rest, ""));
+        md += &format!("| {arm} | {} | {region} | {} |\n", m.trim_start_matches("M="), counts_list(&v));
+    }
+    let size = llvm_tool("llvm-size")?;
+    md += "\n| binary | flash (text+rodata+data) B |\n|---|---|\n";
+    for bin in ["closed_loop", "drive_link"] {
+        let out = Command::new(&size).args(["-A"]).arg(elf(bin)).output().map_err(|e| e.to_string())?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        let flash: u64 = [".vector_table", ".text", ".rodata", ".data"]
+            .iter()
+            .filter_map(|name| {
+                text.lines()
+                    .find(|l| l.split_whitespace().next() == Some(*name))
+                    .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+            })
+            .sum();
+        md += &format!("| {bin} | {flash} |\n");
+    }
+    Ok(md + "\n")
+}
+
 /// Instruction counts, footprint and stack figures as a Markdown report.
 fn firmware_report() -> Result<String, String> {
     let mut md = String::from("# fw-core firmware figures (Cortex-M4F, QEMU mps2-an386, release, LTO)\n\n");
@@ -436,6 +498,7 @@ fn firmware_report() -> Result<String, String> {
                 );
             }
             md += "\n";
+            md += &drive_link_report(&tool)?;
             md += &nofpu_report(&tool)?;
         }
         None => md += "Instruction counts skipped: qemu-insn-count tool not found (set QEMU_INSN_COUNT).\n\n",
@@ -531,6 +594,7 @@ fn test() -> Result<(), String> {
     run("B-G431B-ESC1 board firmware (build + clippy; needs hardware to run)", c)?;
     pil()?;
     qemu_closed_loop()?;
+    qemu_link()?;
     c_firmware()?;
     let report = firmware_report()?;
     write_report(&report)?;

@@ -13,10 +13,18 @@
 //! ([`super::pil`] tick record) → firmware `Output` ([`super::pil`] output record), repeated →
 //! host `Stop` (the firmware ends the emulation with status 0). A frame the firmware cannot use
 //! is answered with `LinkError` (one [`LinkError`] code byte).
+//!
+//! The drive firmware (`boards/qemu-m4f`'s `drive_link`) also takes `Watchdog` ([`Watchdog`]:
+//! the age limits and the split-mode flag, answered with `Accepted` or `Rejected`) and, in split
+//! mode, `Feedforward` frames ([`FeedforwardFrame`]: `(θ_md, θ̇_md, u_ff)` with a sequence number,
+//! not answered) from a central computer; it runs a tick on each `Tick` and, on its own timer,
+//! when none arrives ([`super::drive`] holds the inputs and counts their ages).
 
 use super::blob::{BlobError, config_blob_len, crc32_update};
 use crate::codes::stable_codes;
 use crate::error::{ConfigError, ConfigErrorCode, ConfigErrorParts, Field};
+use crate::feedforward::FeedforwardOutput;
+use crate::supervision::Supervision;
 
 /// Protocol version carried by `Ready`.
 pub const PROTOCOL_VERSION: u8 = 1;
@@ -49,6 +57,10 @@ stable_codes! {
         Output = b'O',
         /// Firmware → host: the last frame was unusable; `[LinkError code]`.
         LinkError = b'E',
+        /// Host → drive: an external feedforward ([`FeedforwardFrame`]) for the split mode.
+        Feedforward = b'F',
+        /// Host → drive: the watchdog's age limits and the split-mode flag ([`Watchdog`]).
+        Watchdog = b'W',
     }
 }
 
@@ -157,6 +169,128 @@ pub fn read_frame<E>(
         return Ok(Err(LinkError::ChecksumMismatch));
     }
     Ok(Kind::from_code(kind).map(|kind| FrameHeader { kind, len }).ok_or(LinkError::UnknownKind))
+}
+
+/// Payload bytes of a `Feedforward` frame for `m` joints: the sequence number, then per joint
+/// `θ_md, θ̇_md, u_ff` (`f32`).
+pub const fn feedforward_len(m: usize) -> usize {
+    4 + 12 * m
+}
+
+/// The deployment split's transport: one feedforward sample computed centrally (the model
+/// side, at a lower rate), for [`crate::Controller::step_with_feedforward_and_age`] on the drive.
+/// The sequence number orders frames: the drive accepts only a newer one
+/// ([`super::drive::LinkInputs::offer_feedforward`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FeedforwardFrame<const M: usize> {
+    /// Sender's counter, incremented per frame (compared in serial-number arithmetic).
+    pub sequence: u32,
+    /// `θ_md`, `θ̇_md`, `u_ff` (motor side); `inexact_mask` does not cross the wire (decoded 0).
+    pub feedforward: FeedforwardOutput<f32, M>,
+}
+
+impl<const M: usize> FeedforwardFrame<M> {
+    /// Write the payload ([`feedforward_len`]`(M)` bytes) into `out`; a short `out` is refused.
+    pub fn encode(&self, out: &mut [u8]) -> Result<usize, LinkError> {
+        let out = out.get_mut(..feedforward_len(M)).ok_or(LinkError::BadLength)?;
+        let (seq, joints) = out.split_at_mut(4);
+        seq.copy_from_slice(&self.sequence.to_le_bytes());
+        let f = &self.feedforward;
+        for (i, j) in joints.chunks_exact_mut(12).enumerate() {
+            j[..4].copy_from_slice(&f.motor_angle_desired_rad[i].to_le_bytes());
+            j[4..8].copy_from_slice(&f.motor_velocity_desired_rad_per_s[i].to_le_bytes());
+            j[8..].copy_from_slice(&f.torque_nm[i].to_le_bytes());
+        }
+        Ok(feedforward_len(M))
+    }
+
+    /// Read a payload of exactly [`feedforward_len`]`(M)` bytes. The values are not range
+    /// checked here: the step checks them (a non-finite or out-of-range feedforward is a
+    /// reference fault).
+    pub fn decode(bytes: &[u8]) -> Result<Self, LinkError> {
+        if bytes.len() != feedforward_len(M) {
+            return Err(LinkError::BadLength);
+        }
+        let f32_at = |i: usize| f32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        Ok(Self {
+            sequence: u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]),
+            feedforward: FeedforwardOutput {
+                motor_angle_desired_rad: core::array::from_fn(|i| f32_at(4 + 12 * i)),
+                motor_velocity_desired_rad_per_s: core::array::from_fn(|i| f32_at(8 + 12 * i)),
+                torque_nm: core::array::from_fn(|i| f32_at(12 + 12 * i)),
+                inexact_mask: 0,
+            },
+        })
+    }
+}
+
+/// Payload bytes of a `Watchdog` frame.
+pub const WATCHDOG_BYTES: usize = 9;
+
+/// The link watchdog as the host sets it: the age limits of [`Supervision`] (ticks; `None` off)
+/// and whether the drive runs the split (ticks take the held [`FeedforwardFrame`] instead of
+/// the tick's reference). Applied over the configuration's supervision, which it overrides.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Watchdog {
+    /// [`Supervision::max_measurement_age_ticks`].
+    pub max_measurement_age_ticks: Option<u32>,
+    /// [`Supervision::max_reference_age_ticks`]; in split mode the feedforward frame's age.
+    pub max_reference_age_ticks: Option<u32>,
+    /// Split mode: the drive steps with the external feedforward.
+    pub split: bool,
+}
+
+const WATCHDOG_MEASUREMENT: u8 = 1;
+const WATCHDOG_REFERENCE: u8 = 2;
+const WATCHDOG_SPLIT: u8 = 4;
+
+impl Watchdog {
+    /// `[flags, measurement limit (u32), reference limit (u32)]`: flag bit 0 measurement limit
+    /// present, bit 1 reference limit present, bit 2 split mode; an absent limit is written 0.
+    pub fn encode(&self) -> [u8; WATCHDOG_BYTES] {
+        let mut out = [0u8; WATCHDOG_BYTES];
+        let flag = |on: bool, bit: u8| if on { bit } else { 0 };
+        out[0] = flag(self.max_measurement_age_ticks.is_some(), WATCHDOG_MEASUREMENT)
+            | flag(self.max_reference_age_ticks.is_some(), WATCHDOG_REFERENCE)
+            | flag(self.split, WATCHDOG_SPLIT);
+        out[1..5].copy_from_slice(&self.max_measurement_age_ticks.unwrap_or(0).to_le_bytes());
+        out[5..9].copy_from_slice(&self.max_reference_age_ticks.unwrap_or(0).to_le_bytes());
+        out
+    }
+
+    /// Read what [`Self::encode`] wrote. Refused ([`LinkError::BadPayload`]): unknown flag bits,
+    /// a non-zero absent limit, and split mode without a reference limit (a drive that holds
+    /// the last feedforward forever when the central computer stops is not safe).
+    pub fn decode(bytes: &[u8]) -> Result<Self, LinkError> {
+        let b: &[u8; WATCHDOG_BYTES] = bytes.try_into().map_err(|_| LinkError::BadLength)?;
+        let flags = b[0];
+        if flags & !(WATCHDOG_MEASUREMENT | WATCHDOG_REFERENCE | WATCHDOG_SPLIT) != 0 {
+            return Err(LinkError::BadPayload);
+        }
+        let limit = |bit: u8, at: usize| {
+            let v = u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]);
+            match (flags & bit != 0, v) {
+                (true, v) => Ok(Some(v)),
+                (false, 0) => Ok(None),
+                (false, _) => Err(LinkError::BadPayload),
+            }
+        };
+        let w = Watchdog {
+            max_measurement_age_ticks: limit(WATCHDOG_MEASUREMENT, 1)?,
+            max_reference_age_ticks: limit(WATCHDOG_REFERENCE, 5)?,
+            split: flags & WATCHDOG_SPLIT != 0,
+        };
+        if w.split && w.max_reference_age_ticks.is_none() {
+            return Err(LinkError::BadPayload);
+        }
+        Ok(w)
+    }
+
+    /// Set the two age limits of `supervision` (the other monitors are the configuration's).
+    pub fn apply<const M: usize>(&self, supervision: &mut Supervision<M>) {
+        supervision.max_measurement_age_ticks = self.max_measurement_age_ticks;
+        supervision.max_reference_age_ticks = self.max_reference_age_ticks;
+    }
 }
 
 /// Why the firmware refused a configuration, as it reports it.

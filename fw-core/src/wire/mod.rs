@@ -7,13 +7,16 @@
 //!   and validates at start-up).
 //! - [`pil`]: the processor-in-the-loop stream (header with the configuration, one tick record
 //!   of measurement and reference, one output record) in `f32` and the fixed-point `Q32`.
-//! - [`link`]: the lock-step framed link (frames, message kinds, [`link::LinkError`]) and the
-//!   firmware's [`link::Rejection`] of a configuration.
+//! - [`link`]: the lock-step framed link (frames, message kinds, [`link::LinkError`]), the
+//!   firmware's [`link::Rejection`] of a configuration, and the drive's feedforward and
+//!   watchdog frames.
+//! - [`drive`]: the inputs a drive holds between frames and their ages (the hold rule).
 //!
 //! Every enum whose numeric code crosses the wire has one code table, written once (see
 //! [`crate::Field::from_code`] and the `stable_codes!` macro); validation errors are encoded
 //! through [`crate::ConfigError::parts`], the same mapping the C ABI uses.
 
 pub mod blob;
+pub mod drive;
 pub mod link;
 pub mod pil;

@@ -9,7 +9,9 @@
 //! ([`Link::Pipe`], the default, tens of thousands of ticks per second), or the board's UART0 on
 //! QEMU's `-serial stdio` ([`Link::Uart`], the drive-like path; QEMU's UART model moves ~10 kB/s).
 //! QEMU runs under `timeout` (a backstop if this process dies), and every reply has a deadline:
-//! a hung or dead firmware is an error, never a hang.
+//! a hung or dead firmware is an error, never a hang. The same plumbing drives `drive_link`
+//! (the timer-driven drive; `tests/tests/qemu_link.rs`): [`QemuOptions::firmware_args`],
+//! [`QemuController::send`], [`QemuController::receive`], [`QemuController::close_input`].
 
 use fw_core::wire::link::{self, Kind, LinkError, Rejection};
 use fw_core::wire::pil::{self, PilError};
@@ -54,6 +56,9 @@ pub struct QemuOptions {
     /// `timeout`'s limit on the whole QEMU process: only reached if this process stops
     /// serving it (the reply deadline catches a hung firmware first).
     pub session_limit: Duration,
+    /// More words for the firmware's command line (`-append`), after the link's: e.g.
+    /// `tick_ms=300` for `drive_link`.
+    pub firmware_args: Vec<String>,
 }
 
 impl QemuOptions {
@@ -79,6 +84,7 @@ impl QemuOptions {
             link,
             reply_timeout: Duration::from_secs(10),
             session_limit: Duration::from_secs(60) + Duration::from_millis(per_tick_ms * ticks as u64),
+            firmware_args: Vec::new(),
         }
     }
 }
@@ -193,7 +199,8 @@ impl std::fmt::Display for QemuError {
 
 impl std::error::Error for QemuError {}
 
-type Frame = Result<(Kind, Vec<u8>), LinkError>;
+/// A received frame: its kind and payload, or why it was unusable.
+pub type Frame = Result<(Kind, Vec<u8>), LinkError>;
 
 /// fw-core's `f32` controller running as firmware in QEMU, configured and validated on the
 /// target. Dropping it stops the firmware.
@@ -321,7 +328,8 @@ impl<const M: usize> QemuController<M> {
         // No -nographic: it multiplexes the monitor into stdio, which eats Ctrl-A bytes.
         cmd.args(["-display", "none", "-monitor", "none", "-semihosting-config", "enable=on,target=native"]);
         cmd.arg("-serial").arg(if options.link == Link::Uart { "stdio" } else { "null" });
-        cmd.arg("-kernel").arg(&firmware).args(["-append", options.link.arg()]);
+        let append = std::iter::once(options.link.arg()).chain(options.firmware_args.iter().map(String::as_str));
+        cmd.arg("-kernel").arg(&firmware).arg("-append").arg(append.collect::<Vec<_>>().join(" "));
         cmd.stderr(Stdio::piped());
         if let Some(p) = &pipes {
             cmd.current_dir(&p.dir).stdin(Stdio::null()).stdout(Stdio::null());
@@ -388,7 +396,8 @@ impl<const M: usize> QemuController<M> {
         self.stderr.lock().map(|s| s.clone()).unwrap_or_default()
     }
 
-    fn send(&mut self, kind: Kind, payload: &[u8]) -> Result<(), QemuError> {
+    /// Send one frame (any kind: e.g. `Feedforward` or `Watchdog` to `drive_link`).
+    pub fn send(&mut self, kind: Kind, payload: &[u8]) -> Result<(), QemuError> {
         let n = link::encode_frame(kind, payload, &mut self.frame).map_err(QemuError::BadFrame)?;
         let frame = &self.frame[..n];
         self.tx.write_all(frame).and_then(|()| self.tx.flush()).map_err(|e| QemuError::Io(e.kind()))
@@ -399,15 +408,32 @@ impl<const M: usize> QemuController<M> {
         self.tx.write_all(bytes).and_then(|()| self.tx.flush()).map_err(|e| QemuError::Io(e.kind()))
     }
 
+    /// Close the host → firmware stream (a host that died: the firmware sees no more bytes).
+    pub fn close_input(&mut self) {
+        self.tx = Box::new(std::io::sink());
+    }
+
+    /// Stop QEMU now, without `Stop`.
+    pub fn kill(mut self) {
+        self.terminate();
+    }
+
     /// Wait for the next frame, which must be `want` (a `Rejected` or `LinkError` becomes its
     /// typed error); returns its payload.
     pub fn expect(&mut self, want: Kind) -> Result<Vec<u8>, QemuError> {
+        let frame = self.receive(want)?;
+        Self::interpret(frame, want)
+    }
+
+    /// Wait for the next frame, whatever it is (`waiting_for` only names it in an error).
+    pub fn receive(&mut self, waiting_for: Kind) -> Result<Frame, QemuError> {
+        let want = waiting_for;
         let deadline = Instant::now() + self.reply_timeout;
         loop {
             // Short slices, so a QEMU that ended is noticed even if its pipe never opened.
             let slice = deadline.saturating_duration_since(Instant::now()).min(Duration::from_millis(100));
             match self.rx.recv_timeout(slice) {
-                Ok(frame) => return Self::interpret(frame, want),
+                Ok(frame) => return Ok(frame),
                 Err(RecvTimeoutError::Disconnected) => {
                     return Err(QemuError::Exited { waiting_for: want, exit: self.wait_exit() });
                 }
@@ -415,7 +441,7 @@ impl<const M: usize> QemuController<M> {
                     if matches!(self.child.try_wait(), Ok(Some(_))) {
                         // A last frame may still be in flight from the reader thread.
                         if let Ok(frame) = self.rx.recv_timeout(Duration::from_millis(100)) {
-                            return Self::interpret(frame, want);
+                            return Ok(frame);
                         }
                         return Err(QemuError::Exited { waiting_for: want, exit: self.wait_exit() });
                     }
@@ -429,7 +455,8 @@ impl<const M: usize> QemuController<M> {
         }
     }
 
-    fn interpret(frame: Frame, want: Kind) -> Result<Vec<u8>, QemuError> {
+    /// A received frame as [`Self::expect`] judges it: `want`'s payload, or the typed error.
+    pub fn interpret(frame: Frame, want: Kind) -> Result<Vec<u8>, QemuError> {
         match frame {
             Ok((kind, payload)) if kind == want => Ok(payload),
             Ok((Kind::Rejected, payload)) => {
@@ -488,10 +515,19 @@ impl<const M: usize> QemuController<M> {
     }
 
     /// End the session: `Stop`, then QEMU must exit with status 0.
-    pub fn stop(mut self) -> Result<(), QemuError> {
+    pub fn stop(self) -> Result<(), QemuError> {
+        self.stop_with_stderr().map(|_| ())
+    }
+
+    /// [`Self::stop`], returning what the firmware wrote to standard error (e.g. its counters).
+    pub fn stop_with_stderr(mut self) -> Result<String, QemuError> {
         self.send(Kind::Stop, &[])?;
         match self.wait_exit() {
-            QemuExit::Status(0) => Ok(()),
+            // The stderr reader ends with QEMU; give it a moment to take the last bytes.
+            QemuExit::Status(0) => {
+                std::thread::sleep(Duration::from_millis(50));
+                Ok(self.stderr_text())
+            }
             exit => Err(QemuError::Exited { waiting_for: Kind::Stop, exit }),
         }
     }

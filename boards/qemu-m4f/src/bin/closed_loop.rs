@@ -110,9 +110,13 @@ fn serve<L: ByteLink>(mut link: L) -> ! {
                 Active::M6(c) => tick(&mut link, c, step_f32_m6, payload),
             },
             Kind::Stop => exit(0),
-            Kind::Ready | Kind::Accepted | Kind::Rejected | Kind::Output | Kind::LinkError => {
-                send(&mut link, Kind::LinkError, &[LinkError::UnexpectedKind as u8])
-            }
+            Kind::Ready
+            | Kind::Accepted
+            | Kind::Rejected
+            | Kind::Output
+            | Kind::LinkError
+            | Kind::Feedforward
+            | Kind::Watchdog => send(&mut link, Kind::LinkError, &[LinkError::UnexpectedKind as u8]),
         }
     }
 }
