@@ -1,11 +1,13 @@
 //! Sampled-data closed loop: the plant integrated between controller ticks with the torque held
 //! (zero-order hold), the controller being fw-core's real `step` — in this process, or on the
-//! emulated MCU (host-sim's `qemu` module) — sensors in between.
+//! emulated MCU (host-sim's `qemu` module) — sensors in between, and optionally a
+//! [`FaultInjector`] between the sensors and the controller and before the actuator.
 
+use crate::faults::{FaultInjector, InjectionSummary};
 use crate::integrate::{Dopri54, StepTooSmall, rk4_step};
 use crate::plant::{Held, Plant, PlantState};
 use crate::trajectory::Trajectory;
-use fw_core::{Controller, Measurement, Output, Real, Reference};
+use fw_core::{Controller, InputAge, Measurement, Output, Real, Reference};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use std::convert::Infallible;
@@ -23,6 +25,18 @@ pub trait Stepper<const M: usize> {
         measurement: &Measurement<Self::Scalar, M>,
         reference: &Reference<Self::Scalar, M>,
     ) -> Result<Output<Self::Scalar, M>, Self::Error>;
+
+    /// The output for inputs `age` ticks old (fw-core's watchdog reads it). Controllers without
+    /// a watchdog ignore the age: the default is [`Self::step`].
+    fn step_with_age(
+        &mut self,
+        measurement: &Measurement<Self::Scalar, M>,
+        reference: &Reference<Self::Scalar, M>,
+        age: &InputAge,
+    ) -> Result<Output<Self::Scalar, M>, Self::Error> {
+        let _ = age;
+        self.step(measurement, reference)
+    }
 }
 
 impl<S: Real, const M: usize> Stepper<M> for Controller<S, M> {
@@ -34,6 +48,14 @@ impl<S: Real, const M: usize> Stepper<M> for Controller<S, M> {
         reference: &Reference<S, M>,
     ) -> Result<Output<S, M>, Infallible> {
         Ok(Controller::step(self, measurement, reference))
+    }
+    fn step_with_age(
+        &mut self,
+        measurement: &Measurement<S, M>,
+        reference: &Reference<S, M>,
+        age: &InputAge,
+    ) -> Result<Output<S, M>, Infallible> {
+        Ok(Controller::step_with_age(self, measurement, reference, age))
     }
 }
 
@@ -109,11 +131,13 @@ pub struct TraceRow<const M: usize> {
     pub motor_angle_rad: [f64; M],
     /// θ_md, rad
     pub motor_angle_desired_rad: [f64; M],
-    /// u, N·m
+    /// u, N·m: the torque the plant gets (the controller's, unless an injected actuator limit
+    /// clamped it)
     pub torque_nm: [f64; M],
     /// u_ff, N·m
     pub feedforward_torque_nm: [f64; M],
-    /// Saturated joints (bit mask).
+    /// Saturated joints (bit mask): the controller's torque limit, its slew limit, or an injected
+    /// actuator limit held the torque off the control law.
     pub saturated: u8,
     /// Fault code, 0 if none.
     pub fault_code: u8,
@@ -134,6 +158,8 @@ pub struct Summary {
     pub saturation_time_s: Vec<f64>,
     /// First fault, as `(time, code, joint)`.
     pub first_fault: Option<(f64, u8, u8)>,
+    /// What was injected ([`run_with_faults`]; `None` for a run without an injector).
+    pub injected_faults: Option<InjectionSummary>,
 }
 
 /// A run could not be completed. `E` is the controller's error ([`Stepper::Error`]).
@@ -211,7 +237,26 @@ pub fn run_observed<C: Stepper<M>, const M: usize>(
     progress: impl FnMut(f64),
     observe: impl FnMut(&Measurement<C::Scalar, M>, &Reference<C::Scalar, M>, &Output<C::Scalar, M>),
 ) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
-    run_impl(plant, controller, trajectory, timing, sensors, progress, observe, None::<fn(TraceRow<M>)>)
+    run_impl(plant, controller, trajectory, timing, sensors, None, progress, observe, None::<fn(TraceRow<M>)>)
+}
+
+/// [`run_observed`] with `injector` between the sensors and the controller (and before the
+/// actuator): `plant` is the plant to integrate (with its parameter errors, see
+/// [`crate::faults::InjectedFaults`]); the controller steps with the age the injector reports.
+/// The summary carries what was injected.
+#[allow(clippy::too_many_arguments)]
+pub fn run_with_faults<C: Stepper<M>, const M: usize>(
+    plant: &Plant<M>,
+    controller: &mut C,
+    trajectory: &Trajectory<M>,
+    timing: &Timing,
+    sensors: &Sensors,
+    injector: &mut FaultInjector<M>,
+    progress: impl FnMut(f64),
+    observe: impl FnMut(&Measurement<C::Scalar, M>, &Reference<C::Scalar, M>, &Output<C::Scalar, M>),
+) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
+    let injector = Some(injector);
+    run_impl(plant, controller, trajectory, timing, sensors, injector, progress, observe, None::<fn(TraceRow<M>)>)
 }
 
 /// [`run`], also returning the plant between the ticks: one row per RK4 substep end (so the
@@ -226,8 +271,17 @@ pub fn run_substeps<C: Stepper<M>, const M: usize>(
     sensors: &Sensors,
 ) -> Result<SubstepRun<M>, RunError<C::Error>> {
     let mut substeps = Vec::new();
-    let (trace, summary) =
-        run_impl(plant, controller, trajectory, timing, sensors, |_| {}, |_, _, _| {}, Some(|row| substeps.push(row)))?;
+    let (trace, summary) = run_impl(
+        plant,
+        controller,
+        trajectory,
+        timing,
+        sensors,
+        None,
+        |_| {},
+        |_, _, _| {},
+        Some(|row| substeps.push(row)),
+    )?;
     Ok((trace, summary, substeps))
 }
 
@@ -241,6 +295,7 @@ fn run_impl<C: Stepper<M>, const M: usize>(
     trajectory: &Trajectory<M>,
     timing: &Timing,
     sensors: &Sensors,
+    mut faults: Option<&mut FaultInjector<M>>,
     mut progress: impl FnMut(f64),
     mut observe: impl FnMut(&Measurement<C::Scalar, M>, &Reference<C::Scalar, M>, &Output<C::Scalar, M>),
     mut substep: Option<impl FnMut(TraceRow<M>)>,
@@ -253,7 +308,7 @@ fn run_impl<C: Stepper<M>, const M: usize>(
     let velocity_noise = Normal::new(0.0, sensors.velocity_noise_rad_per_s.max(0.0)).ok();
     let drives = plant.drives();
     let n = plant.model().gear_ratio();
-    let mut history: std::collections::VecDeque<Measurement<C::Scalar, M>> = std::collections::VecDeque::new();
+    let mut history: std::collections::VecDeque<Measurement<f64, M>> = std::collections::VecDeque::new();
     let mut trace = Vec::with_capacity(ticks);
     let mut summary = Summary {
         max_link_error_rad: vec![0.0; M],
@@ -262,13 +317,16 @@ fn run_impl<C: Stepper<M>, const M: usize>(
         max_torque_nm: vec![0.0; M],
         saturation_time_s: vec![0.0; M],
         first_fault: None,
+        injected_faults: None,
     };
     let mut h_guess = 0.0;
+    let mut first_fault_tick = None;
     for k in 0..ticks {
         let t = k as f64 * period;
         let r = trajectory.sample(t);
         let mut noise = |d: &Option<Normal<f64>>, scale: f64| d.as_ref().map_or(0.0, |d| d.sample(&mut rng) * scale);
-        let mut measured = Measurement::<C::Scalar, M>::default();
+        // The sensors in f64 (converted to the controller's scalar once, after any injected fault).
+        let mut measured = Measurement::<f64, M>::default();
         for i in 0..M {
             let (ql, qm, vl, vm) = (x[i], x[M + i], x[2 * M + i], x[3 * M + i]);
             let (cl, cm) = if sensors.quantize {
@@ -276,38 +334,61 @@ fn run_impl<C: Stepper<M>, const M: usize>(
             } else {
                 (None, None)
             };
-            measured.link_angle_rad[i] = C::Scalar::from_f64(quantize(ql + noise(&angle_noise, 1.0), cl));
-            measured.motor_angle_rad[i] = C::Scalar::from_f64(quantize(qm + noise(&angle_noise, 1.0), cm));
-            measured.link_velocity_rad_per_s[i] = C::Scalar::from_f64(vl + noise(&velocity_noise, 1.0 / n[i]));
+            measured.link_angle_rad[i] = quantize(ql + noise(&angle_noise, 1.0), cl);
+            measured.motor_angle_rad[i] = quantize(qm + noise(&angle_noise, 1.0), cm);
+            measured.link_velocity_rad_per_s[i] = vl + noise(&velocity_noise, 1.0 / n[i]);
             if !sensors.link_sensors {
-                measured.link_angle_rad[i] = C::Scalar::from_f64(f64::NAN);
-                measured.link_velocity_rad_per_s[i] = C::Scalar::from_f64(f64::NAN);
+                measured.link_angle_rad[i] = f64::NAN;
+                measured.link_velocity_rad_per_s[i] = f64::NAN;
             }
-            measured.motor_velocity_rad_per_s[i] = C::Scalar::from_f64(vm + noise(&velocity_noise, 1.0));
+            measured.motor_velocity_rad_per_s[i] = vm + noise(&velocity_noise, 1.0);
         }
         history.push_back(measured);
         let delayed =
             if history.len() > sensors.delay_samples { history.pop_front() } else { history.front().copied() };
-        let m = delayed.unwrap_or(measured);
+        let sensed = delayed.unwrap_or(measured);
+        let (sensed, age) = match faults.as_mut() {
+            Some(injector) => injector.sense(k, &sensed),
+            None => (sensed, InputAge::FRESH),
+        };
+        let m = Measurement {
+            link_angle_rad: sensed.link_angle_rad.map(C::Scalar::from_f64),
+            link_velocity_rad_per_s: sensed.link_velocity_rad_per_s.map(C::Scalar::from_f64),
+            motor_angle_rad: sensed.motor_angle_rad.map(C::Scalar::from_f64),
+            motor_velocity_rad_per_s: sensed.motor_velocity_rad_per_s.map(C::Scalar::from_f64),
+        };
         let reference = Reference {
             link_angle_rad: r.angle_rad.map(C::Scalar::from_f64),
             link_velocity_rad_per_s: r.velocity_rad_per_s.map(C::Scalar::from_f64),
         };
-        let out = controller.step(&m, &reference).map_err(|error| RunError::Controller { time_s: t, error })?;
+        let out = if faults.is_some() {
+            controller.step_with_age(&m, &reference, &age)
+        } else {
+            controller.step(&m, &reference)
+        };
+        let out = out.map_err(|error| RunError::Controller { time_s: t, error })?;
         observe(&m, &reference, &out);
         let u: [f64; M] = out.torque_nm.map(|v| v.to_f64());
+        let (u, clamped) = match faults.as_mut() {
+            Some(injector) => injector.actuate(u),
+            None => (u, 0),
+        };
+        // Every way the torque left the law counts as saturation for the run's figures and
+        // the certificate's hypotheses (the slew limit is never on without supervision).
+        let saturated = out.saturated.0 | out.rate_limited.0 | clamped;
         for i in 0..M {
             let e = (x[i] - r.angle_rad[i]).abs();
             summary.max_link_error_rad[i] = summary.max_link_error_rad[i].max(e);
             summary.rms_link_error_rad[i] += e * e;
             summary.final_link_error_rad[i] = e;
             summary.max_torque_nm[i] = summary.max_torque_nm[i].max(u[i].abs());
-            if out.saturated.contains(i) {
+            if fw_core::JointMask(saturated).contains(i) {
                 summary.saturation_time_s[i] += period;
             }
         }
         if let (None, Some(f)) = (summary.first_fault, out.fault) {
             summary.first_fault = Some((t, f.code as u8, f.joint));
+            first_fault_tick = Some(k);
         }
         trace.push(TraceRow {
             time_s: t,
@@ -321,7 +402,7 @@ fn run_impl<C: Stepper<M>, const M: usize>(
             motor_angle_desired_rad: out.motor_angle_desired_rad.map(|v| v.to_f64()),
             torque_nm: u,
             feedforward_torque_nm: out.feedforward_torque_nm.map(|v| v.to_f64()),
-            saturated: out.saturated.0,
+            saturated,
             fault_code: out.fault.map_or(0, |f| f.code as u8),
         });
         let held = Held { plant, torque_nm: u };
@@ -363,6 +444,8 @@ fn run_impl<C: Stepper<M>, const M: usize>(
     for v in &mut summary.rms_link_error_rad {
         *v = (*v / ticks.max(1) as f64).sqrt();
     }
+    summary.injected_faults =
+        faults.map(|i| InjectionSummary { first_fault_tick, sample_period_s: period, ..i.summary().clone() });
     progress(1.0);
     Ok((trace, summary))
 }

@@ -14,6 +14,8 @@
 //! - [`trajectory`]: reference trajectories.
 //! - [`closed_loop`]: the sampled-data loop (zero-order hold, encoder quantization, noise, delay)
 //!   calling the real `Controller::step`, or any [`closed_loop::Stepper`].
+//! - [`faults`]: fault injection around that loop (sensor glitches, drops, delays, NaN, stuck
+//!   sensors, actuator saturation) and plant parameter errors, seeded and recorded.
 //! - [`mjcf`]: the plant as a MuJoCo model, for the comparison in `benches/mujoco/`.
 //! - [`testing`]: arm fixtures built in code, shared with other crates' tests.
 //! - [`with_joint_count!`]: dispatch on an arm's joint count to a const-generic function.
@@ -21,6 +23,7 @@
 pub mod arm;
 pub mod closed_loop;
 pub mod dynamics;
+pub mod faults;
 pub mod integrate;
 pub mod load;
 pub mod load_error;

@@ -18,8 +18,8 @@
 use fw_core::feedforward::FeedforwardOutput;
 use fw_core::scalar::Lift;
 use fw_core::{
-    Config, ConfigError, Controller, Dual, FeedforwardSpec, GravityModel, Measurement, Output, Real, Reference,
-    SpringLaw,
+    Config, ConfigError, Controller, Dual, FeedforwardSpec, GravityModel, InputAge, Measurement, Output, Real,
+    Reference, SpringLaw,
 };
 use plant::closed_loop::Stepper;
 use plant::plant::{Plant, coulomb_friction_nm};
@@ -202,7 +202,18 @@ impl<S: Real, const M: usize> Stepper<M> for ExactInverse<'_, S, M> {
     fn step(
         &mut self,
         measurement: &Measurement<S, M>,
+        reference: &Reference<S, M>,
+    ) -> Result<Output<S, M>, Infallible> {
+        self.step_with_age(measurement, reference, &InputAge::FRESH)
+    }
+
+    /// The feedforward frame is this tick's (age 0); the measurement's age goes to fw-core's
+    /// watchdog.
+    fn step_with_age(
+        &mut self,
+        measurement: &Measurement<S, M>,
         _reference: &Reference<S, M>,
+        age: &InputAge,
     ) -> Result<Output<S, M>, Infallible> {
         let t = self.tick as f64 * self.sample_period_s;
         self.tick += 1;
@@ -214,6 +225,6 @@ impl<S: Real, const M: usize> Stepper<M> for ExactInverse<'_, S, M> {
             torque_nm: cast(&ff.torque_nm),
             inexact_mask: ff.inexact_mask,
         };
-        Ok(self.controller.step_with_feedforward(measurement, &ff))
+        Ok(self.controller.step_with_feedforward_and_age(measurement, &ff, age))
     }
 }

@@ -1,6 +1,57 @@
-//! `summary.json`: per-joint figures, the certificate's headline numbers and the first fault.
+//! `summary.json`: per-joint figures, the certificate's headline numbers and the first fault;
+//! for a run with `[faults]`, what was injected and when the controller flagged it.
 
 use crate::scenario::RunOutput;
+use plant::faults::{InjectedKind, InjectionSummary};
+
+/// The `faults` object: the seed, every injected event, the actuator's clamped ticks, the
+/// controller's first fault (code, name, joint name, tick) and the ticks until it was flagged.
+fn faults_json(injected: &InjectionSummary, run: &RunOutput) -> serde_json::Value {
+    let names = run.trace.joint_names();
+    let name = |j: usize| names.get(j).cloned();
+    let period = injected.sample_period_s;
+    let events: Vec<serde_json::Value> = injected
+        .events
+        .iter()
+        .map(|e| {
+            let signal = match e.kind {
+                InjectedKind::Sensor { signal, .. } => signal.map_or("all", |s| s.name()),
+                InjectedKind::Plant(_) => "plant",
+            };
+            serde_json::json!({
+                "tick": e.tick,
+                "time_s": e.tick as f64 * period,
+                "joint": name(e.joint),
+                "joint_index": e.joint,
+                "kind": e.kind.name(),
+                "signal": signal,
+                "end_tick": e.end_tick,
+                "size": e.size,
+            })
+        })
+        .collect();
+    let controller_fault = run.summary.first_fault.zip(injected.first_fault_tick).map(|((t, code, joint), tick)| {
+        let fault = fw_core::FaultCode::from_code(code);
+        serde_json::json!({
+            "code": code,
+            "name": fault.map(|f| format!("{f:?}")),
+            "description": fault.map(|f| f.describe()),
+            "joint": fault.filter(|f| !f.is_arm_wide()).and_then(|_| name(usize::from(joint))),
+            "joint_index": joint,
+            "tick": tick,
+            "time_s": t,
+        })
+    });
+    let clamped: serde_json::Map<String, serde_json::Value> =
+        names.iter().zip(&injected.clamped_ticks).map(|(n, c)| (n.clone(), serde_json::json!(c))).collect();
+    serde_json::json!({
+        "seed": injected.seed,
+        "events": events,
+        "actuator_clamped_ticks": clamped,
+        "controller_fault": controller_fault,
+        "ticks_until_flagged": injected.ticks_until_flagged(),
+    })
+}
 
 /// The summary as JSON.
 pub fn summary_json(run: &RunOutput) -> serde_json::Value {
@@ -54,7 +105,7 @@ pub fn summary_json(run: &RunOutput) -> serde_json::Value {
             "variants": variants,
         })
     });
-    serde_json::json!({
+    let mut out = serde_json::json!({
         "arm": run.arm,
         "joints": per_joint,
         "certificate": certificate,
@@ -66,5 +117,10 @@ pub fn summary_json(run: &RunOutput) -> serde_json::Value {
             "joint_name": run.trace.joint_names().get(usize::from(joint)),
             "description": run.fault_text(),
         })),
-    })
+    });
+    // Only a run with `[faults]` has the key: other summaries are what they were.
+    if let (Some(injected), Some(map)) = (&s.injected_faults, out.as_object_mut()) {
+        map.insert("faults".into(), faults_json(injected, run));
+    }
+    out
 }

@@ -3,12 +3,14 @@
 //! the scenario uses.
 
 use super::error::{FieldError, ScenarioError};
-use super::ranges::tick_count;
+use super::faults::RunFacts;
+use super::ranges::{MAX_DELAY_SAMPLES, tick_count};
 use super::schema::{IntegratorSection, ScalarName, Scenario, TrajectorySection};
 use crate::controllers::ControllerKind;
 use fw_core::{Config, Limits};
 use plant::arm::Arm;
 use plant::closed_loop::{self, Integrator, RunError, Sensors, Stepper, Summary, Timing, TraceRow};
+use plant::faults::{FaultInjector, InjectedFaults};
 use plant::load;
 use plant::plant::Plant;
 use plant::trajectory::{PointToPoint, Sinusoid, Trajectory};
@@ -35,6 +37,9 @@ pub struct Experiment<const M: usize> {
     pub scalar: ScalarName,
     /// The arm's joint names, in order (for errors and faults).
     pub joint_names: Vec<String>,
+    /// The faults injected (`[faults]`) and the plant they perturb; `plant` stays the nominal
+    /// one, the controller's model. `None`: the loop runs exactly as without faults.
+    pub faults: Option<InjectedFaults<M>>,
 }
 
 impl<const M: usize> Experiment<M> {
@@ -44,7 +49,38 @@ impl<const M: usize> Experiment<M> {
         controller: &mut C,
         progress: impl FnMut(f64),
     ) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
-        closed_loop::run(&self.plant, controller, &self.trajectory, &self.timing, &self.sensors, progress)
+        self.closed_loop_observed(controller, progress, |_, _, _| {})
+    }
+
+    /// [`Self::closed_loop`], handing `observe` what the controller saw and answered each tick.
+    pub fn closed_loop_observed<C: Stepper<M>>(
+        &self,
+        controller: &mut C,
+        progress: impl FnMut(f64),
+        observe: impl FnMut(
+            &fw_core::Measurement<C::Scalar, M>,
+            &fw_core::Reference<C::Scalar, M>,
+            &fw_core::Output<C::Scalar, M>,
+        ),
+    ) -> Result<(Vec<TraceRow<M>>, Summary), RunError<C::Error>> {
+        let (trajectory, timing, sensors) = (&self.trajectory, &self.timing, &self.sensors);
+        match &self.faults {
+            None => closed_loop::run_observed(&self.plant, controller, trajectory, timing, sensors, progress, observe),
+            Some(faults) => {
+                let mut injector = FaultInjector::new(&faults.plan, self.controller.reads_link_sensors());
+                let plant = &faults.plant;
+                closed_loop::run_with_faults(
+                    plant,
+                    controller,
+                    trajectory,
+                    timing,
+                    sensors,
+                    &mut injector,
+                    progress,
+                    observe,
+                )
+            }
+        }
     }
 }
 
@@ -127,7 +163,28 @@ impl Scenario {
             supervision: fw_core::Supervision::OFF,
         };
         let duration_s = self.duration_s.unwrap_or(trajectory.duration_s() + 0.5);
-        tick_count(duration_s, c.sample_rate_hz)?;
+        let ticks = tick_count(duration_s, c.sample_rate_hz)?;
+        let joint_names: Vec<String> = arm.joints.iter().map(|j| j.name.clone()).collect();
+        let facts = RunFacts {
+            arm: &arm.name,
+            joint_names: &joint_names,
+            controller: c.kind.name(),
+            supervised: c.kind != ControllerKind::Cascaded,
+            reads_link_sensors: c.kind.reads_link_sensors(),
+            link_sensors: self.sensors.link_sensors,
+            duration_s,
+            ticks,
+            sample_period_s: 1.0 / c.sample_rate_hz,
+            max_delay_ticks: MAX_DELAY_SAMPLES,
+        };
+        let config = match &self.supervision {
+            Some(s) => Config { supervision: s.supervision::<M>(&facts)?, ..config },
+            None => config,
+        };
+        let faults = match &self.faults {
+            Some(f) => Some(InjectedFaults::new(f.plan::<M>(&facts)?, arm).map_err(ScenarioError::Plant)?),
+            None => None,
+        };
         let timing = Timing {
             duration_s,
             sample_period_s: 1.0 / c.sample_rate_hz,
@@ -144,7 +201,8 @@ impl Scenario {
             sensors: self.sensors,
             controller: c.kind,
             scalar: c.scalar,
-            joint_names: arm.joints.iter().map(|j| j.name.clone()).collect(),
+            joint_names,
+            faults,
         })
     }
 

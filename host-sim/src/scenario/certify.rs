@@ -32,7 +32,9 @@ pub fn certificate_policy(kind: ControllerKind) -> CertificatePolicy {
 }
 
 /// The run's certificates as `section` asks and the policy allows, or why there are none. A
-/// certified run that crosses its envelope is an error (a bug in the certificate).
+/// certified run that crosses its envelope is an error (a bug in the certificate). No
+/// certificate accounts for injected faults (sensors, parameter error, actuator limit) or for a
+/// latched controller fault (the law stopped): such runs are "not certified", with the reason.
 pub(crate) fn certify<const M: usize>(
     experiment: &Experiment<M>,
     trace: &[TraceRow<M>],
@@ -41,8 +43,19 @@ pub(crate) fn certify<const M: usize>(
     if let CertificatePolicy::NotApplicable(why) = certificate_policy(experiment.controller) {
         return Ok((None, Some(why.into())));
     }
+    if let Some(faults) = experiment.faults.as_ref().filter(|f| f.plan.injects_anything()) {
+        let kinds = faults.plan.kinds().join(", ");
+        return Ok((None, Some(format!("not certified: faults injected ({kinds}); no certificate accounts for them"))));
+    }
     if !section.enabled {
         return Ok((None, Some("certificate disabled in the scenario".into())));
+    }
+    if let Some(row) = trace.iter().find(|r| r.fault_code != 0) {
+        let (t, code) = (row.time_s, row.fault_code);
+        return Ok((
+            None,
+            Some(format!("not certified: controller fault {code} latched at t = {t} s (the law stopped)")),
+        ));
     }
     let mut options = certificate::Options::for_joints(M);
     if let Some(p) = section.points_per_joint {

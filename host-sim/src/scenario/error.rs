@@ -109,6 +109,42 @@ pub enum FieldError {
     /// A scalar other than `f32` asked of the firmware.
     #[error("the firmware runs the f32 controller: set controller.scalar = \"f32\"")]
     FirmwareNeedsF32,
+    /// `[supervision]` for a controller that is not fw-core's.
+    #[error("[supervision] is fw-core's supervision; controller.kind = \"{controller}\" does not run it")]
+    NotSupervised {
+        /// `controller.kind`.
+        controller: String,
+    },
+    /// A link-side monitor for a controller that never reads the link sensors.
+    #[error("{field}: {error} (controller.kind = \"{controller}\")")]
+    LinkMonitor {
+        /// The field, e.g. `supervision.max_link_step_rad`.
+        field: String,
+        /// `controller.kind`.
+        controller: String,
+        /// fw-core's `ConfigError::LinkSensorsNotRead`.
+        error: fw_core::ConfigError,
+    },
+    /// A joint name the arm does not have.
+    #[error("{field} = \"{name}\": arm '{arm}' has no such joint (its joints: {joints})")]
+    UnknownJoint {
+        /// The field, e.g. `faults.sensor[0].joint`.
+        field: String,
+        /// The name written.
+        name: String,
+        /// The arm.
+        arm: String,
+        /// Its joint names.
+        joints: String,
+    },
+    /// A fault on a link-side signal of an arm without link sensors.
+    #[error("{field} = \"{signal}\", but sensors.link_sensors = false: there is no link-side signal to corrupt")]
+    NoLinkSensors {
+        /// The field, e.g. `faults.sensor[0].signal`.
+        field: String,
+        /// The signal.
+        signal: &'static str,
+    },
 }
 
 /// Why a scenario could not run.
@@ -213,29 +249,51 @@ impl ScenarioError {
 }
 
 impl FieldError {
-    /// The scenario field the error is about (`table.key`, indices dropped), where one is.
+    /// The scenario field the error is about (`table.key`, the key's indices dropped; an
+    /// array-of-tables entry keeps its index, `faults.sensor[2].size`), where one is.
     pub fn field(&self) -> Option<String> {
         let name = match self {
-            Self::PerJoint { field, .. } | Self::Range { field, .. } => field.as_str(),
+            Self::PerJoint { field, .. }
+            | Self::Range { field, .. }
+            | Self::LinkMonitor { field, .. }
+            | Self::UnknownJoint { field, .. }
+            | Self::NoLinkSensors { field, .. } => field.as_str(),
             Self::SampleRate(_) => "controller.sample_rate_hz",
             Self::Ticks { .. } => "duration_s",
             Self::NoWaypoints => "trajectory.waypoints_rad",
             _ => return None,
         };
-        Some(name.split('[').next().unwrap_or(name).to_string())
+        let (table, key) = name.rsplit_once('.').map_or(("", name), |(t, k)| (t, k));
+        let key = key.split('[').next().unwrap_or(key);
+        Some(if table.is_empty() { key.to_string() } else { format!("{table}.{key}") })
     }
 }
 
-/// The 1-based line of `field` (`key` at the top level, `table.key` in `[table]`) in the TOML
-/// `text`: a line `key = …` in that table. `None` if it is not written there (a default).
+/// The 1-based line of `field` (`key` at the top level, `table.key` in `[table]`,
+/// `table[k].key` in the `k`-th `[[table]]`, from 0) in the TOML `text`: a line `key = …` in
+/// that table. `None` if it is not written there (a default).
 pub fn field_line(text: &str, field: &str) -> Option<usize> {
     let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let (table, entry) = match table.strip_suffix(']').and_then(|t| t.rsplit_once('[')) {
+        Some((t, k)) => (t, Some(k.parse::<usize>().ok()?)),
+        None => (table, None),
+    };
     let mut current = String::new();
+    // Entries of the `[[table]]` array seen so far, and whether we are in the one asked for.
+    let (mut seen, mut in_entry) = (0, entry.is_none());
     for (i, line) in text.lines().enumerate() {
         let t = line.trim();
-        if let Some(header) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
+        if let Some(header) = t.strip_prefix("[[").and_then(|h| h.split("]]").next()) {
             current = header.trim().to_string();
-        } else if current == table && t.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('=')) {
+            in_entry = current == table && entry == Some(seen);
+            seen += usize::from(current == table);
+        } else if let Some(header) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
+            current = header.trim().to_string();
+            in_entry = entry.is_none();
+        } else if in_entry
+            && current == table
+            && t.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('='))
+        {
             return Some(i + 1);
         }
     }

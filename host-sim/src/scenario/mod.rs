@@ -29,11 +29,12 @@
 //! Files: `schema` (the TOML types), `build` (a [`Scenario`] made concrete for an `M`-joint arm,
 //! once: the [`Experiment`]), `run` (site and scalar dispatch, [`RunOutput`]), `certify` (the
 //! certificate policy), `ranges` (every numeric field's range, the tick bound), `variant` (shipped scenarios by name; runs varied in controller, speed,
-//! gravity), `error`.
+//! gravity), `faults` (the `[supervision]` and `[faults]` sections), `error`.
 
 mod build;
 mod certify;
 mod error;
+mod faults;
 mod ranges;
 mod run;
 mod schema;
@@ -43,6 +44,7 @@ mod variant;
 pub use build::Experiment;
 pub use certify::{CertificatePolicy, certificate_policy};
 pub use error::{FieldError, ScenarioError, field_line};
+pub use faults::{FaultsSection, PerJoint, PlantFaultSection, RunFacts, SensorFaultEntry, SupervisionSection};
 pub use ranges::{MAX_DELAY_SAMPLES, MAX_GRID_POINTS, MAX_SAMPLE_RATE_HZ, MAX_SUBSTEPS, MAX_TICKS, tick_count};
 pub use run::{ControllerSite, RunOutput};
 pub use schema::{CertificateSection, ControllerSection, IntegratorSection, ScalarName, Scenario, TrajectorySection};

@@ -1,6 +1,7 @@
 //! The scenario file's TOML schema: what a user writes, checked by serde only (field-level
 //! checks against the arm are made when the scenario is built, in `build.rs`).
 
+use super::faults::{FaultsSection, SupervisionSection};
 use crate::controllers::ControllerKind;
 use plant::closed_loop::Sensors;
 use serde::Deserialize;
@@ -36,6 +37,11 @@ pub struct Scenario {
     /// The Section 8 certificate of the run.
     #[serde(default)]
     pub certificate: CertificateSection,
+    /// fw-core's optional supervision (`[supervision]`; off if absent).
+    pub supervision: Option<SupervisionSection>,
+    /// Faults to inject (`[faults]`; none if absent: the run is bit for bit the same as
+    /// without the section).
+    pub faults: Option<FaultsSection>,
 }
 
 /// `[certificate]`.
