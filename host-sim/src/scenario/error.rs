@@ -113,7 +113,7 @@ pub enum FieldError {
     #[error("[supervision] is fw-core's supervision; controller.kind = \"{controller}\" does not run it")]
     NotSupervised {
         /// `controller.kind`.
-        controller: String,
+        controller: &'static str,
     },
     /// A link-side monitor for a controller that never reads the link sensors.
     #[error("{field}: {error} (controller.kind = \"{controller}\")")]
@@ -121,21 +121,19 @@ pub enum FieldError {
         /// The field, e.g. `supervision.max_link_step_rad`.
         field: String,
         /// `controller.kind`.
-        controller: String,
+        controller: &'static str,
         /// fw-core's `ConfigError::LinkSensorsNotRead`.
         error: fw_core::ConfigError,
     },
     /// A joint name the arm does not have.
-    #[error("{field} = \"{name}\": arm '{arm}' has no such joint (its joints: {joints})")]
+    #[error("{field} = \"{name}\": no such joint (arm {known})")]
     UnknownJoint {
         /// The field, e.g. `faults.sensor[0].joint`.
         field: String,
         /// The name written.
         name: String,
-        /// The arm.
-        arm: String,
-        /// Its joint names.
-        joints: String,
+        /// The arm and its joint names, `'planar2': shoulder, elbow`.
+        known: String,
     },
     /// A fault on a link-side signal of an arm without link sensors.
     #[error("{field} = \"{signal}\", but sensors.link_sensors = false: there is no link-side signal to corrupt")]

@@ -124,7 +124,7 @@ pub struct RunFacts<'a> {
     /// Its joint names, in order.
     pub joint_names: &'a [String],
     /// The controller's name (`controller.kind`).
-    pub controller: &'a str,
+    pub controller: &'static str,
     /// Whether the controller is fw-core's (runs the supervision).
     pub supervised: bool,
     /// Whether it reads the link sensors (FF8).
@@ -187,7 +187,7 @@ impl SupervisionSection {
     /// `ConfigError::LinkSensorsNotRead`, here with the field); only fw-core's controllers run it.
     pub fn supervision<const M: usize>(&self, facts: &RunFacts<'_>) -> Result<Supervision<M>, FieldError> {
         if !facts.supervised && *self != Self::default() {
-            return Err(FieldError::NotSupervised { controller: facts.controller.to_string() });
+            return Err(FieldError::NotSupervised { controller: facts.controller });
         }
         let link_monitors = [
             ("supervision.max_link_step_rad", self.max_link_step_rad.is_some(), Field::MaxLinkStep),
@@ -201,7 +201,7 @@ impl SupervisionSection {
             if set && !facts.reads_link_sensors {
                 return Err(FieldError::LinkMonitor {
                     field: name.to_string(),
-                    controller: facts.controller.to_string(),
+                    controller: facts.controller,
                     error: ConfigError::LinkSensorsNotRead { field },
                 });
             }
@@ -250,8 +250,7 @@ impl SensorFaultEntry {
                 Some(facts.joint_names.iter().position(|j| j == name).ok_or_else(|| FieldError::UnknownJoint {
                     field: field("joint"),
                     name: name.clone(),
-                    arm: facts.arm.to_string(),
-                    joints: facts.joint_names.join(", "),
+                    known: format!("'{}': {}", facts.arm, facts.joint_names.join(", ")),
                 })?)
             }
         };
