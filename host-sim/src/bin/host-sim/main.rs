@@ -9,6 +9,7 @@ mod cmd_drives_template;
 mod cmd_dynamics;
 mod cmd_export;
 mod cmd_fixed_point;
+mod cmd_montecarlo;
 mod cmd_pil_streams;
 mod cmd_run;
 mod cmd_sweep;
@@ -33,6 +34,12 @@ enum Command {
     Sweep(cmd_sweep::Args),
     /// Merge sweep shards into sweep.csv, plots and summary.md.
     SweepMerge(cmd_sweep_merge::Args),
+    /// Monte Carlo: seeded random cases over the shipped arms (gains, trajectories, sensors,
+    /// faults), each under catch_unwind, in parallel (`--shard K/N` like the sweep, merge with
+    /// `montecarlo-merge`); CSV, summary table, detection-latency histogram.
+    Montecarlo(cmd_montecarlo::Args),
+    /// Merge Monte Carlo shards into montecarlo.csv, summary.md/.txt and the histogram.
+    MontecarloMerge(cmd_montecarlo::MergeArgs),
     /// Run the shipped demo scenarios with the rigid baseline, FF7 and FF8 and print the table.
     Demo(cmd_demo::Args),
     /// Validate an arm (directory or shipped name) and print what the controller and the
@@ -72,6 +79,8 @@ fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::Sweep(args) => cmd_sweep::run(args),
         Command::SweepMerge(args) => cmd_sweep_merge::run(args),
+        Command::Montecarlo(args) => cmd_montecarlo::run(args),
+        Command::MontecarloMerge(args) => cmd_montecarlo::merge(args),
         Command::Demo(args) => cmd_demo::run(args),
         Command::Check(args) => cmd_check::run(args),
         Command::DrivesTemplate(args) => cmd_drives_template::run(args),

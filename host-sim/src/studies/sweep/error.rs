@@ -45,14 +45,19 @@ pub enum SweepError {
         /// Gravity scale.
         gravity_scale: f64,
     },
-    /// `sweep-merge` without shard files.
-    #[error("no shard files to merge (give every sweep-K-of-N.csv of the sweep)")]
-    NoShards,
-    /// A file that is not named as a shard (`sweep-K-of-N.csv`).
-    #[error("{}: not a shard file (expected the name sweep-K-of-N.csv that `host-sim sweep --shard K/N` writes)", file.display())]
+    /// A merge without shard files (`stem`: `sweep` or `montecarlo`).
+    #[error("no shard files to merge (give every {stem}-K-of-N.csv of the {stem})")]
+    NoShards {
+        /// The command whose shards these are.
+        stem: &'static str,
+    },
+    /// A file that is not named as a shard (`STEM-K-of-N.csv`).
+    #[error("{}: not a shard file (expected the name {stem}-K-of-N.csv that `host-sim {stem} --shard K/N` writes)", file.display())]
     ShardName {
         /// The file.
         file: PathBuf,
+        /// The command whose shards these are.
+        stem: &'static str,
     },
     /// Shards of sweeps split differently (`…-of-4` beside `…-of-3`), or one shard given twice.
     #[error("shard files do not form one set: {0}")]

@@ -22,7 +22,10 @@ pub use self::csv::{merge, read_csv, write_csv};
 pub use error::SweepError;
 pub use fit::{SETTLING_WINDOW_S, log_log_slope, settling_rate_per_s};
 pub use limits::{Method, SpeedLimit, certified_speed_limits, limit_of};
-pub use outputs::{MERGED_FILES, check_shard_set, prepare_shard, shard_files, write_merged, write_shard};
+pub use outputs::{
+    MERGED_FILES, check_shard_set, check_shard_set_named, prepare_shard, prepare_shard_named, shard_files,
+    shard_files_named, write_merged, write_shard, write_shard_with,
+};
 pub use plots::write_plots;
 pub use points::{DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS, DEFAULT_SPEEDS, Shard, ShardError, SweepPoint, points};
 pub use report::{summary_markdown, summary_md, tables_markdown};

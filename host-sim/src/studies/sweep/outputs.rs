@@ -16,19 +16,33 @@ use std::path::{Path, PathBuf};
 /// The merged outputs [`write_merged`] owns (besides the plots and the marker).
 pub const MERGED_FILES: [&str; 2] = ["sweep.csv", "summary.md"];
 
+/// The shard file stem of the sweep: `sweep-K-of-N.csv`.
+const STEM: &str = "sweep";
+
 /// `shard`'s CSV and completion marker file names.
 pub fn shard_files(shard: Shard) -> [String; 2] {
-    let stem = format!("sweep-{}-of-{}", shard.index, shard.count);
+    shard_files_named(STEM, shard)
+}
+
+/// `shard`'s CSV and completion marker file names for a sharded command whose files are named
+/// `{stem}-K-of-N.csv` and `{stem}-K-of-N.complete.json` (the sweep, the Monte Carlo).
+pub fn shard_files_named(stem: &str, shard: Shard) -> [String; 2] {
+    let stem = format!("{stem}-{}-of-{}", shard.index, shard.count);
     [format!("{stem}.csv"), format!("{stem}.complete.json")]
 }
 
 /// Make `out` ready for `shard` before it runs: created, writable, and this shard's old CSV
 /// and marker (for the whole sweep, also the merged outputs) removed. Errors name the path.
 pub fn prepare_shard(shard: Shard, out: &Path) -> Result<(), SweepError> {
-    let own = shard_files(shard);
+    prepare_shard_named(STEM, &MERGED_FILES, shard, out)
+}
+
+/// [`prepare_shard`] for the command of shard files `stem` whose merge owns `merged` files.
+pub fn prepare_shard_named(stem: &str, merged: &[&str], shard: Shard, out: &Path) -> Result<(), SweepError> {
+    let own = shard_files_named(stem, shard);
     let mut owned: Vec<&str> = own.iter().map(String::as_str).collect();
     if shard == Shard::ALL {
-        owned.extend(MERGED_FILES);
+        owned.extend(merged);
     }
     prepare_dir(out, &owned).map_err(|source| SweepError::Write { file: out.to_path_buf(), source })
 }
@@ -36,17 +50,35 @@ pub fn prepare_shard(shard: Shard, out: &Path) -> Result<(), SweepError> {
 /// Write `shard`'s rows to `out/sweep-K-of-N.csv`, then its completion marker (rows, failed
 /// rows, seconds of run time); returns the CSV.
 pub fn write_shard(rows: &[SweepRow], shard: Shard, out: &Path) -> Result<PathBuf, SweepError> {
-    let [csv, marker] = shard_files(shard).map(|f| out.join(f));
+    let [csv, _] = shard_files(shard).map(|f| out.join(f));
+    let failed = rows.iter().filter(|r| r.error.is_some()).count();
+    let elapsed_s = rows.iter().map(|r| r.elapsed_s).sum::<f64>();
+    write_shard_with(STEM, shard, out, rows.len(), failed, elapsed_s, |csv| write_csv(rows, csv))?;
+    Ok(csv)
+}
+
+/// Write a shard of command `stem`: remove its old marker, write its CSV with `write`, then
+/// the marker (`rows`, `failed` rows, `elapsed_s` seconds of run time). Returns the CSV.
+pub fn write_shard_with(
+    stem: &str,
+    shard: Shard,
+    out: &Path,
+    rows: usize,
+    failed: usize,
+    elapsed_s: f64,
+    write: impl FnOnce(&Path) -> Result<(), SweepError>,
+) -> Result<PathBuf, SweepError> {
+    let [csv, marker] = shard_files_named(stem, shard).map(|f| out.join(f));
     let _ = std::fs::remove_file(&marker);
     std::fs::create_dir_all(out).map_err(|source| SweepError::Write { file: out.to_path_buf(), source })?;
-    write_csv(rows, &csv)?;
+    write(&csv)?;
     let json = serde_json::json!({
         "complete": true,
-        "command": "sweep",
+        "command": stem,
         "shard": format!("{}/{}", shard.index, shard.count),
-        "rows": rows.len(),
-        "failed": rows.iter().filter(|r| r.error.is_some()).count(),
-        "elapsed_s": rows.iter().map(|r| r.elapsed_s).sum::<f64>(),
+        "rows": rows,
+        "failed": failed,
+        "elapsed_s": elapsed_s,
     });
     let bytes =
         serde_json::to_vec_pretty(&json).map_err(|e| SweepError::Csv(csv::Error::from(std::io::Error::other(e))))?;
@@ -54,21 +86,30 @@ pub fn write_shard(rows: &[SweepRow], shard: Shard, out: &Path) -> Result<PathBu
     Ok(csv)
 }
 
-/// `K` and `N` of a shard file's name `sweep-K-of-N.csv`.
-fn shard_of(file: &Path) -> Option<Shard> {
+/// `K` and `N` of a shard file's name `{stem}-K-of-N.csv`.
+fn shard_of(stem: &str, file: &Path) -> Option<Shard> {
     let name = file.file_name()?.to_str()?;
-    let (k, n) = name.strip_prefix("sweep-")?.strip_suffix(".csv")?.split_once("-of-")?;
+    let (k, n) = name.strip_prefix(stem)?.strip_prefix('-')?.strip_suffix(".csv")?.split_once("-of-")?;
     format!("{k}/{n}").parse().ok()
 }
 
 /// Check that `files` are one complete shard set: named `sweep-K-of-N.csv` with one `N`, every
 /// `K` of `1..=N` once, each beside its completion marker whose row count is the CSV's.
 pub fn check_shard_set(files: &[PathBuf]) -> Result<(), SweepError> {
+    check_shard_set_named(STEM, files, |f| Ok(super::csv::read_csv(f)?.len()))
+}
+
+/// [`check_shard_set`] for shard files `{stem}-K-of-N.csv` whose rows `rows_of` counts.
+pub fn check_shard_set_named(
+    stem: &'static str,
+    files: &[PathBuf],
+    rows_of: impl Fn(&Path) -> Result<usize, SweepError>,
+) -> Result<(), SweepError> {
     let shards: Vec<Shard> = files
         .iter()
-        .map(|f| shard_of(f).ok_or_else(|| SweepError::ShardName { file: f.clone() }))
+        .map(|f| shard_of(stem, f).ok_or_else(|| SweepError::ShardName { file: f.clone(), stem }))
         .collect::<Result<_, _>>()?;
-    let Some(count) = shards.first().map(|s| s.count) else { return Err(SweepError::NoShards) };
+    let Some(count) = shards.first().map(|s| s.count) else { return Err(SweepError::NoShards { stem }) };
     if let Some(other) = shards.iter().find(|s| s.count != count) {
         return Err(SweepError::ShardSet(format!("shards of {count} beside shards of {}", other.count)));
     }
@@ -83,13 +124,13 @@ pub fn check_shard_set(files: &[PathBuf]) -> Result<(), SweepError> {
         return Err(SweepError::MissingShards { missing, count });
     }
     for (file, shard) in files.iter().zip(&shards) {
-        let marker = file.with_file_name(&shard_files(*shard)[1]);
+        let marker = file.with_file_name(&shard_files_named(stem, *shard)[1]);
         let incomplete = |reason: String| SweepError::ShardIncomplete { file: file.clone(), reason };
         let text = std::fs::read_to_string(&marker)
             .map_err(|e| incomplete(format!("no completion marker {}: {e}", marker.display())))?;
         let json: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| incomplete(format!("{}: {e}", marker.display())))?;
-        let rows = super::csv::read_csv(file)?.len();
+        let rows = rows_of(file)?;
         if json["complete"] != true || json["rows"].as_u64() != Some(rows as u64) {
             return Err(incomplete(format!("{} says {} rows, the CSV has {rows}", marker.display(), json["rows"])));
         }

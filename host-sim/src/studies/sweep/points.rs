@@ -88,9 +88,16 @@ impl Shard {
     /// The whole sweep in one shard.
     pub const ALL: Self = Self { index: 1, count: 1 };
 
-    /// This shard's points (round robin, so shards get a similar mix of cheap and costly runs).
-    pub fn select(&self, points: Vec<SweepPoint>) -> Vec<SweepPoint> {
-        points.into_iter().enumerate().filter(|(i, _)| i % self.count + 1 == self.index).map(|(_, p)| p).collect()
+    /// This shard's items (round robin, so shards get a similar mix of cheap and costly runs):
+    /// item `i` (0-based) belongs to shard `i mod N + 1`. The sweep's points and the Monte
+    /// Carlo's cases are both split this way.
+    pub fn select<T>(&self, items: Vec<T>) -> Vec<T> {
+        items.into_iter().enumerate().filter(|(i, _)| self.owns(*i)).map(|(_, p)| p).collect()
+    }
+
+    /// Whether item `i` (0-based) belongs to this shard ([`Self::select`]).
+    pub fn owns(&self, i: usize) -> bool {
+        i % self.count + 1 == self.index
     }
 }
 
