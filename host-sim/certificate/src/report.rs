@@ -157,7 +157,7 @@ sampled on a grid with a Lipschitz margin from grid difference quotients — not
 `limit`: the certified speed limit of that method (paper: any coordinates) from the sweep — the largest
 swept speed scale up to which every run is certified with its hypotheses holding. `a-post.`: the paper's
 \"less conservative\" route, V̇_2 evaluated along this run — an a-posteriori check of this run, not a
-guarantee. `SDP matrix V` (with --sdp): V = ½ΔθᵀQΔθ + ΔθᵀΠᵀMΔθ̇ + ½μΔθ̇ᵀMΔθ̇ from a semidefinite program
+guarantee. `SDP matrix V` (demo default, --sdp elsewhere): V = ½ΔθᵀQΔθ + ΔθᵀΠᵀMΔθ̇ + ½μΔθ̇ᵀMΔθ̇ from an SDP
 over the vertices of the planar arms' trigonometric parameter box, verified exactly afterwards (under the
 same loop assumptions, planar arms, springs linear by their law; a guarantee where its basis is a priori).
 Envelope crossings up to {tol:.0e} of the certificate's level are counted as round-off; larger ones fail the run.

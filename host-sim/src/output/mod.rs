@@ -119,13 +119,10 @@ pub fn write_run(run: &RunOutput, dir: &Path) -> std::io::Result<()> {
             let rows = &best.check.rows;
             let t: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
             let cert = &best.variant.certificate;
-            let mut series = vec![("log10 V_2(t)".to_string(), rows.iter().map(|r| r.v.max(1e-300).log10()).collect())];
+            let mut series = vec![("V_2(t)".to_string(), rows.iter().map(|r| r.v).collect())];
             if cert.certified {
                 let t0 = t.first().copied().unwrap_or(0.0);
-                series.push((
-                    "log10 envelope".to_string(),
-                    t.iter().map(|&s| cert.envelope(s - t0).max(1e-300).log10()).collect(),
-                ));
+                series.push(("envelope".to_string(), t.iter().map(|&s| cert.envelope(s - t0)).collect()));
             }
             let title = format!(
                 "V_2 along the run ({}, {})",
@@ -134,7 +131,7 @@ pub fn write_run(run: &RunOutput, dir: &Path) -> std::io::Result<()> {
             );
             write_atomic(
                 &dir.join("certificate.svg"),
-                plot::time_series_svg(&title, "log10 V", &t, &series)?.as_bytes(),
+                plot::log_time_series_svg(&title, "V_2 (8.19)", &t, &series)?.as_bytes(),
             )?;
         }
     }

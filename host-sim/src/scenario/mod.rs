@@ -47,4 +47,4 @@ pub use ranges::{MAX_DELAY_SAMPLES, MAX_GRID_POINTS, MAX_SAMPLE_RATE_HZ, MAX_SUB
 pub use run::{ControllerSite, RunOutput};
 pub use schema::{CertificateSection, ControllerSection, IntegratorSection, ScalarName, Scenario, TrajectorySection};
 pub use step_hint::{RK4_IMAGINARY_LIMIT, stiffest_mode_rad_per_s};
-pub use variant::{SCENARIOS_DIR, Variant, run_variant, run_variant_with, scenario_path};
+pub use variant::{SCENARIOS_DIR, Variant, resolve, run_variant, run_variant_with, scenario_arm, scenario_path};

@@ -15,6 +15,18 @@ pub fn scenario_path(name: &str) -> PathBuf {
     Path::new(SCENARIOS_DIR).join(format!("{name}.toml"))
 }
 
+/// A shipped scenario's file if `scenario` names one, else `scenario` as a path.
+pub fn resolve(scenario: &str) -> PathBuf {
+    if scenario_path(scenario).exists() { scenario_path(scenario) } else { PathBuf::from(scenario) }
+}
+
+/// The arm `scenario` ([`resolve`]d) runs on, loaded as its runs load it (gravity scale 1).
+pub fn scenario_arm(scenario: &str) -> Result<plant::arm::Arm, ScenarioError> {
+    let path = resolve(scenario);
+    let s = Scenario::from_file(&path)?;
+    s.load_arm(path.parent().unwrap_or(Path::new(".")))
+}
+
 /// How a run departs from its scenario file.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Variant {
@@ -49,7 +61,7 @@ pub fn run_variant_with(
     variant: &Variant,
     progress: impl FnMut(f64),
 ) -> Result<RunOutput, ScenarioError> {
-    let path = if scenario_path(scenario).exists() { scenario_path(scenario) } else { PathBuf::from(scenario) };
+    let path = resolve(scenario);
     let mut s = Scenario::from_file(&path)?;
     s.controller.kind = controller;
     s.trajectory.scale_speed(variant.speed_scale);

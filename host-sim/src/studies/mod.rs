@@ -1,14 +1,20 @@
 //! Studies built from scenario runs:
-//! - [`demo`]: the shipped demo and its tables;
+//! - [`demo`]: the shipped demo's runs (with the sweep in one batch) and its detail tables;
+//! - [`answer`]: the demo's first screen (per arm and controller: error, certified bound or why
+//!   not, basis, speed limit);
+//! - [`demo_report`]: the demo's `report.md` and `tables.txt`;
 //! - [`sweep`]: scenarios × controllers × speeds (× gravity), sharded, merged, with the certified
 //!   speed limits and the measured Tables 1–2;
 //! - [`fixed_point`]: the fixed-point controller against the `f32` one;
 //! - [`pil_streams`]: processor-in-the-loop streams for the firmware.
 //!
-//! `demo` uses `sweep` (the certified speed limits in its certificate table); `sweep` uses
-//! neither, and both run their scenarios through [`crate::scenario`].
+//! `demo` uses `sweep` (the certified speed limits in its certificate table); `answer` uses
+//! `demo` and `sweep`; `demo_report` uses all three; `sweep` uses none of them, and all run
+//! their scenarios through [`crate::scenario`].
 
+pub mod answer;
 pub mod demo;
+pub mod demo_report;
 pub mod fixed_point;
 pub mod pil_streams;
 pub mod sweep;

@@ -1,7 +1,10 @@
-//! `host-sim demo`.
+//! `host-sim demo`: the answer first (one table), the details to the output directory.
 
 use crate::progress::bar;
+use host_sim::output::prepare_dir;
+use host_sim::studies::answer::{answer_rows, answer_table};
 use host_sim::studies::demo::{self, DemoOptions};
+use host_sim::studies::demo_report::{REPORT_FILES, tables_text, write_report};
 use host_sim::studies::sweep::{self, DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS, DEFAULT_SPEEDS, Shard};
 use std::path::PathBuf;
 
@@ -10,24 +13,37 @@ pub(crate) struct Args {
     /// Trajectory speed scale (2 = twice as fast).
     #[arg(long, default_value_t = 1.0)]
     speed: f64,
-    /// Also write every run's outputs under this directory.
-    #[arg(long)]
-    out: Option<PathBuf>,
+    /// Output directory: report.md, tables.txt, the sweep, every run's outputs.
+    #[arg(long, default_value = "demo-out")]
+    out: PathBuf,
     /// Only these scenarios (default: spong1, planar2, puma6).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
-    /// Also search the matrix-weighted SDP certificate (planar arms; adds up to minutes, and
-    /// to the sweep, minutes per planar2 point).
+    /// Skip the SDP certificate (searched by default wherever it applies: planar chains).
     #[arg(long)]
-    sdp: bool,
+    no_sdp: bool,
+    /// Search the SDP at every sweep point of every planar arm (default: single-joint arms
+    /// only, which are cheap; planar2 adds about a minute of CPU per point).
+    #[arg(long)]
+    sweep_sdp: bool,
+    /// Also print the detail tables (they are always in OUT/tables.txt).
+    #[arg(long)]
+    verbose: bool,
     /// Skip the speed sweep (certified speed limits, sweep plots).
     #[arg(long)]
     no_sweep: bool,
 }
 
 pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
-    let mut options =
-        DemoOptions { speed_scale: args.speed, sdp: args.sdp, out: args.out.clone(), ..DemoOptions::default() };
+    let out = args.out.clone();
+    prepare_dir(&out, &REPORT_FILES)?;
+    let mut options = DemoOptions {
+        speed_scale: args.speed,
+        sdp: !args.no_sdp,
+        sweep_sdp: args.sweep_sdp,
+        out: Some(out.clone()),
+        ..DemoOptions::default()
+    };
     if !args.only.is_empty() {
         options.scenarios = args.only;
     }
@@ -49,19 +65,26 @@ pub(crate) fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let sweep = if args.no_sweep {
         None
     } else {
-        let dir = args.out.unwrap_or_else(|| PathBuf::from("host-sim-demo")).join("sweep");
-        println!("\nSpeed sweep ({} points; plots, CSV and summary.md in {})", points.len(), dir.display());
+        let dir = out.join("sweep");
         for s in &runs.sweep.skipped {
             eprintln!("skipped {s}");
         }
         let file = sweep::write_shard(&runs.sweep.rows, Shard::ALL, &dir)?;
-        println!("{} points -> {}", runs.sweep.rows.len(), file.display());
-        crate::cmd_sweep_merge::merge(&dir, &[file])?;
-        Some(runs.sweep.rows)
+        sweep::write_merged(&[file], &dir)?;
+        Some(runs.sweep.rows.as_slice())
     };
-    println!("\nfw-core f32 controller on the full elastic-joint plant, speed x{}", args.speed);
-    print!("{}", demo::table(&runs.rows));
-    println!("\nSection 8 certificate per run (speed limit: the largest swept speed scale certified by that method)");
-    print!("{}", demo::certificate_table(&runs.rows, sweep.as_deref()));
+    let answer = answer_rows(&runs.rows, sweep);
+    println!(
+        "fw-core f32 controller on the full elastic-joint plant, speed x{}: link error and certified bound",
+        args.speed
+    );
+    print!("{}", answer_table(&answer));
+    write_report(&out, &answer, &runs, sweep, args.speed)?;
+    let d = out.display();
+    println!("\nDetails (Tables 1–2, per-run certificates, sweep, plots): {d}/report.md, {d}/tables.txt");
+    if args.verbose {
+        println!();
+        print!("{}", tables_text(&runs, sweep, args.speed));
+    }
     Ok(())
 }
