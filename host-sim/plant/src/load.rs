@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 pub use crate::load_error::LoadError;
-use crate::load_error::err;
+use crate::load_error::{err, field_line};
 
 /// The drives file.
 #[derive(Debug, Deserialize)]
@@ -175,8 +175,8 @@ pub fn load_texts(
             motor_encoder_counts_per_rev: d.motor_encoder_counts_per_rev,
             link_encoder_counts_per_rev: d.link_encoder_counts_per_rev,
         };
-        check_drive(name, &drive, drives_path)?;
-        let limits = tightened(name, c.limits, d.link_angle_limits_rad, drives_path)?;
+        check_drive(name, &drive, drives_text, drives_path)?;
+        let limits = tightened(name, c.limits, d.link_angle_limits_rad, drives_text, drives_path)?;
         if let Some(effort) = limits.effort_nm {
             let peak = drive.torque_limit_nm * drive.gear_ratio;
             if peak > effort {
@@ -198,14 +198,21 @@ pub fn load_texts(
     }
     let arm =
         Arm { name: chain.robot.clone(), gravity_m_per_s2: drives.gravity_m_per_s2, mounting: drives.mounting, joints };
-    check_model(&arm, drives_path)?;
+    check_model(&arm, drives_text, drives_path)?;
     Ok(Loaded { arm, report: LoadReport { chain, notes } })
 }
 
 /// The URDF's limits, tightened by the drive's `link_angle_limits_rad` (which must lie inside).
-fn tightened(name: &str, urdf: JointLimits, drive: Option<[f64; 2]>, file: &Path) -> Result<JointLimits, LoadError> {
+fn tightened(
+    name: &str,
+    urdf: JointLimits,
+    drive: Option<[f64; 2]>,
+    text: &str,
+    file: &Path,
+) -> Result<JointLimits, LoadError> {
     let Some([lo, hi]) = drive else { return Ok(urdf) };
-    let field = format!("joints.{name}.link_angle_limits_rad = [{lo}, {hi}]");
+    let field =
+        format!("{}joints.{name}.link_angle_limits_rad = [{lo}, {hi}]", at_line(text, name, "link_angle_limits_rad"));
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(err(file, format!("{field}: need finite lower < upper")));
     }
@@ -217,7 +224,12 @@ fn tightened(name: &str, urdf: JointLimits, drive: Option<[f64; 2]>, file: &Path
     Ok(JointLimits { position_rad: Some([lo, hi]), ..urdf })
 }
 
-fn check_drive(name: &str, d: &Drive, file: &Path) -> Result<(), LoadError> {
+/// `"line N: "` of `[joints.NAME] field` in the drives `text`, or `""` where it is not found.
+fn at_line(text: &str, name: &str, field: &str) -> String {
+    field_line(text, &format!("joints.{name}.{field}")).map_or(String::new(), |n| format!("line {n}: "))
+}
+
+fn check_drive(name: &str, d: &Drive, text: &str, file: &Path) -> Result<(), LoadError> {
     let fields = [
         ("gear_ratio", d.gear_ratio, true),
         ("rotor_axial_inertia_kg_m2", d.rotor_axial_inertia_kg_m2, true),
@@ -233,14 +245,25 @@ fn check_drive(name: &str, d: &Drive, file: &Path) -> Result<(), LoadError> {
         let bad = !v.is_finite() || v < 0.0 || (strictly && v == 0.0);
         if bad {
             let need = if strictly { "> 0" } else { ">= 0" };
-            return Err(err(file, format!("joints.{name}.{field} = {v}: must be finite and {need}")));
+            let line = at_line(text, name, field);
+            return Err(err(file, format!("{line}joints.{name}.{field} = {v}: must be finite and {need}")));
+        }
+    }
+    for (field, counts) in [
+        ("motor_encoder_counts_per_rev", d.motor_encoder_counts_per_rev),
+        ("link_encoder_counts_per_rev", d.link_encoder_counts_per_rev),
+    ] {
+        if counts == Some(0) {
+            let line = at_line(text, name, field);
+            let why = "need >= 1 (delete the line for an ideal sensor)";
+            return Err(err(file, format!("{line}joints.{name}.{field} = 0: {why}")));
         }
     }
     Ok(())
 }
 
 /// Run fw-core's validation of springs and gravity and name the joint on failure.
-fn check_model(arm: &Arm, file: &Path) -> Result<(), LoadError> {
+fn check_model(arm: &Arm, text: &str, file: &Path) -> Result<(), LoadError> {
     fn check<const M: usize>(arm: &Arm) -> Result<(), ConfigError> {
         arm.arm_model_spec::<M>().map_or(Ok(()), |s| s.validate().map(|_| ()))
     }
@@ -256,7 +279,17 @@ fn check_model(arm: &Arm, file: &Path) -> Result<(), LoadError> {
             | ConfigError::ZeroAxis { joint } => arm.joints.get(joint as usize).map(|j| j.name.as_str()).unwrap_or("?"),
             _ => "?",
         };
-        err(file, format!("joint '{joint}': {e}"))
+        // The drives file's fields (the gravity fields, axis and link masses, are the URDF's).
+        use fw_core::Field as F;
+        let field = match (e, e.parts().field) {
+            (_, Some(F::GearRatio)) => Some("gear_ratio"),
+            (ConfigError::SpringBreakpointsNotIncreasing { .. }, _)
+            | (_, Some(F::SpringStiffness | F::SpringCubicCoefficient | F::SpringTorqueBreakpoint)) => Some("spring"),
+            (_, Some(F::RotorMass)) => Some("rotor_mass_kg"),
+            _ => None,
+        };
+        let line = field.map_or(String::new(), |f| at_line(text, joint, f));
+        err(file, format!("{line}joint '{joint}': {e}"))
     })
 }
 

@@ -1,5 +1,6 @@
 //! The error of loading an arm: the file and what was wrong with it (field and line where
-//! known). Its own module so `load` and `urdf` both use it without importing each other back.
+//! known). Its own module so `load` and `urdf` both use it without importing each other back;
+//! [`field_line`] finds the line of a TOML field (drives files here, scenarios in host-sim).
 
 use std::path::{Path, PathBuf};
 
@@ -21,4 +22,20 @@ impl std::error::Error for LoadError {}
 
 pub(crate) fn err(file: &Path, message: impl Into<String>) -> LoadError {
     LoadError { file: file.to_path_buf(), message: message.into() }
+}
+
+/// The 1-based line of `field` (`key` at the top level, `table.key` in `[table]`) in the TOML
+/// `text`: a line `key = …` in that table. `None` if it is not written there (a default).
+pub fn field_line(text: &str, field: &str) -> Option<usize> {
+    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if let Some(header) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
+            current = header.trim().to_string();
+        } else if current == table && t.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('=')) {
+            return Some(i + 1);
+        }
+    }
+    None
 }

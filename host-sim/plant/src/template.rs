@@ -13,7 +13,8 @@ pub fn drives_template(text: &str, file: &Path, sel: &ChainSelection) -> Result<
     let c = chain(text, file, sel)?;
     let mut s = String::new();
     let w = &mut s;
-    let _ = writeln!(w, "# drives.toml for '{}' ({}), written by `host-sim drives-template`.", c.robot, file.display());
+    let (robot, path) = (comment(&c.robot), comment(&file.display().to_string()));
+    let _ = writeln!(w, "# drives.toml for '{robot}' ({path}), written by `host-sim drives-template`.");
     let _ = writeln!(w, "# Units are in the field names. FILL IN the two fields per joint marked so (0 until then:");
     let _ = writeln!(w, "# the file does not load). The other numbers are catalogue-like guesses: replace them with");
     let _ = writeln!(w, "# measured or datasheet values as each comment says.");
@@ -24,17 +25,17 @@ pub fn drives_template(text: &str, file: &Path, sel: &ChainSelection) -> Result<
     let _ = writeln!(w, "gravity_m_per_s2 = [0.0, 0.0, -9.81]");
     let _ = writeln!(w);
     let _ = writeln!(w, "[chain]");
-    let _ = writeln!(w, "base = \"{}\"", c.base);
-    let _ = writeln!(w, "tip = \"{}\"", c.tip);
+    let _ = writeln!(w, "base = {}", string(&c.base));
+    let _ = writeln!(w, "tip = {}", string(&c.tip));
     if !c.frames.is_empty() {
-        let _ = writeln!(w, "# Frames without mass, ignored: {}.", c.frames.join(", "));
+        let _ = writeln!(w, "# Frames without mass, ignored: {}.", comment(&c.frames.join(", ")));
     }
     if !c.locked.is_empty() {
         let _ = writeln!(w, "# Joints off the chain, locked (rad, or m for prismatic joints); their links are merged");
         let _ = writeln!(w, "# into the chain body they hang from.");
         let _ = writeln!(w, "[chain.locked]");
         for (name, q) in &c.locked {
-            let _ = writeln!(w, "{name} = {q:?}");
+            let _ = writeln!(w, "{} = {q:?}", key(name));
         }
     }
     for j in &c.joints {
@@ -43,7 +44,7 @@ pub fn drives_template(text: &str, file: &Path, sel: &ChainSelection) -> Result<
         // of 400 N·m/rad per N·m of rating (CSF-17 … CSF-32 catalogue K3).
         let k = effort.map_or(10_000.0, |e| (400.0 * e).max(1_000.0));
         let _ = writeln!(w);
-        let _ = writeln!(w, "[joints.{}]", j.name);
+        let _ = writeln!(w, "[joints.{}]", key(&j.name));
         let _ = writeln!(w, "# FILL IN: motor revolutions per link revolution (gearbox datasheet).");
         let _ = writeln!(w, "gear_ratio = 0.0");
         let _ = writeln!(w, "# FILL IN: the motor torque the drive may command, N·m (motor/drive datasheet).");
@@ -93,6 +94,36 @@ pub fn drives_template(text: &str, file: &Path, sel: &ChainSelection) -> Result<
         let _ = writeln!(w, "spring = {{ type = \"linear\", stiffness_link_side_nm_per_rad = {k:?} }}");
     }
     Ok(s)
+}
+
+/// `s` as a TOML basic string: quotes, backslashes and control characters escaped (URDF names
+/// are XML attributes and may hold any of them).
+fn string(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for ch in s.chars() {
+        match ch {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => {
+                let _ = write!(out, "\\u{:04X}", u32::from(c));
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// `s` as a TOML key: bare where TOML allows it (`A-Za-z0-9_-`), else quoted.
+fn key(s: &str) -> String {
+    let bare = !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if bare { s.to_string() } else { string(s) }
+}
+
+/// `s` for a `#` comment: control characters (a newline would end the comment) escaped.
+fn comment(s: &str) -> String {
+    s.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
 }
 
 #[cfg(test)]

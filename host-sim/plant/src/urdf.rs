@@ -232,7 +232,7 @@ fn link_inertial(
     }
     let t = &i.inertia;
     let local = [[t.ixx, t.ixy, t.ixz], [t.ixy, t.iyy, t.iyz], [t.ixz, t.iyz, t.izz]];
-    if local.iter().flatten().any(|v| !v.is_finite()) || i.origin.xyz.iter().any(|v| !v.is_finite()) {
+    if local.iter().flatten().chain(i.origin.xyz.iter()).chain(i.origin.rpy.iter()).any(|v| !v.is_finite()) {
         return Err(here("inertial values must be finite".into()));
     }
     let eig = nalgebra::Matrix3::from_fn(|r, c| local[r][c]).symmetric_eigenvalues();
@@ -255,6 +255,31 @@ fn link_inertial(
     }
     let r = rpy_to_rotation(*i.origin.rpy);
     Ok(Inertial { mass_kg: m, com_m: *i.origin.xyz, inertia_com_kg_m2: matmul(&matmul(&r, &local), &transpose(&r)) })
+}
+
+/// A joint's origin and `<limit>` numbers are finite (`inf` or `NaN` limits would silently
+/// become "no limit", or an infinite one, downstream).
+fn finite_joint_numbers(j: &urdf_rs::Joint, file: &Path, line: usize) -> Result<(), LoadError> {
+    let (o, l) = (&j.origin, &j.limit);
+    let fields = [
+        ("origin xyz", o.xyz.iter().all(|v| v.is_finite())),
+        ("origin rpy", o.rpy.iter().all(|v| v.is_finite())),
+        ("limit lower", l.lower.is_finite()),
+        ("limit upper", l.upper.is_finite()),
+        ("limit effort", l.effort.is_finite()),
+        ("limit velocity", l.velocity.is_finite()),
+    ];
+    match fields.iter().find(|(_, ok)| !ok) {
+        Some((what, _)) => Err(err(
+            file,
+            format!(
+                "line {line}: joint '{}': {what} must be finite (origin xyz {:?} rpy {:?}, limit lower {} upper {} \
+                 effort {} velocity {})",
+                j.name, *o.xyz, *o.rpy, l.lower, l.upper, l.effort, l.velocity
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 fn unit_axis(joint: &urdf_rs::Joint, file: &Path, line: usize) -> Result<[f64; 3], LoadError> {
@@ -303,6 +328,7 @@ pub fn chain(text: &str, file: &Path, sel: &ChainSelection) -> Result<Chain, Loa
     let mut children_of: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     for (k, j) in robot.joints.iter().enumerate() {
         let line = joint_line(&j.name);
+        finite_joint_numbers(j, file, line)?;
         let p = *link_index.get(j.parent.link.as_str()).ok_or_else(|| {
             err(
                 file,

@@ -10,6 +10,8 @@ use plant::load::LoadError;
 use plant::plant::PlantError;
 use std::path::{Path, PathBuf};
 
+pub use plant::load_error::field_line;
+
 /// A scenario field inconsistent with the arm, with another field, or with where the
 /// controller runs.
 #[derive(Debug, thiserror::Error)]
@@ -224,22 +226,6 @@ impl FieldError {
         };
         Some(name.split('[').next().unwrap_or(name).to_string())
     }
-}
-
-/// The 1-based line of `field` (`key` at the top level, `table.key` in `[table]`) in the TOML
-/// `text`: a line `key = …` in that table. `None` if it is not written there (a default).
-pub fn field_line(text: &str, field: &str) -> Option<usize> {
-    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
-    let mut current = String::new();
-    for (i, line) in text.lines().enumerate() {
-        let t = line.trim();
-        if let Some(header) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
-            current = header.trim().to_string();
-        } else if current == table && t.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('=')) {
-            return Some(i + 1);
-        }
-    }
-    None
 }
 
 impl From<FieldError> for ScenarioError {
