@@ -20,9 +20,9 @@ cd "$here"
 export RUSTC_BOOTSTRAP=1
 export CARGO_TARGET_DIR=${FUZZ_TARGET_DIR:-$here/target}
 sanitizer=${FUZZ_SANITIZER:-address}
-# cargo-fuzz builds release with one codegen unit unless told otherwise; 16 builds the
-# host-sim tree several times faster (docs/results.md, "Fuzzing"). Same flags for build and
-# run, or `cargo fuzz run` rebuilds.
+# cargo-fuzz forces one codegen unit in release builds unless told otherwise (RUSTFLAGS, so a
+# profile setting cannot change it); 16 parallelizes the host-sim tree's codegen
+# (docs/results.md, "Fuzzing"). Same flags for build and run, or `cargo fuzz run` rebuilds.
 flags=(--fuzz-dir "$here" --sanitizer "$sanitizer" --codegen-units "${FUZZ_CODEGEN_UNITS:-16}")
 cargo_fuzz_version=0.13.1
 
