@@ -10,6 +10,8 @@ use plant::load::LoadError;
 use plant::plant::PlantError;
 use std::path::{Path, PathBuf};
 
+pub use plant::load_error::field_line;
+
 /// A scenario field inconsistent with the arm, with another field, or with where the
 /// controller runs.
 #[derive(Debug, thiserror::Error)]
@@ -265,37 +267,6 @@ impl FieldError {
         let key = key.split('[').next().unwrap_or(key);
         Some(if table.is_empty() { key.to_string() } else { format!("{table}.{key}") })
     }
-}
-
-/// The 1-based line of `field` (`key` at the top level, `table.key` in `[table]`,
-/// `table[k].key` in the `k`-th `[[table]]`, from 0) in the TOML `text`: a line `key = …` in
-/// that table. `None` if it is not written there (a default).
-pub fn field_line(text: &str, field: &str) -> Option<usize> {
-    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
-    let (table, entry) = match table.strip_suffix(']').and_then(|t| t.rsplit_once('[')) {
-        Some((t, k)) => (t, Some(k.parse::<usize>().ok()?)),
-        None => (table, None),
-    };
-    let mut current = String::new();
-    // Entries of the `[[table]]` array seen so far, and whether we are in the one asked for.
-    let (mut seen, mut in_entry) = (0, entry.is_none());
-    for (i, line) in text.lines().enumerate() {
-        let t = line.trim();
-        if let Some(header) = t.strip_prefix("[[").and_then(|h| h.split("]]").next()) {
-            current = header.trim().to_string();
-            in_entry = current == table && entry == Some(seen);
-            seen += usize::from(current == table);
-        } else if let Some(header) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
-            current = header.trim().to_string();
-            in_entry = entry.is_none();
-        } else if in_entry
-            && current == table
-            && t.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('='))
-        {
-            return Some(i + 1);
-        }
-    }
-    None
 }
 
 impl From<FieldError> for ScenarioError {
