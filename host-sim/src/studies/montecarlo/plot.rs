@@ -2,7 +2,7 @@
 //! sensor fault to the controller's fault), drawn with the one plot helper.
 
 use super::run::McRow;
-use crate::output::plot::{Chart, Series, line_chart_svg};
+use crate::output::plot::{Chart, Scale, Series, line_chart_svg};
 
 /// The histogram of [`McRow::detection_latency_ticks`] as SVG (bars drawn as a step outline;
 /// an empty chart, titled so, when no fault was flagged).
@@ -33,6 +33,8 @@ pub fn latency_histogram_svg(rows: &[McRow]) -> std::io::Result<String> {
         y: 0.0..y_top,
         x_desc: "ticks from injection to the controller's fault",
         y_desc: "runs",
+        x_scale: Scale::Linear,
+        y_scale: Scale::Linear,
     };
     line_chart_svg(&chart, &series)
 }
