@@ -151,6 +151,9 @@ fn every_shipped_scenario_builds_and_runs_briefly() {
         let path = entry.unwrap().path();
         let mut s = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
         s.duration_s = Some(0.05);
+        // A fault example injects later than 0.05 s (host-sim/tests/faults.rs runs it whole):
+        // here it runs healthy, its supervision on, and must not fault.
+        s.faults = None;
         let arm = s.load_arm(path.parent().unwrap()).unwrap();
         let run = s.run(&arm, |_| {}).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert!(run.summary.first_fault.is_none(), "{}", path.display());
