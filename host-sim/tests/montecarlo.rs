@@ -10,6 +10,19 @@ fn options(runs: usize) -> Options {
     Options { runs, seed: 14, min_move_s: 0.1, max_move_s: 0.2, hold_s: 0.05, ..Options::default() }
 }
 
+/// The rows whose sensor fault was not flagged in time, or that faulted without one.
+fn late(rows: &[McRow]) -> Vec<String> {
+    rows.iter()
+        .filter(|r| r.flagged_in_time == Some(false) || (r.fault_code.is_some() && r.sensor_faults == 0))
+        .map(|r| {
+            format!(
+                "{} {} {}: {:?} {:?} {:?}",
+                r.index, r.arm, r.faults, r.detection_latency_ticks, r.fault_code, r.fault_tick
+            )
+        })
+        .collect()
+}
+
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("host-sim-montecarlo-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -29,13 +42,28 @@ fn fifty_runs_keep_the_invariants_and_shards_merge_to_the_unsharded_run() {
     assert_eq!(t.panics, 0, "{failed:?}");
     assert_eq!(t.violations, 0, "{failed:?}");
     assert!(failed.is_empty(), "{failed:?}");
+    // Faults: some of each kind drawn; every sensor fault flagged within its allowance (0 ticks
+    // for a jump or a NaN, the age limit for dropped frames), no fault without one.
+    assert!(t.sensor_fault_runs >= 10 && t.model_error_runs >= 3, "{t:?}");
+    assert_eq!(t.flagged_in_time, t.sensor_fault_runs, "{:?}", late(rows));
+    assert_eq!(t.faulted_without_sensor_fault, 0, "{:?}", late(rows));
+    for kind in ["encoder_jump", "nan_burst", "drop"] {
+        assert!(rows.iter().any(|r| r.faults.starts_with(kind)), "no {kind} drawn");
+    }
+    let jumps_and_nans =
+        rows.iter().filter(|r| r.faults.starts_with("encoder_jump") || r.faults.starts_with("nan_burst"));
+    assert!(jumps_and_nans.clone().all(|r| r.detection_latency_ticks == Some(0)), "{:?}", late(rows));
+    assert!(rows.iter().filter(|r| r.model_error > 0.0).all(|r| r.model_error <= 0.3 && r.sensor_faults == 0));
     // Every arm drawn, round robin.
     assert_eq!(summary.arms.len(), montecarlo::DEFAULT_ARMS.len());
     assert!(summary.arms.iter().all(|l| l.runs >= 8), "{summary:?}");
-    // The SDP certificate is searched for spong1 only (planar2 without --sdp-planar2).
+    // The SDP certificate is searched for spong1 only (planar2 without --sdp-planar2), on the
+    // runs without injected faults (the others are not certified).
     let spong1 = summary.arms.iter().find(|l| l.arm == "spong1").unwrap();
-    assert_eq!(spong1.sdp_searched, spong1.runs);
-    assert_eq!(t.sdp_searched, spong1.runs);
+    let spong1_clean = rows.iter().filter(|r| r.arm == "spong1" && r.faults == "none").count();
+    assert!(spong1_clean > 0 && spong1_clean < spong1.runs, "{spong1:?}");
+    assert_eq!(spong1.sdp_searched, spong1_clean);
+    assert_eq!(t.sdp_searched, spong1_clean);
     // Figures present and physical: a finite error, a deflection (gravity loads every arm's springs).
     for r in rows {
         assert!(r.max_link_error_rad.is_finite() && r.max_link_error_rad > 0.0, "{r:?}");

@@ -15,6 +15,12 @@
 //!   limits less 0.05 rad, each move taking a random time in `[min_move_s, max_move_s]`;
 //! - sensors: encoder quantization half the time, a one-sample delay a third of the time,
 //!   the shipped ypr3 noise a fifth of the time;
+//! - the fault mix ([`fault_mix`]): none (40 %), or one sensor fault with the monitor that must
+//!   catch it on — a persistent motor-encoder jump of 2 rad against a 0.5 rad step limit (15 %),
+//!   a one-tick NaN on a motor velocity (15 %), every frame dropped for 20 ticks against an age
+//!   limit of 3 ticks (10 %) — starting at a random time in the middle 40 % of the run, or
+//!   parameter error (20 %: link masses, inertias, stiffness, viscous friction, each joint's
+//!   error uniform in ±30 %; the controller's model stays nominal);
 //! - the certificate the scenario asks for: the paper's always, the SDP one for spong1 (cheap)
 //!   and for planar2 only when asked (tens of CPU seconds a run); spatial arms are refused by
 //!   the SDP search's planar fit, so it is not asked for.
@@ -82,8 +88,117 @@ pub struct Case {
     pub sample_rate_hz: f64,
     /// Gain draws until fw-core accepted one (1 = the first).
     pub gain_draws: usize,
+    /// The injected faults.
+    pub faults: FaultMix,
     /// The scenario, as TOML text.
     pub toml: String,
+}
+
+/// A case's injected faults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaultMix {
+    /// For the CSV: `none`, `encoder_jump joint2 @0.412 s`, `model error ≤ 0.23`.
+    pub label: String,
+    /// The `[supervision]` and `[faults]` sections (empty: none).
+    pub toml: String,
+    /// Largest relative parameter error injected (0: the controller's model is exact).
+    pub model_error: f64,
+    /// Ticks the sensor fault may take to be flagged by its monitor: 0 for a jump or a NaN (the
+    /// tick the bad sample arrives), the age limit for dropped frames (`None`: no sensor fault).
+    pub allowed_latency_ticks: Option<u64>,
+}
+
+/// The largest healthy `|θ_m(k) − θ_m(k−1)|` the cases' encoder-jump monitor accepts, rad: the
+/// fastest move the tests draw (0.6 rad in 0.1 s: a septic peak of 35/16 × 6 = 13.1 rad/s on
+/// the link) through the largest shipped gear (120) at 5 kHz moves the motor by 0.32 rad a tick.
+pub const MOTOR_STEP_LIMIT_RAD: f64 = 0.5;
+
+/// The injected encoder jump, rad (beyond the limit plus any healthy step).
+pub const ENCODER_JUMP_RAD: f64 = 2.0;
+
+/// The cases' measurement age limit, ticks, and how long a drop lasts.
+pub const AGE_LIMIT_TICKS: u64 = 3;
+const DROP_TICKS: u64 = 20;
+
+/// Draw the fault mix of a case on `arm` lasting `duration_s` at `rate_hz` (module docs).
+pub fn fault_mix(arm: &Arm, duration_s: f64, rate_hz: f64, rng: &mut StdRng) -> FaultMix {
+    let n = arm.joint_count();
+    let joint = arm.joints[rng.random_range(0..n)].name.clone();
+    let start_s = duration_s * rng.random_range(0.3..0.7);
+    let list = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", "));
+    let sensor = |supervision: String, entry: String, label: String, allowed: u64| FaultMix {
+        label,
+        toml: format!(
+            "{supervision}
+[faults]
+seed = 1
+[[faults.sensor]]
+{entry}start_s = {start_s:?}
+
+"
+        ),
+        model_error: 0.0,
+        allowed_latency_ticks: Some(allowed),
+    };
+    let draw = rng.random_range(0.0..1.0);
+    if draw < 0.4 {
+        FaultMix { label: "none".into(), toml: String::new(), model_error: 0.0, allowed_latency_ticks: None }
+    } else if draw < 0.55 {
+        sensor(
+            format!(
+                "[supervision]
+max_motor_step_rad = {}
+",
+                list(&vec![MOTOR_STEP_LIMIT_RAD; n])
+            ),
+            format!(
+                "kind = \"encoder_jump\"\njoint = {joint:?}\nsignal = \"motor_angle\"\nsize = {ENCODER_JUMP_RAD:?}\n"
+            ),
+            format!("encoder_jump {joint} @{start_s:.3} s"),
+            0,
+        )
+    } else if draw < 0.7 {
+        sensor(
+            String::new(),
+            format!("kind = \"nan_burst\"\njoint = {joint:?}\nsignal = \"motor_velocity\"\nduration_s = 0.0\n"),
+            format!("nan_burst {joint} @{start_s:.3} s"),
+            0,
+        )
+    } else if draw < 0.8 {
+        sensor(
+            format!(
+                "[supervision]
+max_measurement_age_ticks = {AGE_LIMIT_TICKS}
+"
+            ),
+            format!("kind = \"drop\"\nduration_s = {:?}\n", DROP_TICKS as f64 / rate_hz),
+            format!("drop {DROP_TICKS} ticks @{start_s:.3} s"),
+            AGE_LIMIT_TICKS,
+        )
+    } else {
+        let mut worst = 0.0_f64;
+        let mut errors = |rng: &mut StdRng| {
+            let v: Vec<f64> = (0..n).map(|_| rng.random_range(-0.3..0.3)).collect();
+            worst = v.iter().fold(worst, |w, e| w.max(e.abs()));
+            list(&v)
+        };
+        let toml = format!(
+            "[faults]
+seed = 1
+[faults.plant]
+link_mass_error = {}
+link_inertia_error = {}
+stiffness_error = {}
+viscous_friction_error = {}
+
+",
+            errors(rng),
+            errors(rng),
+            errors(rng),
+            errors(rng)
+        );
+        FaultMix { label: format!("model error ≤ {worst:.2}"), toml, model_error: worst, allowed_latency_ticks: None }
+    }
 }
 
 /// SplitMix64's finalizer: a case's seed from the campaign's seed and its index.
@@ -118,6 +233,7 @@ pub fn case(options: &Options, index: usize) -> Result<Case, MonteCarloError> {
     let substeps = (40_000.0 / sample_rate_hz).ceil() as usize;
     let (duration_s, trajectory) = trajectory_toml(&base, &arm, options, &mut rng);
     let sensors = sensors_toml(seed, &mut rng);
+    let faults = fault_mix(&arm, duration_s, sample_rate_hz, &mut rng);
     let sdp = arm_name == "spong1" || (arm_name == "planar2" && options.sdp_planar2);
     // The paper certificate's grid: the default for 1-2 joints; for the spatial arms a coarse
     // grid and no scaling search (it certifies none of them at the default grid either, and the
@@ -131,9 +247,9 @@ pub fn case(options: &Options, index: usize) -> Result<Case, MonteCarloError> {
         let controller_toml = controller_toml(&base, &arm, controller, scalar, sample_rate_hz, &mut rng);
         let mut toml = format!(
             "# host-sim montecarlo case {index} (campaign seed {}, case seed {seed}); re-run: host-sim run THIS_FILE --out DIR\n\
-             arm = \"{arm_name}\"\nduration_s = {duration_s:?}\n\n{controller_toml}\n{trajectory}\n[integrator]\nmethod = \"rk4\"\nsubsteps = {substeps}\n\n{sensors}\n\
+             arm = \"{arm_name}\"\nduration_s = {duration_s:?}\n\n{controller_toml}\n{trajectory}\n[integrator]\nmethod = \"rk4\"\nsubsteps = {substeps}\n\n{sensors}\n{}\
              [certificate]\nenabled = true\nsdp = {sdp}\n{grid}",
-            options.seed
+            options.seed, faults.toml
         );
         toml.push('\n');
         let scenario: Scenario = toml::from_str(&toml).map_err(|e| MonteCarloError::Generated {
@@ -142,7 +258,17 @@ pub fn case(options: &Options, index: usize) -> Result<Case, MonteCarloError> {
             toml: toml.clone(),
         })?;
         if accepts(&scenario, &arm, scalar).is_ok() {
-            return Ok(Case { index, seed, arm: arm_name, controller, scalar, sample_rate_hz, gain_draws: draw, toml });
+            return Ok(Case {
+                index,
+                seed,
+                arm: arm_name,
+                controller,
+                scalar,
+                sample_rate_hz,
+                gain_draws: draw,
+                faults,
+                toml,
+            });
         }
     }
     Err(MonteCarloError::NoValidGains { index, arm: arm_name, draws: MAX_GAIN_DRAWS })

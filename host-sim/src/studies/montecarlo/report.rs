@@ -37,6 +37,17 @@ pub struct Line {
     pub max_deflection_rad: f64,
     /// `arm/joint` of the worst deflection.
     pub max_deflection_at: String,
+    /// Runs with an injected sensor fault.
+    pub sensor_fault_runs: usize,
+    /// ...flagged by its monitor within its allowance (0 ticks for a jump or a NaN, the age
+    /// limit for dropped frames).
+    pub flagged_in_time: usize,
+    /// Largest ticks from a sensor fault's first injection to the controller's fault (`None`:
+    /// none flagged).
+    pub max_detection_latency_ticks: Option<u64>,
+    /// Runs with no sensor fault whose controller latched one (false alarms, or a drawn case the
+    /// controller refuses mid-run, e.g. a reference beyond its limits).
+    pub faulted_without_sensor_fault: usize,
 }
 
 /// The summary: one line per arm (in first-seen order), then `all`.
@@ -84,6 +95,10 @@ impl Line {
             l.violations += usize::from(crossed(r));
             l.saturated += usize::from(r.saturated);
             l.faulted += usize::from(r.fault_code.is_some());
+            l.sensor_fault_runs += usize::from(r.sensor_faults > 0);
+            l.flagged_in_time += usize::from(r.flagged_in_time == Some(true));
+            l.max_detection_latency_ticks = l.max_detection_latency_ticks.max(r.detection_latency_ticks);
+            l.faulted_without_sensor_fault += usize::from(r.fault_code.is_some() && r.sensor_faults == 0);
             if r.model_error > 0.0 {
                 l.model_error_runs += 1;
                 l.max_error_model_error_rad = nan_max(l.max_error_model_error_rad, r.max_link_error_rad);
@@ -117,7 +132,7 @@ impl Summary {
     }
 }
 
-const HEADER: [&str; 13] = [
+const HEADER: [&str; 16] = [
     "arm",
     "runs",
     "failed",
@@ -131,6 +146,9 @@ const HEADER: [&str; 13] = [
     "max err model error (rad) [runs]",
     "max deflection (rad)",
     "at",
+    "sensor faults: flagged in time/injected",
+    "max latency (ticks)",
+    "faulted, no sensor fault",
 ];
 
 fn sci(v: f64) -> String {
@@ -152,16 +170,21 @@ fn cells(l: &Line) -> Vec<String> {
         format!("{} [{}]", sci(l.max_error_model_error_rad), l.model_error_runs),
         sci(l.max_deflection_rad),
         l.max_deflection_at.clone(),
+        format!("{}/{}", l.flagged_in_time, l.sensor_fault_runs),
+        l.max_detection_latency_ticks.map_or("–".into(), |t| t.to_string()),
+        l.faulted_without_sensor_fault.to_string(),
     ]
 }
 
 /// What the certificate columns mean (printed under both tables).
 pub const CERTIFICATE_NOTE: &str = "paper cert.: Proposition 8.1 holds in some coordinate system (configuration suprema \
 sampled on a grid: an estimate) and its hypotheses held along the run. SDP cert.: the matrix-weighted certificate, found \
-and verified, hypotheses holding along the run; searched for spong1 (under a second a run) and for planar2 only with \
+and verified, hypotheses holding along the run; searched for spong1 runs without injected faults (under a second a run) and for planar2 only with \
 --sdp-planar2 (tens of CPU seconds a run); spatial arms (rrr3, ypr3, puma6, ur5) are refused by its planar-feature fit, \
 so it is not searched there. violations: certified runs, hypotheses holding, whose V crossed the envelope (must be 0). \
-Deflection: link side, |θ_l − θ_m/N|.";
+Deflection: link side, |θ_l − θ_m/N|. Runs with injected faults are not certified (\"not certified: faults \
+injected\"). Sensor faults: a 2 rad motor-encoder jump against a 0.5 rad step limit and a one-tick NaN motor velocity \
+must be flagged on the tick they arrive (latency 0), 20 dropped frames against an age limit of 3 ticks within 3 ticks.";
 
 fn lines(s: &Summary) -> Vec<Vec<String>> {
     s.arms.iter().chain(std::iter::once(&s.total)).map(cells).collect()

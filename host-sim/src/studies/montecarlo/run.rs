@@ -107,8 +107,8 @@ impl McRow {
             scalar: case.scalar.name().into(),
             sample_rate_hz: case.sample_rate_hz,
             gain_draws: case.gain_draws,
-            model_error: 0.0,
-            faults: "none".into(),
+            model_error: case.faults.model_error,
+            faults: case.faults.label.clone(),
             sensor_faults: 0,
             first_injection_tick: None,
             detection_latency_ticks: None,
@@ -158,7 +158,7 @@ pub fn run_case(case: &Case) -> McRow {
     let mut row = McRow::of_case(case);
     let name = case_file_name(case.index);
     match catch_unwind(AssertUnwindSafe(|| run_text(&name, &case.toml))) {
-        Ok(Ok((s, arm, run))) => fill(&mut row, &s, &arm, &run),
+        Ok(Ok((s, arm, run))) => fill(&mut row, case, &s, &arm, &run),
         Ok(Err(e)) => {
             row.envelope_violation = matches!(e, ScenarioError::Certificate(_));
             row.error = Some(e.to_string());
@@ -181,7 +181,7 @@ pub fn run_case(case: &Case) -> McRow {
 }
 
 /// The row's figures from a finished run.
-fn fill(row: &mut McRow, s: &Scenario, arm: &plant::arm::Arm, run: &RunOutput) {
+fn fill(row: &mut McRow, case: &Case, s: &Scenario, arm: &plant::arm::Arm, run: &RunOutput) {
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     row.max_link_error_rad = max(&run.summary.max_link_error_rad);
     row.rms_link_error_rad = max(&run.summary.rms_link_error_rad);
@@ -202,6 +202,17 @@ fn fill(row: &mut McRow, s: &Scenario, arm: &plant::arm::Arm, run: &RunOutput) {
         row.fault_code = Some(code);
         row.fault_joint = names.get(usize::from(j)).cloned();
         row.fault_tick = Some((t * s.controller.sample_rate_hz).round() as u64);
+    }
+    if let Some(injected) = &run.summary.injected_faults {
+        row.sensor_faults =
+            injected.events.iter().filter(|e| matches!(e.kind, plant::faults::InjectedKind::Sensor { .. })).count();
+        row.first_injection_tick = injected.first_sensor_tick().map(|t| t as u64);
+        row.detection_latency_ticks = injected.ticks_until_flagged().map(|t| t as u64);
+        row.flagged_in_time = case
+            .faults
+            .allowed_latency_ticks
+            .filter(|_| row.sensor_faults > 0)
+            .map(|allowed| row.detection_latency_ticks.is_some_and(|l| l <= allowed));
     }
     row.certificate_note = run.certificate_note.clone();
     if let Some(c) = &run.certificate {
