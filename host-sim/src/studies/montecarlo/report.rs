@@ -27,9 +27,10 @@ pub struct Line {
     pub saturated: usize,
     /// Runs where the controller latched a fault.
     pub faulted: usize,
-    /// Largest link error of the runs with an exact model, rad (NaN: none).
+    /// Largest link error of the runs with an exact model whose controller latched no fault,
+    /// rad (NaN: none). A latched run's safe torque lets the arm fall: not tracking error.
     pub max_error_exact_rad: f64,
-    /// Largest link error of the runs with parameter error, rad (NaN: none).
+    /// Largest link error of the runs with parameter error and no latched fault, rad (NaN: none).
     pub max_error_model_error_rad: f64,
     /// Runs with parameter error.
     pub model_error_runs: usize,
@@ -99,11 +100,11 @@ impl Line {
             l.flagged_in_time += usize::from(r.flagged_in_time == Some(true));
             l.max_detection_latency_ticks = l.max_detection_latency_ticks.max(r.detection_latency_ticks);
             l.faulted_without_sensor_fault += usize::from(r.fault_code.is_some() && r.sensor_faults == 0);
-            if r.model_error > 0.0 {
-                l.model_error_runs += 1;
-                l.max_error_model_error_rad = nan_max(l.max_error_model_error_rad, r.max_link_error_rad);
-            } else {
-                l.max_error_exact_rad = nan_max(l.max_error_exact_rad, r.max_link_error_rad);
+            l.model_error_runs += usize::from(r.model_error > 0.0);
+            if r.fault_code.is_none() {
+                let worst =
+                    if r.model_error > 0.0 { &mut l.max_error_model_error_rad } else { &mut l.max_error_exact_rad };
+                *worst = nan_max(*worst, r.max_link_error_rad);
             }
             if r.max_deflection_rad.is_finite()
                 && (l.max_deflection_rad.is_nan() || r.max_deflection_rad > l.max_deflection_rad)
@@ -142,7 +143,7 @@ const HEADER: [&str; 16] = [
     "violations",
     "saturated",
     "faulted",
-    "max err exact model (rad)",
+    "max err exact model, no fault (rad)",
     "max err model error (rad) [runs]",
     "max deflection (rad)",
     "at",
