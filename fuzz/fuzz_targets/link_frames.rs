@@ -2,12 +2,14 @@
 //! or with every frame-shaped run resealed (CRC recomputed), and the payload decoders a
 //! receiver applies to what it accepts. Never a panic; the reader always makes progress and
 //! ends at the end of the stream; a frame it accepts is exactly what `encode_frame` writes for
-//! its kind and payload; tick, output and rejection payloads that decode re-encode to the same
-//! (canonical) bytes.
+//! its kind and payload; tick, output, rejection, feedforward and watchdog payloads that decode
+//! re-encode to the same (canonical) bytes.
 #![no_main]
 
 use fw_core::wire::blob::{config_joint_count, crc32_update};
-use fw_core::wire::link::{self, HEADER_BYTES, Kind, LinkError, MAX_FRAME, MAX_PAYLOAD, Rejection, SYNC};
+use fw_core::wire::link::{
+    self, FeedforwardFrame, HEADER_BYTES, Kind, LinkError, MAX_FRAME, MAX_PAYLOAD, Rejection, SYNC, Watchdog,
+};
 use fw_core::wire::pil;
 use fw_core::{Config, Q32};
 use libfuzzer_sys::fuzz_target;
@@ -103,8 +105,24 @@ fn payload(kind: Kind, p: &[u8]) {
                 assert_eq!(e.code(), *code);
             }
         }
+        Kind::Feedforward => by_joints!(p.len(), p, link::feedforward_len, feedforward),
+        Kind::Watchdog => {
+            if let Ok(w) = Watchdog::decode(p) {
+                assert_eq!(w.encode()[..], *p, "{w:?} is not canonical");
+                assert!(!w.split || w.max_reference_age_ticks.is_some(), "split mode without a reference limit");
+            }
+        }
         Kind::Ready | Kind::Accepted | Kind::Stop => {}
     }
+}
+
+/// A feedforward payload of the right length always decodes and re-encodes bit for bit (its
+/// values are range-checked by the step, not here).
+fn feedforward<const M: usize>(p: &[u8]) {
+    let f = FeedforwardFrame::<M>::decode(p).expect("a feedforward payload of the right length decodes");
+    let mut out = vec![0u8; link::feedforward_len(M)];
+    assert_eq!(f.encode(&mut out), Ok(out.len()));
+    assert_eq!(out, p);
 }
 
 fuzz_target!(|data: &[u8]| {

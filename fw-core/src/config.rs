@@ -85,7 +85,8 @@ impl<const M: usize> Limits<f64, M> {
     pub fn cast<S: Real>(&self) -> Limits<S, M> {
         let c = |a: &[f64; M]| a.map(S::from_f64);
         Limits {
-            torque_limit_nm: c(&self.torque_limit_nm),
+            // Rounded down, so that the clamp never exceeds the configured limit.
+            torque_limit_nm: self.torque_limit_nm.map(S::from_f64_not_above),
             link_angle_limit_rad: c(&self.link_angle_limit_rad),
             link_velocity_limit_rad_per_s: c(&self.link_velocity_limit_rad_per_s),
             motor_angle_limit_rad: c(&self.motor_angle_limit_rad),

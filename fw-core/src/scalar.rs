@@ -57,6 +57,26 @@ pub trait Real:
         self / divisor
     }
 
+    /// The conversion of a positive bound rounded down: the representable value nearest to
+    /// `value` that is not above it (a torque limit that rounds up would let the clamp exceed the
+    /// configured limit: an `f32` limit of `0.1` is `0.10000000149`). Configuration data only
+    /// (done once, at validation); a `value` whose rounding validation accepts (within
+    /// [`COEFFICIENT_MAX_RELATIVE_ROUNDING`]) is reached within a few steps, and the search is
+    /// bounded whatever `value` is.
+    fn from_f64_not_above(value: f64) -> Self {
+        let mut s = Self::from_f64(value);
+        let mut step = libm::fabs(value) * f64::EPSILON;
+        // 64 doublings take the step from one f64 ulp of `value` past `value` itself.
+        for _ in 0..64 {
+            if s.to_f64() <= value {
+                break;
+            }
+            s = Self::from_f64(value - step);
+            step *= 2.0;
+        }
+        s
+    }
+
     /// Smaller of two values (`self` if they compare equal or unordered).
     #[inline(always)]
     fn min_of(self, other: Self) -> Self {

@@ -256,6 +256,34 @@ fn saturation_is_applied_and_reported_per_joint() {
     assert_eq!(out.fault, None);
 }
 
+/// Found by the `config_blob` fuzz target: a torque limit that the scalar rounds up (an `f32`
+/// `0.1` is `0.10000000149`; a subnormal `6.1647e-44` rounds up by 1.6e-4) let the saturated
+/// torque exceed the configured limit. The limit is now rounded down at validation.
+#[test]
+fn a_saturated_torque_never_exceeds_the_configured_limit_in_any_scalar() {
+    fn saturate<S: Real>(limit: f64) -> f64 {
+        let mut config = planar_config(FeedforwardSpec::Ff7);
+        config.limits.torque_limit_nm = [limit, limit];
+        let mut c: Controller<S, 2> = config.validate().unwrap_or_else(|e| panic!("{limit}: {e}"));
+        let m = Measurement { motor_angle_rad: [100.0, -100.0].map(S::from_f64), ..Measurement::default() };
+        let out = c.step(&m, &Reference::default());
+        assert!(out.saturated.contains(0) && out.saturated.contains(1), "{limit}");
+        out.torque_nm.iter().map(|u| u.to_f64().abs()).fold(0.0, f64::max)
+    }
+    for limit in [0.1, 0.3, 5.0 / 3.0, 7.1] {
+        for (name, u) in
+            [("f32", saturate::<f32>(limit)), ("f64", saturate::<f64>(limit)), ("Q32", saturate::<Q32>(limit))]
+        {
+            assert!(u <= limit, "{name}: |u| = {u:e} above the limit {limit:e}");
+            assert!(u >= limit * (1.0 - 1e-6), "{name}: |u| = {u:e} far below the limit {limit:e}");
+        }
+    }
+    let subnormal = 6.164734276070412e-44;
+    assert!(f64::from(subnormal as f32) > subnormal, "the case rounds up in f32");
+    // The largest f32 not above it: one subnormal step (1.4e-45) below the nearest.
+    assert_eq!(saturate::<f32>(subnormal), f64::from((subnormal as f32).next_down()));
+}
+
 #[test]
 fn faults_latch_until_reset_and_the_safe_torque_is_damping_only() {
     let mut c: Controller<f32, 2> = planar_config(FeedforwardSpec::Ff8 { r: None }).validate().unwrap();

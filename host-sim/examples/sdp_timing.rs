@@ -2,10 +2,9 @@
 //! verified bound. `cargo run --release -p host-sim --example sdp_timing [spong1|planar2 ...]`.
 //! Timings are printed, never asserted; on a loaded machine the CPU seconds (all threads) are the
 //! comparable number, the wall-clock seconds depend on what else runs.
-use certificate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind, desired_along};
-use certificate::sdp::{SdpInitial, SdpOptions, certify};
-use certificate::testing::{short_run, short_run_loop};
-use certificate::ticks;
+use certificate::error_system::ErrorSystem;
+use certificate::sdp::{SdpOptions, certify};
+use certificate::testing::{SdpInputs, sdp_inputs};
 use host_sim::controllers::ControllerKind;
 use host_sim::scenario::{Experiment, Scenario, scenario_path};
 use plant::load::load_named;
@@ -16,21 +15,8 @@ fn row<const M: usize>(name: &str, ff: ControllerKind, speed: f64) {
     s.controller.kind = ff;
     s.trajectory.scale_speed(speed);
     let Experiment { plant, config, trajectory, .. } = s.build::<M>(&arm).expect("build");
-    let trace = short_run(&plant, &config, &trajectory, trajectory.duration_s() + 0.5);
     let mut system = ErrorSystem::new(&plant, &config).expect("system");
-    let ticks = ticks::ticks(&mut system, &trace, 1);
-    let desired = if system.kind == FeedforwardKind::Ff8 {
-        DesiredSamples::sampled(ticks.iter().map(|t| t.desired.clone()).collect(), config.sample_period_s)
-    } else {
-        desired_along(&mut system, &trajectory, 1e-4)
-    };
-    let t0 = &ticks[0];
-    let initial = SdpInitial {
-        configuration_rad: &t0.desired.angle + &t0.angle_error,
-        angle_error: t0.angle_error.clone(),
-        velocity_error: t0.velocity_error.clone(),
-    };
-    let sampled = short_run_loop(&plant, &config, &trajectory).sampled_data().expect("noise-free loop");
+    let SdpInputs { desired, initial, sampled, .. } = sdp_inputs(&mut system, &config, &trajectory);
     let (start, cpu0) = (std::time::Instant::now(), cpu_s());
     match certify(&system, &desired, &sampled, &initial, &SdpOptions::default()) {
         Ok(c) => {

@@ -137,6 +137,8 @@ pub struct ErrorSystem<'a, const M: usize> {
     pub kv: [f64; M],
     /// Coulomb friction levels `F_c` (link rows, motor rows), N·m: `‖D_1(θ̇)‖ ≤ ‖F_c‖`.
     pub coulomb_nm: DVector<f64>,
+    /// The drives' torque limits `Limits::torque_limit_nm`, N·m (motor side).
+    pub torque_limit_nm: [f64; M],
     /// The controller's sample period `Config::sample_period_s`, s (what the certificate states
     /// as its sampling; [`crate::certify_run`] checks that the trace ran at it).
     pub sample_period_s: f64,
@@ -176,6 +178,7 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
         // Finite and modest enough that the signal bounds validation derives from them (e.g.
         // the gravity rate ∇g·θ̇_l) stay representable.
         let wide = [1e9; M];
+        let torque_limit_nm = config.limits.torque_limit_nm;
         let config = Config {
             limits: Limits {
                 torque_limit_nm: wide,
@@ -198,6 +201,7 @@ impl<'a, const M: usize> ErrorSystem<'a, M> {
             kp,
             kv,
             coulomb_nm,
+            torque_limit_nm,
             sample_period_s: config.sample_period_s,
             desired,
         })

@@ -14,6 +14,9 @@
 //!   certificates).
 //! - [`coordinates`]: constant diagonal changes of coordinates (motor side, link side, scaled).
 //! - [`ticks`]: what both run checks need of each tick of a run, computed once.
+//! - [`trig`]: a serial revolute chain's `M`, its derivatives, Christoffel slices and gravity as
+//!   exact trigonometric polynomials with derived sup and Lipschitz bounds (no certificate uses
+//!   it yet: the groundwork for spatial arms).
 //! - [`envelope`]: the named tolerance of the envelope comparison both run checks use.
 //! - [`report`]: the certificate table `host-sim demo` prints.
 //!
@@ -40,6 +43,7 @@ mod soundness_tests;
 #[doc(hidden)]
 pub mod testing;
 pub mod ticks;
+pub mod trig;
 
 pub use options::Options;
 
@@ -188,7 +192,9 @@ pub fn certify_run_substeps<const M: usize>(
             velocity_error: t.velocity_error.clone(),
         });
         let certified = match (initial, loop_model.sampled_data()) {
-            (Some(i), Ok(sampled)) => Some(sdp::certify(&system, &desired, &sampled, &i, &sdp::SdpOptions::default())),
+            (Some(i), Ok(sampled)) => {
+                Some(sdp::certify_a_priori(&system, &desired, &sampled, &i, &sdp::SdpOptions::default()))
+            }
             (Some(_), Err(noisy)) => Some(Err(sdp::SdpError::Unsupported(noisy.to_string()))),
             (None, _) => None,
         };

@@ -36,7 +36,8 @@ pub fn lines_with_limits(arm: &str, certificate: &RunCertificate, limits: &Speed
                     "{:<9} {:<6} {:<12} {:<14} {:>10.3e} {:>10} {:>12.4e} {:>12.4e} {:>10.3e} {:>12} {:>7}  {}\n",
                     arm,
                     certificate.feedforward.label(),
-                    basis,
+                    // The certificate's own basis (a posteriori while its E, Γ, A are not derived).
+                    c.basis_label(),
                     "SDP matrix V",
                     c.sigma_per_s,
                     "-",

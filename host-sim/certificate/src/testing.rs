@@ -47,6 +47,46 @@ pub fn short_run_loop<const M: usize>(
     )
 }
 
+/// What an SDP certification of a [`short_run`] over the trajectory (plus 0.5 s) takes: the
+/// run's ticks, the desired samples (FF8: the run's own ticks, an a-posteriori box; otherwise the
+/// reference every 0.1 ms), the initial error state at the first tick, and the loop it ran.
+#[derive(Debug)]
+pub struct SdpInputs {
+    /// The run's ticks (stride 1).
+    pub ticks: Vec<crate::ticks::Tick>,
+    /// The desired samples the SDP bounds `w̄` over.
+    pub desired: crate::error_system::DesiredSamples,
+    /// The error state at the first tick.
+    pub initial: crate::sdp::SdpInitial,
+    /// The loop [`short_run_loop`] models.
+    pub sampled: crate::sampled::SampledData,
+}
+
+/// [`SdpInputs`] of a [`short_run`] of `system`'s plant and controller along `trajectory`.
+pub fn sdp_inputs<const M: usize>(
+    system: &mut crate::error_system::ErrorSystem<'_, M>,
+    config: &Config<M>,
+    trajectory: &Trajectory<M>,
+) -> SdpInputs {
+    use crate::error_system::{DesiredSamples, desired_along};
+    let plant = system.plant();
+    let trace = short_run(plant, config, trajectory, trajectory.duration_s() + 0.5);
+    let sampled = short_run_loop(plant, config, trajectory).sampled_data().expect("a noise-free loop");
+    let ticks = crate::ticks::ticks(system, &trace, 1);
+    let desired = if system.kind == FeedforwardKind::Ff8 {
+        DesiredSamples::sampled(ticks.iter().map(|t| t.desired.clone()).collect(), config.sample_period_s)
+    } else {
+        desired_along(system, trajectory, 1e-4)
+    };
+    let t0 = &ticks[0];
+    let initial = crate::sdp::SdpInitial {
+        configuration_rad: &t0.desired.angle + &t0.angle_error,
+        angle_error: t0.angle_error.clone(),
+        velocity_error: t0.velocity_error.clone(),
+    };
+    SdpInputs { ticks, desired, initial, sampled }
+}
+
 /// The shipped arm `planar2` with the controller and trajectory of host-sim's
 /// `scenarios/planar2.toml` (feedforward `feedforward`, speed scale 1), as host-sim builds them.
 pub fn planar2_scenario(feedforward: FeedforwardKind) -> (Plant<2>, Config<2>, Trajectory<2>) {

@@ -1,6 +1,7 @@
-//! Run outputs: trace CSV ([`csv`]), summary JSON ([`json`]) and SVG plots ([`plot`], the one
-//! plot helper, also drawing the sweep's plots), each written to a temporary name and renamed
-//! into place, so an interrupted run never leaves a half-written file that looks complete.
+//! Run outputs: trace CSV ([`csv`]), summary JSON ([`json`]) and figures ([`plot`], the one
+//! plot helper, also drawing the sweep's plots; each figure an SVG and a PNG, text in the
+//! bundled [`font`]), each written to a temporary name and renamed into place, so an
+//! interrupted run never leaves a half-written file that looks complete.
 //!
 //! An output directory is checked before the run ([`prepare_dir`]: created, probe-written, and
 //! the files the command owns removed, its completion marker first), so a bad `--out` fails
@@ -8,6 +9,7 @@
 //! [`COMPLETE_MARKER`] is written last, and only a directory holding it is a finished run.
 
 pub mod csv;
+pub mod font;
 pub mod json;
 pub mod plot;
 
@@ -20,14 +22,20 @@ use std::path::Path;
 pub const COMPLETE_MARKER: &str = "complete.json";
 
 /// The files `host-sim run` writes ([`write_run`]), besides the marker.
-pub const RUN_FILES: [&str; 7] = [
+pub const RUN_FILES: [&str; 13] = [
     "trace.csv",
     "summary.json",
     "link_angles.svg",
+    "link_angles.png",
     "link_errors.svg",
+    "link_errors.png",
     "torques.svg",
+    "torques.png",
     "certificate.json",
     "certificate.svg",
+    "certificate.png",
+    "certificate_sdp.svg",
+    "certificate_sdp.png",
 ];
 
 /// `e` with `path` and what was being done in its message (the kind kept).
@@ -83,10 +91,17 @@ fn io(e: impl std::fmt::Display) -> std::io::Error {
     std::io::Error::other(e.to_string())
 }
 
-/// Write `trace.csv`, `summary.json`, `link_angles.svg`, `link_errors.svg`, `torques.svg` (and
-/// with a certificate `certificate.json`, `certificate.svg`) to `dir`, then the
-/// [`COMPLETE_MARKER`]. The marker and the [`RUN_FILES`] of an earlier run are removed first
-/// ([`prepare_dir`]; a command calls it before running too).
+/// Write `figure` as `dir/<stem>.svg` and `dir/<stem>.png` ([`write_atomic`] each).
+pub fn write_figure(dir: &Path, stem: &str, figure: &plot::Figure) -> std::io::Result<()> {
+    write_atomic(&dir.join(format!("{stem}.svg")), figure.svg.as_bytes())?;
+    write_atomic(&dir.join(format!("{stem}.png")), &figure.png)
+}
+
+/// Write `trace.csv`, `summary.json`, the figures `link_angles`, `link_errors`, `torques` (and
+/// with a certificate `certificate.json`, the paper certificate's `V_2(t)` figure `certificate`
+/// and, when the SDP certified the run, its `V(t)` figure `certificate_sdp`; each figure an SVG
+/// and a PNG) to `dir`, then the [`COMPLETE_MARKER`]. The marker and the [`RUN_FILES`] of an
+/// earlier run are removed first ([`prepare_dir`]; a command calls it before running too).
 pub fn write_run(run: &RunOutput, dir: &Path) -> std::io::Result<()> {
     prepare_dir(dir, &RUN_FILES)?;
     write_atomic(&dir.join("trace.csv"), &csv::trace_csv(&run.trace).map_err(io)?)?;
@@ -103,14 +118,15 @@ pub fn write_run(run: &RunOutput, dir: &Path) -> std::io::Result<()> {
         errors.push((name.clone(), actual.iter().zip(&desired).map(|(a, d)| 1e3 * (a - d)).collect()));
         torques.push((name.clone(), col(Group::Torque, j)));
     }
-    let svg = |title: &str, unit: &str, series: &[(String, Vec<f64>)]| plot::time_series_svg(title, unit, &t, series);
     let angle_unit = Group::LinkAngle.unit();
-    write_atomic(&dir.join("link_angles.svg"), svg("link angle vs reference", angle_unit, &angles)?.as_bytes())?;
-    write_atomic(
-        &dir.join("link_errors.svg"),
-        svg("link tracking error", &format!("m{angle_unit}"), &errors)?.as_bytes(),
-    )?;
-    write_atomic(&dir.join("torques.svg"), svg("motor torque command", Group::Torque.unit(), &torques)?.as_bytes())?;
+    let figures = [
+        ("link_angles", "link angle vs reference", format!("link angle θ_l [{angle_unit}]"), angles),
+        ("link_errors", "link tracking error", format!("link error θ_l − θ_ld [m{angle_unit}]"), errors),
+        ("torques", "motor torque command", format!("motor torque u [{}]", Group::Torque.unit()), torques),
+    ];
+    for (stem, title, axis, series) in &figures {
+        write_figure(dir, stem, &plot::time_series(title, axis, &t, series)?)?;
+    }
     if let Some(c) = &run.certificate {
         // Every constant, every condition, every variant (without the per-tick rows).
         let json = serde_json::to_vec_pretty(c).map_err(io)?;
@@ -122,16 +138,35 @@ pub fn write_run(run: &RunOutput, dir: &Path) -> std::io::Result<()> {
             let mut series = vec![("V_2(t)".to_string(), rows.iter().map(|r| r.v).collect())];
             if cert.certified {
                 let t0 = t.first().copied().unwrap_or(0.0);
-                series.push(("envelope".to_string(), t.iter().map(|&s| cert.envelope(s - t0)).collect()));
+                series.push((
+                    "envelope e^(−σ_2 t)(V_2(0) − ρ_2/σ_2) + ρ_2/σ_2".to_string(),
+                    t.iter().map(|&s| cert.envelope(s - t0)).collect(),
+                ));
             }
             let title = format!(
                 "V_2 along the run ({}, {})",
                 cert.coordinates,
                 if cert.certified { "certified" } else { "not certified" }
             );
-            write_atomic(
-                &dir.join("certificate.svg"),
-                plot::log_time_series_svg(&title, "V_2 (8.19)", &t, &series)?.as_bytes(),
+            write_figure(dir, "certificate", &plot::log_time_series(&title, "V_2 (8.19) [J]", &t, &series)?)?;
+        }
+        if let Some(sdp) = c.sdp.as_ref().and_then(|s| s.certificate.as_ref())
+            && !run.sdp_lyapunov.is_empty()
+        {
+            let t: Vec<f64> = run.sdp_lyapunov.iter().map(|p| p.0).collect();
+            let t0 = t[0];
+            let series = [
+                ("V(t)".to_string(), run.sdp_lyapunov.iter().map(|p| p.1).collect()),
+                ("bound e^(−σt)(V(0) − V_∞) + V_∞".to_string(), t.iter().map(|&s| sdp.envelope(s - t0)).collect()),
+            ];
+            let title = format!(
+                "SDP certificate: V along the run vs its bound (σ = {:.3} 1/s, V_∞ = {:.3e} J)",
+                sdp.sigma_per_s, sdp.ultimate_v
+            );
+            write_figure(
+                dir,
+                "certificate_sdp",
+                &plot::log_time_series(&title, "V (matrix-weighted 8.19) [J]", &t, &series)?,
             )?;
         }
     }

@@ -90,3 +90,26 @@ pub fn loop_model<const M: usize>(experiment: &Experiment<M>) -> certificate::Lo
         &experiment.trajectory,
     )
 }
+
+/// How many ticks [`sdp_lyapunov`] evaluates `V` at (about): plenty for a 960 px plot.
+pub const LYAPUNOV_SAMPLES: usize = 2000;
+
+/// `(t [s], V(t))` of `run`'s SDP certificate along `trace`, at every k-th tick from the first
+/// (about [`LYAPUNOV_SAMPLES`]; the first is the `V(0)` of its envelope), for the plot; empty
+/// when the SDP did not certify the run.
+pub(crate) fn sdp_lyapunov<const M: usize>(
+    experiment: &Experiment<M>,
+    trace: &[TraceRow<M>],
+    run: Option<&RunCertificate>,
+) -> Vec<(f64, f64)> {
+    let Some(c) = run.and_then(|r| r.sdp.as_ref()).and_then(|s| s.certificate.as_ref()) else { return Vec::new() };
+    // The run certified, so its error system was built from the same plant and configuration.
+    let Ok(mut system) = certificate::error_system::ErrorSystem::new(&experiment.plant, &experiment.config) else {
+        return Vec::new();
+    };
+    let stride = trace.len().div_ceil(LYAPUNOV_SAMPLES).max(1);
+    certificate::ticks::ticks(&mut system, trace, stride)
+        .iter()
+        .map(|t| (t.time_s, c.value(&t.mass, &t.angle_error, &t.velocity_error)))
+        .collect()
+}

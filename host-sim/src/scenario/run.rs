@@ -3,7 +3,7 @@
 //! back joint count erased.
 
 use super::build::Experiment;
-use super::certify::certify;
+use super::certify::{certify, sdp_lyapunov};
 use super::error::{FieldError, ScenarioError};
 use super::schema::{ScalarName, Scenario};
 use crate::controllers::ControllerKind;
@@ -44,6 +44,10 @@ pub struct RunOutput {
     pub certificate: Option<certificate::RunCertificate>,
     /// Why there is no certificate, when there is none.
     pub certificate_note: Option<String>,
+    /// `(t [s], V)` of the SDP certificate at about [`super::certify::LYAPUNOV_SAMPLES`] ticks,
+    /// for its plot (the check evaluated every checked tick); empty unless the SDP certified
+    /// the run.
+    pub sdp_lyapunov: Vec<(f64, f64)>,
 }
 
 impl RunOutput {
@@ -97,6 +101,7 @@ impl Scenario {
             let experiment = s.build::<M>(arm)?;
             let (rows, summary) = experiment.run(site, progress)?;
             let (certificate, certificate_note) = certify(&experiment, &rows, &s.certificate)?;
+            let sdp_lyapunov = sdp_lyapunov(&experiment, &rows, certificate.as_ref());
             let names = arm.joints.iter().map(|j| j.name.clone()).collect();
             Ok(RunOutput {
                 arm: arm.name.clone(),
@@ -104,6 +109,7 @@ impl Scenario {
                 summary,
                 certificate,
                 certificate_note,
+                sdp_lyapunov,
             })
         }
         let n = arm.joint_count();

@@ -7,18 +7,15 @@ use crate::studies::demo::DemoRow;
 use crate::studies::sweep::{Method, SpeedLimit, SweepRow, certified_speed_limits, limit_of};
 use certificate::RunCertificate;
 use certificate::paper::constants::Knowledge;
+use certificate::sdp::BasisReason;
 
 /// A hypothesis a certified bound takes from the run, or checks only along it (then the bound
 /// is a posteriori: a check of that run, not a guarantee for others).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RunChecked {
-    /// FF8: its `θ̇_d` box and `w̄` are taken from the run's own ticks.
-    OwnTicks,
-    /// The sampled-data term's motor-error margins `|Δθ_m| ≤ E`, `|Δθ̇_m| ≤ Γ`, `|Δθ̈_m| ≤ A`
-    /// are assumed and checked at every substep of the run.
-    MotorMargins,
-    /// The desired-state suprema are over the time samples only (widened by a margin).
-    TimeSamples,
+    /// A reason of the certificate crate's basis ([`certificate::sdp::SdpCertificate::basis_reasons`]):
+    /// FF8's own ticks, time-sampled suprema, motor-error margins not derived.
+    Basis(BasisReason),
     /// The paper certificate: configuration suprema sampled on a grid (an estimate), spring
     /// deflections inside the stated range checked along the run.
     GridSuprema,
@@ -28,9 +25,7 @@ impl RunChecked {
     /// Tag in the basis column.
     pub fn tag(self) -> &'static str {
         match self {
-            Self::OwnTicks => "own ticks",
-            Self::MotorMargins => "E,Γ,A",
-            Self::TimeSamples => "time samples",
+            Self::Basis(r) => r.tag(),
             Self::GridSuprema => "grid, δ range",
         }
     }
@@ -38,11 +33,7 @@ impl RunChecked {
     /// What the tag means (the legend under the table).
     pub fn meaning(self) -> &'static str {
         match self {
-            Self::OwnTicks => "FF8's θ̇_d box and w̄ are taken from the run's own ticks",
-            Self::MotorMargins => {
-                "the sampled-data term assumes motor-error margins |Δθ_m| ≤ E, |Δθ̇_m| ≤ Γ, |Δθ̈_m| ≤ A, checked on the run"
-            }
-            Self::TimeSamples => "desired-state suprema over the time samples only, widened by a margin",
+            Self::Basis(r) => r.meaning(),
             Self::GridSuprema => {
                 "paper certificate: configuration suprema sampled on a grid (an estimate), deflections checked on the run"
             }
@@ -90,19 +81,9 @@ pub struct AnswerRow {
     pub speed_limit: String,
 }
 
-/// The basis of the SDP certificate of `c`, read from its assumption list and knowledge.
+/// The basis of the SDP certificate of `c`: its own, from its fields.
 fn sdp_basis(c: &certificate::sdp::SdpCertificate) -> Vec<RunChecked> {
-    let mut out = Vec::new();
-    if c.knowledge == Knowledge::APosteriori {
-        out.push(RunChecked::OwnTicks);
-    }
-    if c.assumptions.iter().any(|a| a.contains("over the time samples only")) {
-        out.push(RunChecked::TimeSamples);
-    }
-    if c.assumptions.iter().any(|a| a.contains("|Δθ_m| ≤ E")) {
-        out.push(RunChecked::MotorMargins);
-    }
-    out
+    c.basis_reasons().into_iter().map(RunChecked::Basis).collect()
 }
 
 /// The certified bound of a run's certificates (the SDP's where it holds, else the paper's
@@ -127,7 +108,7 @@ fn verdict(c: &RunCertificate, sdp_skipped: Option<&str>) -> Verdict {
     if paper.is_finite() {
         let mut run_checked = vec![RunChecked::GridSuprema];
         if c.knowledge == Knowledge::APosteriori {
-            run_checked.insert(0, RunChecked::OwnTicks);
+            run_checked.insert(0, RunChecked::Basis(BasisReason::OwnTicks));
         }
         return Verdict::Certified { bound_rad: paper, source: Source::Paper, run_checked };
     }
@@ -160,6 +141,7 @@ fn failed_hypotheses(k: &certificate::sdp::SdpRunCheck) -> String {
         (k.region_violations, "left the region"),
         (k.velocity_box_violations, "θ̇_d outside its box"),
         (k.motor_hypothesis_violations, "motor error beyond E, Γ, A"),
+        (k.link_tube_violations, "link error beyond the tube"),
         (k.hold_violations, "hold bound exceeded"),
     ];
     let failed: Vec<String> =

@@ -32,8 +32,9 @@ pub fn tables_text(runs: &DemoRuns, sweep: Option<&[SweepRow]>, speed_scale: f64
     out
 }
 
-/// `report.md`: the answer table and its legend, the sweep plots embedded, the `V_2(t)` plots
-/// and the detail files linked (only those present in `dir`).
+/// `report.md`, one page: the answer table and its legend; embedded as PNG (the SVG linked) the
+/// sweep plots and, for every SDP-certified run, `V(t)` against its bound; the paper
+/// certificate's `V_2(t)` plots and the detail files linked (only figures present in `dir`).
 pub fn report_markdown(answer: &[AnswerRow], runs: &DemoRuns, speed_scale: f64, dir: &Path) -> String {
     let mut out = format!(
         "# host-sim demo\n\nfw-core's `f32` controller at each scenario's rate on the full elastic-joint plant built \
@@ -48,25 +49,36 @@ pub fn report_markdown(answer: &[AnswerRow], runs: &DemoRuns, speed_scale: f64, 
     scenarios.dedup();
     let plots: Vec<String> = scenarios
         .iter()
-        .map(|s| format!("sweep/sweep-{}.svg", Path::new(s).file_stem().and_then(|n| n.to_str()).unwrap_or(s)))
-        .filter(|f| dir.join(f).exists())
+        .map(|s| format!("sweep/sweep-{}", Path::new(s).file_stem().and_then(|n| n.to_str()).unwrap_or(s)))
+        .filter(|f| dir.join(format!("{f}.png")).exists())
         .collect();
     if !plots.is_empty() {
         out += "\n## Error and certified bounds against speed\n\n";
         for f in &plots {
-            out += &format!("![{f}]({f})\n\n");
+            out += &embedded(f, f.trim_start_matches("sweep/"));
         }
     }
-    let lyapunov: Vec<String> = runs
-        .rows
-        .iter()
-        .map(|r| format!("{}/certificate.svg", run_dir(&r.scenario, r.controller)))
-        .filter(|f| dir.join(f).exists())
-        .collect();
-    if !lyapunov.is_empty() {
+    let stems = |file: &str| -> Vec<String> {
+        runs.rows
+            .iter()
+            .map(|r| format!("{}/{file}", run_dir(&r.scenario, r.controller)))
+            .filter(|f| dir.join(format!("{f}.png")).exists())
+            .collect()
+    };
+    let sdp = stems("certificate_sdp");
+    if !sdp.is_empty() {
+        out += "\n## V(t) against its certified bound e^(−σt)(V(0) − V_∞) + V_∞ (SDP certificate, log axis)\n\n";
+        for f in &sdp {
+            out += &embedded(f, f.trim_end_matches("/certificate_sdp"));
+        }
+    }
+    let paper = stems("certificate");
+    if !paper.is_empty() {
         out += "\n## V_2(t) along each run against its envelope (paper certificate, log axis)\n\n";
-        let links: Vec<String> =
-            lyapunov.iter().map(|f| format!("[{}]({f})", f.trim_end_matches("/certificate.svg"))).collect();
+        let links: Vec<String> = paper
+            .iter()
+            .map(|f| format!("[{}]({f}.png) ([SVG]({f}.svg))", f.trim_end_matches("/certificate")))
+            .collect();
         out += &links.join(" · ");
         out += "\n";
     }
@@ -75,8 +87,13 @@ pub fn report_markdown(answer: &[AnswerRow], runs: &DemoRuns, speed_scale: f64, 
     if dir.join("sweep/summary.md").exists() {
         out += "- [sweep/summary.md](sweep/summary.md), [sweep/sweep.csv](sweep/sweep.csv): the speed sweep.\n";
     }
-    out += "- One directory per run (`<arm>-<controller>/`): trace.csv, summary.json, certificate.json and plots.\n";
+    out += "- One directory per run (`<arm>-<controller>/`): trace.csv, summary.json, certificate.json and the figures (PNG and SVG).\n";
     out
+}
+
+/// The figure `<stem>.png` embedded under `caption`, its SVG linked below it.
+fn embedded(stem: &str, caption: &str) -> String {
+    format!("![{caption}]({stem}.png)\n\n{caption}: [SVG]({stem}.svg)\n\n")
 }
 
 /// Write `tables.txt` and `report.md` to `dir` (this command's old ones and the marker removed

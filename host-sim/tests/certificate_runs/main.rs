@@ -8,6 +8,7 @@
 //! - [`sdp`]: the SDP certificate.
 //! - [`grid_samples`]: the configuration suprema from cached grid samples, bit for bit.
 
+mod apriori;
 mod grid_samples;
 mod paper;
 mod sampled;

@@ -11,7 +11,7 @@ use plant::load::load_named;
 use plant::plant::Plant;
 use plant::trajectory::{PointToPoint, Trajectory};
 
-fn scenario<const M: usize>(name: &str, ff: ControllerKind) -> (Plant<M>, Config<M>, Trajectory<M>) {
+pub(super) fn scenario<const M: usize>(name: &str, ff: ControllerKind) -> (Plant<M>, Config<M>, Trajectory<M>) {
     let arm = load_named(name).unwrap();
     let mut s = Scenario::from_file(&scenario_path(name)).unwrap();
     s.controller.kind = ff;
@@ -99,10 +99,24 @@ fn run_rows<const M: usize, C: plant::closed_loop::Stepper<M>>(
 where
     C::Error: std::fmt::Debug,
 {
-    use plant::closed_loop::{Integrator, Sensors, Timing, run_substeps};
+    run_rows_with(plant, config, trajectory, controller, duration_s, &plant::closed_loop::Sensors::default())
+}
+
+pub(super) fn run_rows_with<const M: usize, C: plant::closed_loop::Stepper<M>>(
+    plant: &Plant<M>,
+    config: &Config<M>,
+    trajectory: &Trajectory<M>,
+    controller: &mut C,
+    duration_s: f64,
+    sensors: &plant::closed_loop::Sensors,
+) -> (Vec<plant::closed_loop::TraceRow<M>>, Vec<f64>)
+where
+    C::Error: std::fmt::Debug,
+{
+    use plant::closed_loop::{Integrator, Timing, run_substeps};
     let timing =
         Timing { duration_s, sample_period_s: config.sample_period_s, integrator: Integrator::Rk4 { substeps: 4 } };
-    let (trace, _, substeps) = run_substeps(plant, controller, trajectory, &timing, &Sensors::default()).unwrap();
+    let (trace, _, substeps) = run_substeps(plant, controller, trajectory, &timing, sensors).unwrap();
     certificate::ticks::merged_with_hold(&trace, &substeps)
 }
 

@@ -81,6 +81,17 @@ pub struct SdpCertificate {
     pub sampled_disturbance_bound: Vec<f64>,
     /// The motor-error hypotheses that part assumes (checked along the run).
     pub motor_error_hypotheses: super::sampled_terms::MotorErrorHypotheses,
+    /// Whether those hypotheses are proven from the certified set (the fixed point of
+    /// `derived.rs`) or only checked along the run.
+    pub motor_error_basis: MotorErrorBasis,
+    /// The desired-state suprema (`θ̇_d` box, `w̄`) are proven between the samples.
+    pub time_suprema_proven: bool,
+    /// Per joint, the bound `sup|u_ff| + K_pE + K_vΓ + δ̄` on `|u|` over the certified set, N·m
+    /// (`derived.rs`; empty: not bounded — FF8, or `certify` alone).
+    pub torque_bound_nm: Vec<f64>,
+    /// `torque_bound_nm` is within every drive limit: saturation proven absent. Otherwise "no
+    /// saturation" stays a hypothesis the run check tests.
+    pub saturation_proven_absent: bool,
     /// The loop it is for.
     pub sampled_data: crate::sampled::SampledData,
     /// A priori (FF7, rigid) or a posteriori (FF8: its `θ̇_d` box and `w̄` come from the run).
@@ -91,6 +102,67 @@ pub struct SdpCertificate {
     pub sdp_solves: usize,
     /// Where the time went (wall-clock seconds summed over candidates).
     pub profile: SdpProfile,
+}
+
+/// How the motor-error hypotheses `(E, Γ, A)` of the sampled-data term are established.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub enum MotorErrorBasis {
+    /// Stated and checked at every row of the run (a posteriori), with why they are not derived.
+    Checked {
+        /// Why not derived (e.g. the fixed point did not close, or it was not attempted).
+        reason: String,
+    },
+    /// Every hypothesis strictly above the bound derived from the certified set (a priori).
+    Derived {
+        /// The derived bounds `(E', Γ', A')`, motor side.
+        derived: super::sampled_terms::MotorErrorBounds,
+        /// Re-solves after the first search before it closed.
+        iterations: usize,
+        /// The hypotheses the first search took (the fraction rules of [`super::SdpOptions`]).
+        started_from: super::sampled_terms::MotorErrorBounds,
+    },
+}
+
+/// Why an SDP certificate is a posteriori: what of it relies on the run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum BasisReason {
+    /// FF8: its `θ̇_d` box and `w̄` are taken from the run's own ticks.
+    OwnTicks,
+    /// The desired-state suprema are over the time samples only (widened by a margin).
+    TimeSamples,
+    /// The sampled-data term's motor-error margins `(E, Γ, A)` are assumed and checked on the run.
+    MotorMargins,
+    /// The torque bound on the certified set exceeds a drive limit (or is not computed): "no
+    /// saturation" is a hypothesis checked on the run.
+    Saturation,
+}
+
+impl BasisReason {
+    /// Tag in a basis column.
+    pub fn tag(self) -> &'static str {
+        match self {
+            Self::OwnTicks => "own ticks",
+            Self::TimeSamples => "time samples",
+            Self::MotorMargins => "E,Γ,A",
+            Self::Saturation => "no sat.",
+        }
+    }
+
+    /// What the tag means (a legend).
+    pub fn meaning(self) -> &'static str {
+        match self {
+            Self::OwnTicks => "FF8's θ̇_d box and w̄ are taken from the run's own ticks",
+            Self::TimeSamples => "desired-state suprema over the time samples only, widened by a margin",
+            Self::MotorMargins => {
+                "the sampled-data term assumes motor-error margins |Δθ_m| ≤ E, |Δθ̇_m| ≤ Γ, |Δθ̈_m| ≤ A, checked on the run \
+                 (the fixed point that derives them did not close)"
+            }
+            Self::Saturation => {
+                "the torque bound sup|u_ff| + K_pE + K_vΓ + δ̄ on the certified set exceeds a drive limit: no saturation is \
+                 checked on the run"
+            }
+        }
+    }
 }
 
 /// Wall-clock seconds of one certification by phase (summed over candidates; with parallel
@@ -107,9 +179,43 @@ pub struct SdpProfile {
     pub verify_s: f64,
     /// `σ` candidates tried (each verified exactly at every vertex when the solver returns one).
     pub candidates: usize,
+    /// Interior-point iterations, summed over every Clarabel call.
+    pub clarabel_iterations: usize,
+    /// Largest vertex working set posed to Clarabel.
+    pub largest_working_set: usize,
 }
 
 impl SdpCertificate {
+    /// What of this certificate relies on the run (empty: a priori), from its fields: FF8's
+    /// knowledge, unproven time suprema, motor-error hypotheses not derived.
+    pub fn basis_reasons(&self) -> Vec<BasisReason> {
+        let mut out = Vec::new();
+        if self.knowledge == crate::paper::constants::Knowledge::APosteriori {
+            out.push(BasisReason::OwnTicks);
+        }
+        if !self.time_suprema_proven {
+            out.push(BasisReason::TimeSamples);
+        }
+        if matches!(self.motor_error_basis, MotorErrorBasis::Checked { .. }) {
+            out.push(BasisReason::MotorMargins);
+        }
+        if !self.saturation_proven_absent {
+            out.push(BasisReason::Saturation);
+        }
+        out
+    }
+
+    /// `a priori` or `a posteriori (tags)`: the one label every printer uses.
+    pub fn basis_label(&self) -> String {
+        let reasons = self.basis_reasons();
+        if reasons.is_empty() {
+            crate::paper::constants::Knowledge::APriori.label().into()
+        } else {
+            let tags: Vec<&str> = reasons.iter().map(|r| r.tag()).collect();
+            format!("{} ({})", crate::paper::constants::Knowledge::APosteriori.label(), tags.join("; "))
+        }
+    }
+
     /// `Q` as a matrix.
     pub(super) fn q_matrix(&self) -> DMatrix<f64> {
         let n = self.q.len();

@@ -25,6 +25,8 @@ pub struct SdpRunCheck {
     /// Rows where a motor-error hypothesis of the sampled-data term (`|Δθ_m| ≤ E`,
     /// `|Δθ̇_m| ≤ Γ`, `|Δθ̈_m| ≤ A`) failed.
     pub motor_hypothesis_violations: usize,
+    /// Rows where the link tube `w̄` assumes (`|Δθ_l| ≤ T`, where the certificate states one) failed.
+    pub link_tube_violations: usize,
     /// Rows where the applied torque left the sampled-data bound around the continuous law:
     /// `|u − u_c(t)| > floor + (held + d h) · rate` (a loop slower or later than modelled).
     pub hold_violations: usize,
@@ -88,6 +90,7 @@ pub fn check_sdp_run<const M: usize>(
         velocity_box_violations: 0,
         saturated_ticks: 0,
         motor_hypothesis_violations: 0,
+        link_tube_violations: 0,
         hold_violations: 0,
         worst_hold_ratio: 0.0,
         rows_checked: ticks.len(),
@@ -135,6 +138,8 @@ pub fn check_sdp_run<const M: usize>(
                 || tick.velocity_error[M + i].abs() > h.velocity_rad_per_s[i]
                 || tick.acceleration_error[M + i].abs() > h.acceleration_rad_per_s2[i]
         }));
+        out.link_tube_violations +=
+            usize::from(h.link_angle_rad.as_ref().is_some_and(|t| (0..M).any(|i| tick.angle_error[i].abs() > t[i])));
         if certificate.sampled_data.period_s > 0.0 {
             let ratio = (0..M)
                 .map(|i| {
@@ -162,6 +167,7 @@ pub fn check_sdp_run<const M: usize>(
         && out.velocity_box_violations == 0
         && out.saturated_ticks == 0
         && out.motor_hypothesis_violations == 0
+        && out.link_tube_violations == 0
         && out.hold_violations == 0;
     for (t, v) in values {
         let envelope = certificate.envelope(t - t0);

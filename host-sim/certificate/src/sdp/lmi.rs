@@ -14,19 +14,26 @@ use nalgebra::{DMatrix, DVector};
 
 /// One box parameter: which matrix it enters and its contribution at `+1`.
 #[derive(Clone, Debug)]
-struct Param {
+pub(super) struct Param {
     label: String,
     group: Group,
     matrix: DMatrix<f64>,
+    /// The feature it multiplies (none: the constant part of a Christoffel slice).
+    #[cfg_attr(not(test), expect(dead_code, reason = "read by the tests' `parameters_of`"))]
+    feature: Option<usize>,
+    /// The velocity coordinate `j` it multiplies and its half-width (Coriolis groups only).
+    #[cfg_attr(not(test), expect(dead_code, reason = "read by the tests' `parameters_of`"))]
+    velocity: Option<(usize, f64)>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Group {
     Mass,
-    /// `C(θ, θ̇)` in `V̇`'s cubic term.
-    CoriolisActual,
-    /// `C(θ, θ̇_d)` in `e`.
+    /// `C(θ, θ̇_d)`: in `e` and, through `C(θ, θ̇) = C(θ, θ̇_d) + C(θ, Δθ̇)`, in `V̇`'s cubic term
+    /// (one parameter for both, so the two are never at different values).
     CoriolisDesired,
+    /// `C(θ, Δθ̇)`: the rest of `C(θ, θ̇)` in `V̇`'s cubic term.
+    CoriolisError,
     Gradient,
 }
 
@@ -56,6 +63,10 @@ pub(super) struct Problem {
     pub(super) gradient_weight: f64,
     /// The vertex matrices.
     pub(super) vertices: Vec<Vertex>,
+    /// The box parameters (for [`Problem::at`]).
+    pub(super) params: Vec<Param>,
+    /// The constant parts `M_0`, `∇r̄_0` the parameters add to.
+    pub(super) constants: (DMatrix<f64>, DMatrix<f64>),
     /// Distinct `M` vertices (for `H`).
     pub(super) mass_vertices: Vec<DMatrix<f64>>,
     /// `w̄`.
@@ -90,48 +101,35 @@ impl Problem {
         let Setup { n, dynamics, labels, coupled, gradient_weight, .. } = setup;
         let (n, gradient_weight) = (*n, *gradient_weight);
         let velocity_box = &setup.velocity_box;
-        let actual_box: Vec<f64> =
-            (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] + region[j] } else { 0.0 }).collect();
+        // |Δθ̇_j| ≤ γ_j on the region; C is linear in its velocity argument.
+        let error_box: Vec<f64> = (0..n).map(|j| if coupled.contains(&j) { region[j] } else { 0.0 }).collect();
         let desired_box: Vec<f64> = (0..n).map(|j| if coupled.contains(&j) { velocity_box[j] } else { 0.0 }).collect();
         let mut params: Vec<Param> = dynamics
             .mass
             .terms
             .iter()
-            .map(|(f, a)| Param { label: format!("M: {} ∈ ±1", labels[*f]), group: Group::Mass, matrix: a.clone() })
+            .map(|(f, a)| Param {
+                label: format!("M: {} ∈ ±1", labels[*f]),
+                group: Group::Mass,
+                matrix: a.clone(),
+                feature: Some(*f),
+                velocity: None,
+            })
             .collect();
-        params.extend(vertex_params(dynamics, &actual_box, Group::CoriolisActual, labels));
         params.extend(vertex_params(dynamics, &desired_box, Group::CoriolisDesired, labels));
+        params.extend(vertex_params(dynamics, &error_box, Group::CoriolisError, labels));
         if gradient_weight > 0.0 {
             params.extend(dynamics.rbar_gradient.terms.iter().map(|(f, a)| Param {
                 label: format!("∇r̄: {} ∈ ±1", labels[*f]),
                 group: Group::Gradient,
                 matrix: a.clone(),
+                feature: Some(*f),
+                velocity: None,
             }));
         }
         if params.len() > options.max_parameters {
             return Err(SdpError::TooManyVertices { parameters: params.len(), limit: options.max_parameters });
         }
-        let vertices: Vec<Vertex> = (0..1usize << params.len())
-            .map(|bits| {
-                let mut v = Vertex {
-                    mass: dynamics.mass.constant.clone(),
-                    coriolis_actual: DMatrix::zeros(n, n),
-                    coriolis_desired: DMatrix::zeros(n, n),
-                    gradient: dynamics.rbar_gradient.constant.clone(),
-                };
-                for (i, prm) in params.iter().enumerate() {
-                    let s = if bits >> i & 1 == 1 { 1.0 } else { -1.0 };
-                    let target = match prm.group {
-                        Group::Mass => &mut v.mass,
-                        Group::CoriolisActual => &mut v.coriolis_actual,
-                        Group::CoriolisDesired => &mut v.coriolis_desired,
-                        Group::Gradient => &mut v.gradient,
-                    };
-                    *target += &prm.matrix * s;
-                }
-                v
-            })
-            .collect();
         let mass_params: Vec<&Param> = params.iter().filter(|p| p.group == Group::Mass).collect();
         let mass_vertices: Vec<DMatrix<f64>> = (0..1usize << mass_params.len())
             .map(|bits| {
@@ -147,19 +145,68 @@ impl Problem {
                 if c == n + coupled[r] { 1.0 / region[coupled[r]] } else { 0.0 }
             }))
         };
-        let problem = Problem {
+        let mut problem = Problem {
             n,
             p: setup.p.clone(),
             dv: setup.dv.clone(),
             gradient_weight,
-            vertices,
+            vertices: Vec::new(),
+            params: params.clone(),
+            constants: (dynamics.mass.constant.clone(), dynamics.rbar_gradient.constant.clone()),
             mass_vertices,
             disturbance: setup.w_bar.clone(),
             link: setup.link.clone(),
             region: region_matrix,
             initial: setup.initial_w.clone(),
         };
+        problem.vertices = (0..1usize << params.len())
+            .map(|bits| {
+                let signs: Vec<f64> = (0..params.len()).map(|i| if bits >> i & 1 == 1 { 1.0 } else { -1.0 }).collect();
+                problem.at(&signs)
+            })
+            .collect();
         Ok((problem, params.into_iter().map(|p| p.label).collect()))
+    }
+
+    /// The parameter values of a state: features `phi` at `θ`, `phi_gradient` for `Ḡ` (the
+    /// features' means over the segment `θ_d + sΔθ`), desired and error velocities (working
+    /// coordinates). Inside the box (`|s_i| ≤ 1`) exactly when the state meets the hypotheses.
+    #[cfg(test)]
+    pub(super) fn parameters_of(
+        &self,
+        phi: &[f64],
+        phi_gradient: &[f64],
+        desired_velocity: &[f64],
+        error_velocity: &[f64],
+    ) -> Vec<f64> {
+        self.params
+            .iter()
+            .map(|p| {
+                let feature = |values: &[f64]| p.feature.map_or(1.0, |f| values[f]);
+                let velocity = |values: &[f64]| p.velocity.map_or(1.0, |(j, half)| values[j] / half);
+                match p.group {
+                    Group::Mass => feature(phi),
+                    Group::Gradient => feature(phi_gradient),
+                    Group::CoriolisDesired => feature(phi) * velocity(desired_velocity),
+                    Group::CoriolisError => feature(phi) * velocity(error_velocity),
+                }
+            })
+            .collect()
+    }
+
+    /// The matrices at the point `s` of the parameter box (a vertex when every `s_i = ±1`).
+    pub(super) fn at(&self, s: &[f64]) -> Vertex {
+        point(&self.constants.0, &self.constants.1, &self.params, self.n, s)
+    }
+
+    /// `K(p) = [P + s_gḠ, C(θ,θ̇) + C(θ,θ̇_d) + D_v]` at vertex `v`: the error system is
+    /// `MΔθ̈ = w − Kz`.
+    pub(super) fn error_gain(&self, v: &Vertex) -> DMatrix<f64> {
+        let n = self.n;
+        let mut k = DMatrix::zeros(n, 2 * n);
+        k.view_mut((0, 0), (n, n)).copy_from(&(&self.p + &v.gradient * self.gradient_weight));
+        k.view_mut((0, n), (n, n)).copy_from(&(&v.coriolis_actual + &v.coriolis_desired + &self.dv));
+        k
     }
 
     /// `H(θ)` with `V = ½zᵀHz` at `M(θ) = mass`.
@@ -217,11 +264,35 @@ impl Problem {
     }
 }
 
-/// The parameters of `C(θ, a)` for velocities `|a_j| ≤ velocity_box[j]`: one per nonzero
+/// The matrices at the point `s ∈ [−1, 1]^k` of the box of `params`.
+fn point(mass: &DMatrix<f64>, gradient: &DMatrix<f64>, params: &[Param], n: usize, s: &[f64]) -> Vertex {
+    let mut v = Vertex {
+        mass: mass.clone(),
+        coriolis_actual: DMatrix::zeros(n, n),
+        coriolis_desired: DMatrix::zeros(n, n),
+        gradient: gradient.clone(),
+    };
+    for (prm, &si) in params.iter().zip(s) {
+        let step = &prm.matrix * si;
+        match prm.group {
+            Group::Mass => v.mass += step,
+            Group::CoriolisDesired => {
+                v.coriolis_actual += &step;
+                v.coriolis_desired += step;
+            }
+            Group::CoriolisError => v.coriolis_actual += step,
+            Group::Gradient => v.gradient += step,
+        }
+    }
+    v
+}
+
+/// The parameters of `C(θ, a)` for velocities `|a_j| ≤ velocity_box[j]` (`a = θ̇_d` or `Δθ̇`,
+/// by `group`): one per nonzero
 /// constant part or feature term of each Christoffel slice.
 fn vertex_params(dynamics: &AffineDynamics, velocity_box: &[f64], group: Group, labels: &[String]) -> Vec<Param> {
     let mut out = Vec::new();
-    let tag = if group == Group::CoriolisActual { "θ̇" } else { "θ̇_d" };
+    let tag = if group == Group::CoriolisError { "Δθ̇" } else { "θ̇_d" };
     for (j, slice) in dynamics.christoffel.iter().enumerate() {
         if velocity_box[j] == 0.0 {
             continue;
@@ -231,6 +302,8 @@ fn vertex_params(dynamics: &AffineDynamics, velocity_box: &[f64], group: Group, 
                 label: format!("{tag}{} ∈ ±{:.3}", j + 1, velocity_box[j]),
                 group,
                 matrix: &slice.constant * velocity_box[j],
+                feature: None,
+                velocity: Some((j, velocity_box[j])),
             });
         }
         for (f, a) in &slice.terms {
@@ -238,6 +311,8 @@ fn vertex_params(dynamics: &AffineDynamics, velocity_box: &[f64], group: Group, 
                 label: format!("{tag}{}·{} ∈ ±{:.3}", j + 1, labels[*f], velocity_box[j]),
                 group,
                 matrix: a * velocity_box[j],
+                feature: Some(*f),
+                velocity: Some((j, velocity_box[j])),
             });
         }
     }

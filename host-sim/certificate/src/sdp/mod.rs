@@ -23,9 +23,14 @@
 //! `s_g = 1` for FF7 and the rigid baseline (the bracket for the rigid baseline only), `s_g = 0`
 //! for FF8 (its `r̄` terms cancel). The `C(θ,θ̇_d)Δθ̇` and `ḠΔθ` parts enter the LMI as
 //! structured terms, not as norms; only `w` is a disturbance, bounded per component
-//! `|w_i| ≤ w̄_i` (a priori from the desired-state samples over every configuration, plus
-//! [`SdpOptions::disturbance_margin`]). `V̇`'s one cubic term `ΔθᵀΠᵀC(θ,θ̇)ᵀΔθ̇` is kept as a
-//! structured term with `θ̇ = θ̇_d + Δθ̇` in the box `|θ̇_j| ≤ sup|θ̇_dj| + γ_j`, which holds on the
+//! `|w_i| ≤ w̄_i` (a priori from the desired-state samples over every configuration, or over the
+//! configurations within a stated link tube `|Δθ_l,i| ≤ T_i` of the desired one, whichever is
+//! smaller, plus [`SdpOptions::disturbance_margin`]; the tube is a hypothesis of the fixed point in
+//! `derived.rs`). `V̇`'s one cubic term `ΔθᵀΠᵀC(θ,θ̇)ᵀΔθ̇` is kept as a
+//! structured term with `C(θ,θ̇) = C(θ,θ̇_d) + C(θ,Δθ̇)` (`C` is linear in its velocity
+//! argument): `C(θ,θ̇_d)` is **one** parameter set, shared with `e`'s `C(θ,θ̇_d)Δθ̇` (the two are
+//! the same matrix at every instant, so they are never at different vertices), with `θ̇_d` in the
+//! box `|θ̇_dj| ≤ sup|θ̇_dj|`; `C(θ,Δθ̇)` has its own set with `|Δθ̇_j| ≤ γ_j`, which holds on the
 //! **region** `Σ_j (Δθ̇_j/γ_j)² ≤ 1` (link velocities): the paper's `γ_e` argument, made an LMI.
 //!
 //! **Configuration dependence.** For planar arms (parallel joint axes) `M(θ)`, each Christoffel
@@ -33,7 +38,8 @@
 //! `cos`, `sin` of the partial sums `θ_i + … + θ_k` of link angles ([`Parametrization::planar`]).
 //! The affine forms are fitted by least squares and then **checked** at fresh random
 //! configurations (rejected above [`SdpOptions::fit_tolerance`]: e.g. a spatial arm). Each
-//! feature (and each product `a_j × feature` in `C`) is an independent parameter in its range,
+//! feature (and each product `θ̇_dj × feature`, `Δθ̇_j × feature` in `C`) is an independent
+//! parameter in its range,
 //! every matrix of the LMIs is affine in these parameters, so LMIs at the vertices of the
 //! parameter box hold at every configuration, velocity in the box, and every `ξ` of the mean
 //! value (rigorous for the stated affine dependence, conservative since correlated features such
@@ -46,8 +52,9 @@
 //! (S-procedure with a diagonal multiplier). Further `H(p) ⪰ κLᵀL` (`L` picks `Δθ_l`, so
 //! `‖Δθ_l‖² ≤ 2V/κ`), `H(p) ⪰ 2ℓFᵀF` (`V ≤ ℓ` lies inside the region), `V(0) ≤ ℓ` and
 //! `V_∞ = Σλ_iw̄_i²/σ ≤ ℓ` (so the sublevel set `{V ≤ max(V(0), V_∞)}` is invariant and the region
-//! hypothesis holds for all time). The SDP minimizes `V_∞` (Clarabel); `σ` is searched (log grid
-//! plus golden section) for the smallest ultimate bound `sqrt(2V_∞/κ)` on `‖Δθ_l‖`.
+//! hypothesis holds for all time). The SDP minimizes `V_∞` (Clarabel); `σ` is searched (a walk
+//! on a log grid from its middle towards smaller bounds, then a golden section) for the smallest
+//! ultimate bound `sqrt(2V_∞/κ)` on `‖Δθ_l‖`, and the region factors likewise.
 //!
 //! **Verification.** Clarabel is solved with a margin (`σ(1+δ)` and `(1−δ)Λ`); afterwards every
 //! vertex LMI is re-assembled from the returned `Q`, `Π`, `λ` at the nominal `σ` and its largest
@@ -64,13 +71,15 @@
 //!
 //! **What it does not do.** Only planar arms (others are rejected by the fit, not attempted);
 //! the quasi-static deflection `K⁻¹e_nom(t)` is not subtracted (the whole `w` is a disturbance);
-//! static `K_v` only; the sampled-data term's motor-error hypotheses are checked along the run,
-//! not derived from the invariant set.
+//! static `K_v` only; the velocity region is a fixed grid of factors, not sized from the
+//! certified set. The sampled-data term's motor-error hypotheses are derived from the certified
+//! set by the fixed point of `derived.rs` when it closes (else checked along the run).
 //!
 //! **Assumptions** (listed in every certificate): the sampled loop of [`crate::LoopModel`] (the
 //! hold, delay, quantization and rounding bounded in `w̄`'s motor rows by `sampled_terms.rs`,
-//! under motor-error hypotheses the run check tests at every row), exact plant
-//! parameters, static `K_v`, no saturation, linear springs with the controller's `R` their linear
+//! under motor-error hypotheses derived from the certified set by `derived.rs`, or tested at every
+//! row when its fixed point does not close), exact plant parameters, static `K_v`, no saturation
+//! (proven on the certified set for FF7 and rigid by `derived.rs`), linear springs with the controller's `R` their linear
 //! part, the desired-state suprema proven between samples (`time_bounds.rs`; FF8: over the
 //! run's ticks, an a-posteriori bound), planar (affine-in-features) dynamics as checked by the fit.
 //!
@@ -84,6 +93,8 @@
 //! - `solve.rs`: the SDP of one `σ` posed for Clarabel in scaled units.
 //! - `verify.rs`: the exact, solver-independent check of a candidate, and [`reverify`].
 //! - `search.rs`: the region-factor and `σ` search, [`certify`].
+//! - `derived.rs`: the motor-error hypotheses proven by a fixed point around [`certify`]
+//!   ([`certify_a_priori`]), and saturation proven absent.
 //! - `check.rs`: the certificate along a simulated run, [`check_sdp_run`].
 //! - `certificate.rs`, `options.rs`, `error.rs`: [`SdpCertificate`] and its `V`, [`SdpOptions`],
 //!   [`SdpError`].
@@ -91,6 +102,7 @@
 
 mod certificate;
 mod check;
+mod derived;
 mod error;
 mod features;
 mod lmi;
@@ -105,12 +117,13 @@ mod verify;
 #[cfg(test)]
 mod tests;
 
-pub use certificate::{SdpCertificate, SdpInitial, SdpProfile};
+pub use certificate::{BasisReason, MotorErrorBasis, SdpCertificate, SdpInitial, SdpProfile};
 pub use check::{SdpEnvelopeViolated, SdpRunCheck, check_sdp_run};
+pub use derived::{certify_a_priori, derived_bounds, torque_needed};
 pub use error::SdpError;
 pub use features::{AffineDynamics, AffineMatrix, Feature, Parametrization, affine_dynamics};
 pub use options::SdpOptions;
-pub use sampled_terms::MotorErrorHypotheses;
+pub use sampled_terms::{MotorErrorBounds, MotorErrorHypotheses};
 pub use search::certify;
 pub use setup::disturbance_and_velocity_bounds;
 pub use verify::reverify;

@@ -5,6 +5,15 @@
 pub struct SdpOptions {
     /// `σ` grid (1/s), log spaced, before the golden-section refinement.
     pub sigma_grid_per_s: Vec<f64>,
+    /// Walk the `σ` grid from its middle towards smaller bounds and stop at the first point no
+    /// better than the previous one (the grid's minimum when the bound is unimodal in `σ`),
+    /// instead of solving at every grid point; the region factors likewise, from the middle two.
+    /// Every candidate is verified either way.
+    pub bracketing: bool,
+    /// Clarabel's gap and feasibility tolerances. Looser than Clarabel's default `1e-8`: the SDP
+    /// is solved with the margin [`SdpOptions::solve_margin`] and every candidate is verified
+    /// exactly afterwards, so the tolerance affects only how close to optimal the bound is.
+    pub solver_tolerance: f64,
     /// Golden-section iterations on `log σ` around the best grid point.
     pub golden_iterations: usize,
     /// Region half-widths `γ_j` tried, as multiples of `max(sup|θ̇_dj|, min_region_rad_per_s)`
@@ -19,6 +28,13 @@ pub struct SdpOptions {
     pub motor_error_fraction: f64,
     /// The hypothesis `|Δθ̈_m| ≤ a sup|θ̈_md|` of the sampled-data term (checked likewise).
     pub motor_acceleration_factor: f64,
+    /// Explicit motor-error hypotheses `(E, Γ, A)` for the sampled-data term, replacing the two
+    /// rules above (the fixed point of `derived.rs` sets them; `None`: the rules).
+    pub motor_error_hypotheses: Option<super::sampled_terms::MotorErrorBounds>,
+    /// The fixed point of `derived.rs`: at most this many re-solves after the first search.
+    pub fixed_point_iterations: usize,
+    /// The fixed point's relative margin: the next hypotheses are the derived bounds × (1 + this).
+    pub fixed_point_margin: f64,
     /// Relative margin `δ` the SDP is solved with (`σ(1+δ)`, `(1−δ)Λ`).
     pub solve_margin: f64,
     /// Largest fit residual, relative to the matrix's largest entry.
@@ -32,22 +48,31 @@ pub struct SdpOptions {
     /// A relaxation, so the optimum is no worse than the full SDP's. 0: every vertex from the
     /// start (the full SDP).
     pub vertex_batch: usize,
+    /// After a verified candidate, only the working-set vertices whose scaled largest eigenvalue
+    /// is above `−working_set_slack` are carried to the next `σ` (0: the set only grows).
+    pub working_set_slack: f64,
 }
 
 impl Default for SdpOptions {
     fn default() -> Self {
         Self {
             sigma_grid_per_s: (0..=8).map(|k| 10f64.powf(2.0 * k as f64 / 8.0)).collect(),
-            golden_iterations: 4,
+            bracketing: true,
+            solver_tolerance: 1e-6,
+            golden_iterations: 2,
             region_factors: vec![40.0, 12.0, 4.0, 1.5],
             min_region_rad_per_s: 0.05,
             disturbance_margin: 0.05,
             motor_error_fraction: 0.05,
             motor_acceleration_factor: 2.0,
+            motor_error_hypotheses: None,
+            fixed_point_iterations: 4,
+            fixed_point_margin: 0.2,
             solve_margin: 1e-4,
             fit_tolerance: 1e-9,
             max_parameters: 10,
             vertex_batch: 8,
+            working_set_slack: 0.05,
         }
     }
 }

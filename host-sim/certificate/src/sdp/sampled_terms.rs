@@ -7,7 +7,9 @@
 //!   `time_bounds.rs` (FF7, rigid); FF8: the run's ticks (a posteriori);
 //! - `sup|u̇_ff| ≤ sup|ġ|/N` for FF7 (`u_ff = −k(δ_d) = g/N`), `0` for the rigid baseline; FF8's
 //!   is not derived here (FF8 is a posteriori);
-//! - `Γ ≥ |Δθ̇_m|`, `A ≥ |Δθ̈_m|`, `E ≥ |Δθ_m|`: **hypotheses** fixed a priori from the reference
+//! - `Γ ≥ |Δθ̇_m|`, `A ≥ |Δθ̈_m|`, `E ≥ |Δθ_m|`: **hypotheses**, either explicit
+//!   ([`super::SdpOptions::motor_error_hypotheses`], set by the fixed point of `derived.rs`, which
+//!   proves them from the certified set when it closes) or fixed from the reference
 //!   (`Γ = max(f V_1, γ_0)`, `E = max(f sup|θ_md − θ_md(0)|, ε_0)` with
 //!   `f` = [`super::SdpOptions::motor_error_fraction`], and `A = max(a V_2, α_0)` with
 //!   `a` = [`super::SdpOptions::motor_acceleration_factor`]: the motor error a fraction of the
@@ -38,6 +40,61 @@ pub const SIN_COS_F32_ABS_ERROR: f64 = 2.5e-7;
 /// Floors of the hypotheses `Γ` (rad/s), `A` (rad/s²), `E` (rad), motor side.
 pub const HYPOTHESIS_FLOORS: [f64; 3] = [0.05, 0.5, 0.01];
 
+/// Per-joint bounds on the motor error, motor side, and the configuration tube on the link error:
+/// hypotheses the certificate's `w̄` takes, or the bounds `derived.rs` derives from a certified set.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MotorErrorBounds {
+    /// On `|Δθ_m,i|`, rad.
+    pub angle_rad: Vec<f64>,
+    /// On `|Δθ̇_m,i|`, rad/s.
+    pub velocity_rad_per_s: Vec<f64>,
+    /// On `|Δθ̈_m,i|`, rad/s².
+    pub acceleration_rad_per_s2: Vec<f64>,
+    /// The configuration tube `|Δθ_l,i| ≤ this`, rad (link side): `w̄` is then taken over the
+    /// configurations within it of the desired one (`setup.rs`) instead of over every one. `None`:
+    /// no such hypothesis (every configuration).
+    pub link_angle_rad: Option<Vec<f64>>,
+}
+
+impl MotorErrorBounds {
+    /// Every bound of `self` strictly below the same bound of `other`.
+    pub fn strictly_below(&self, other: &Self) -> bool {
+        let below = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x < y);
+        // No tube stated: nothing to prove of the link error.
+        let tube = match (&self.link_angle_rad, &other.link_angle_rad) {
+            (_, None) => true,
+            (Some(a), Some(b)) => below(a, b),
+            (None, Some(_)) => false,
+        };
+        below(&self.angle_rad, &other.angle_rad)
+            && below(&self.velocity_rad_per_s, &other.velocity_rad_per_s)
+            && below(&self.acceleration_rad_per_s2, &other.acceleration_rad_per_s2)
+            && tube
+    }
+
+    /// Shape and range for an arm of `m` joints: `m` values per bound, a tube's `≥ 0`.
+    pub(super) fn validate(&self, m: usize) -> Result<(), String> {
+        let bounds = [&self.angle_rad, &self.velocity_rad_per_s, &self.acceleration_rad_per_s2];
+        if bounds.iter().any(|v| v.len() != m)
+            || self.link_angle_rad.as_ref().is_some_and(|t| t.len() != m || t.iter().any(|x| x.is_nan() || *x < 0.0))
+        {
+            return Err(format!("explicit motor-error hypotheses need {m} values per bound (a tube: {m} values ≥ 0)"));
+        }
+        Ok(())
+    }
+
+    /// Every bound times `factor`.
+    pub fn scaled(&self, factor: f64) -> Self {
+        let s = |v: &[f64]| v.iter().map(|x| x * factor).collect();
+        Self {
+            angle_rad: s(&self.angle_rad),
+            velocity_rad_per_s: s(&self.velocity_rad_per_s),
+            acceleration_rad_per_s2: s(&self.acceleration_rad_per_s2),
+            link_angle_rad: self.link_angle_rad.as_deref().map(s),
+        }
+    }
+}
+
 /// The hypotheses on the motor error the sampled-data term uses (motor side, per joint).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MotorErrorHypotheses {
@@ -47,6 +104,8 @@ pub struct MotorErrorHypotheses {
     pub velocity_rad_per_s: Vec<f64>,
     /// `A ≥ |Δθ̈_m,i|`, rad/s².
     pub acceleration_rad_per_s2: Vec<f64>,
+    /// The configuration tube `|Δθ_l,i| ≤ this`, rad, that `w̄` assumes (`None`: none).
+    pub link_angle_rad: Option<Vec<f64>>,
     /// The held torque's drift rate `sup|u̇_ff| + K_pΓ + K_vA`, N·m/s (motor side): the run check
     /// tests `|u − u_c(t)| ≤ floor + (held + d h) · rate` at every row, `u_c` the continuous law.
     pub hold_rate_nm_per_s: Vec<f64>,
@@ -56,7 +115,30 @@ pub struct MotorErrorHypotheses {
     pub delay_s: f64,
 }
 
-/// `δ̄` (working coordinates, motor rows; link rows zero) and the hypotheses it uses.
+impl MotorErrorHypotheses {
+    /// `E`, `Γ`, `A`.
+    pub fn bounds(&self) -> MotorErrorBounds {
+        MotorErrorBounds {
+            angle_rad: self.angle_rad.clone(),
+            velocity_rad_per_s: self.velocity_rad_per_s.clone(),
+            acceleration_rad_per_s2: self.acceleration_rad_per_s2.clone(),
+            link_angle_rad: self.link_angle_rad.clone(),
+        }
+    }
+
+    /// `δ̄_i = floor + (d + 1) h · rate`, N·m (motor side): the bound on `|u − u_c|` the term
+    /// puts in `w̄`, for the loop's period `period_s`.
+    pub fn hold_bound_nm(&self, period_s: f64) -> Vec<f64> {
+        self.hold_floor_nm
+            .iter()
+            .zip(&self.hold_rate_nm_per_s)
+            .map(|(f, r)| f + (self.delay_s + period_s) * r)
+            .collect()
+    }
+}
+
+/// `δ̄` (working coordinates, motor rows; link rows zero) and the hypotheses it uses (`explicit`
+/// as validated by `Setup::new`, [`MotorErrorBounds::validate`]).
 pub(super) fn sampled_terms<const M: usize>(
     system: &ErrorSystem<'_, M>,
     coordinates: &Coordinates,
@@ -64,7 +146,7 @@ pub(super) fn sampled_terms<const M: usize>(
     desired: &DesiredSamples,
     rates: Option<&DesiredRates>,
     data: &SampledData,
-    (fraction, acceleration_factor): (f64, f64),
+    (fraction, acceleration_factor, explicit): (f64, f64, Option<&MotorErrorBounds>),
 ) -> Result<(DVector<f64>, MotorErrorHypotheses), String> {
     if let LoopScalar::Fixed { .. } = data.scalar
         && data.period_s > 0.0
@@ -81,6 +163,7 @@ pub(super) fn sampled_terms<const M: usize>(
         angle_rad: vec![],
         velocity_rad_per_s: vec![],
         acceleration_rad_per_s2: vec![],
+        link_angle_rad: explicit.and_then(|b| b.link_angle_rad.clone()),
         hold_rate_nm_per_s: vec![],
         hold_floor_nm: vec![],
         delay_s: data.delay_samples as f64 * data.period_s,
@@ -96,8 +179,10 @@ pub(super) fn sampled_terms<const M: usize>(
         let x = sup(&|d| d.angle[m].abs()) + margin(0);
         let travel = sup(&|d| (d.angle[m] - start).abs()) + margin(0);
         let [g0, a0, e0] = HYPOTHESIS_FLOORS;
-        let (gamma, accel, err) =
-            ((fraction * v1).max(g0), (acceleration_factor * v2).max(a0), (fraction * travel).max(e0));
+        let (gamma, accel, err) = match explicit {
+            Some(b) => (b.velocity_rad_per_s[i], b.acceleration_rad_per_s2[i], b.angle_rad[i]),
+            None => ((fraction * v1).max(g0), (acceleration_factor * v2).max(a0), (fraction * travel).max(e0)),
+        };
         let (h, delay) = (data.period_s, data.delay_samples as f64);
         let ff_rate = match (system.kind, rates) {
             (FeedforwardKind::Ff7, Some(r)) => r.gravity_rate[i] / ni,

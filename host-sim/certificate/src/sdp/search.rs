@@ -1,9 +1,10 @@
 //! The search for the best certificate: for each region factor (the region `Σ(Δθ̇_j/γ_j)² ≤ 1`
-//! with `γ_j` a multiple of `sup|θ̇_dj|`), one SDP per `σ` on a log grid, then a golden section on
-//! `log σ` around the best grid point; every candidate is verified exactly, and the smallest
+//! with `γ_j` a multiple of `sup|θ̇_dj|`), SDPs along a walk on a log grid of `σ` towards smaller
+//! bounds, then a golden section on `log σ` around the best grid point; the factors walked the
+//! same way ([`SdpOptions::bracketing`]). Every candidate is verified exactly, and the smallest
 //! verified ultimate bound `sqrt(2V_∞/κ)` on `‖Δθ_l‖` wins.
 
-use super::certificate::{SdpCertificate, SdpInitial, SdpProfile};
+use super::certificate::{MotorErrorBasis, SdpCertificate, SdpInitial, SdpProfile};
 use super::error::SdpError;
 use super::lmi::{Decision, Problem};
 use super::options::SdpOptions;
@@ -53,7 +54,14 @@ fn attempt(
         *active = (0..problem.vertices.len()).collect();
     }
     let d = loop {
-        let d = match solve(problem, active, scaling, sigma, options.solve_margin, &mut profile) {
+        let d = match solve(
+            problem,
+            active,
+            scaling,
+            sigma,
+            (options.solve_margin, options.solver_tolerance),
+            &mut profile,
+        ) {
             Ok(d) => d,
             Err(e) => return (Err(e), profile),
         };
@@ -79,6 +87,17 @@ fn attempt(
     };
     let t = std::time::Instant::now();
     let verified = verify(problem, &d, sigma);
+    if options.working_set_slack > 0.0 && verified.is_ok() && active.len() < problem.vertices.len() {
+        // Carry to the next σ only the vertices near activity at this candidate: the next SDP
+        // is smaller, and a vertex it then violates joins again (the exact check decides).
+        active.retain(|&i| {
+            scaled_max_eigenvalue(&problem.dissipation(&d, &problem.vertices[i], sigma, 1.0)).0
+                > -options.working_set_slack
+        });
+        if active.is_empty() {
+            active.push(0);
+        }
+    }
     profile.verify_s += t.elapsed().as_secs_f64();
     match verified {
         Ok(v) => (Ok(((2.0 * v.ultimate_v / v.kappa).sqrt(), sigma, d, v)), profile),
@@ -101,6 +120,8 @@ fn search_factor(problem: &Problem, scaling: &Scaling, options: &SdpOptions) -> 
         out.profile.assembly_s += p.assembly_s;
         out.profile.clarabel_s += p.clarabel_s;
         out.profile.verify_s += p.verify_s;
+        out.profile.clarabel_iterations += p.clarabel_iterations;
+        out.profile.largest_working_set = out.profile.largest_working_set.max(p.largest_working_set);
         match r {
             Ok(c) => Some(c),
             Err(e) => {
@@ -110,9 +131,47 @@ fn search_factor(problem: &Problem, scaling: &Scaling, options: &SdpOptions) -> 
         }
     };
     let grid = &options.sigma_grid_per_s;
-    for &sigma in grid {
-        let c = record(&mut out, attempt(sigma));
+    let mut values: Vec<Option<f64>> = vec![None; grid.len()];
+    let mut evaluate = |out: &mut FactorSearch, i: usize| -> f64 {
+        if let Some(v) = values[i] {
+            return v;
+        }
+        let c = record(out, attempt(grid[i]));
+        let v = c.as_ref().map_or(f64::INFINITY, |x| x.0);
         keep(&mut out.best, c);
+        values[i] = Some(v);
+        v
+    };
+    if options.bracketing && !grid.is_empty() {
+        // Walk the grid from its middle in the direction the bound decreases, and stop at the
+        // first grid point no better than its predecessor: the whole grid's minimum when the
+        // bound is unimodal in σ (it is, on every arm measured; docs/results.md).
+        let mid = grid.len() / 2;
+        let f_mid = evaluate(&mut out, mid);
+        let up = mid + 1 < grid.len() && evaluate(&mut out, mid + 1) < f_mid;
+        if f_mid.is_infinite() && !up {
+            // Nothing feasible near the middle: every grid point.
+            for i in 0..grid.len() {
+                evaluate(&mut out, i);
+            }
+        } else {
+            let (mut i, mut f) = if up { (mid + 1, evaluate(&mut out, mid + 1)) } else { (mid, f_mid) };
+            loop {
+                let next = if up { i + 1 } else { i.wrapping_sub(1) };
+                if next >= grid.len() {
+                    break;
+                }
+                let f_next = evaluate(&mut out, next);
+                if f_next >= f {
+                    break;
+                }
+                (i, f) = (next, f_next);
+            }
+        }
+    } else {
+        for i in 0..grid.len() {
+            evaluate(&mut out, i);
+        }
     }
     let Some(s_best) = out.best.as_ref().map(|x| x.1) else { return out };
     let idx = grid.iter().position(|s| *s == s_best).unwrap_or(0);
@@ -158,34 +217,37 @@ pub fn certify<const M: usize>(
     initial: &SdpInitial,
     options: &SdpOptions,
 ) -> Result<SdpCertificate, SdpError> {
+    // Clarabel's cones are ~10×10: OpenBLAS's worker threads only contend with rayon's.
+    static SINGLE_THREADED_BLAS: std::sync::Once = std::sync::Once::new();
+    SINGLE_THREADED_BLAS.call_once(blas_src::single_threaded);
     let start = std::time::Instant::now();
     let setup = Setup::new(system, desired, sampled, initial, options)?;
     let mut profile = SdpProfile { setup_s: start.elapsed().as_secs_f64(), ..SdpProfile::default() };
     let n = setup.n;
     let scaling = Scaling::new(&setup.p, &setup.dynamics.mass.constant, &setup.w_bar);
     let factors: Vec<f64> = if setup.coupled.is_empty() { vec![f64::INFINITY] } else { options.region_factors.clone() };
-    let searched: Vec<Result<_, SdpError>> = factors
-        .par_iter()
-        .map(|&factor| {
-            let region = setup.region(factor, options);
-            let t = std::time::Instant::now();
-            let (problem, parameters) = Problem::new(&setup, &region, options)?;
-            let assembly_s = t.elapsed().as_secs_f64();
-            let mut found = search_factor(&problem, &scaling, options);
-            found.profile.assembly_s += assembly_s;
-            Ok((factor, region, problem, parameters, found))
-        })
-        .collect();
+    let search = |factor: f64| -> FactorResult {
+        let region = setup.region(factor, options);
+        let t = std::time::Instant::now();
+        let (problem, parameters) = Problem::new(&setup, &region, options)?;
+        let assembly_s = t.elapsed().as_secs_f64();
+        let mut found = search_factor(&problem, &scaling, options);
+        found.profile.assembly_s += assembly_s;
+        Ok((factor, region, problem, parameters, found))
+    };
+    let searched = search_factors(&factors, options.bracketing, &search);
     let mut best: Option<Searched> = None;
     let mut last_failure = String::from("nothing tried");
     let mut solves = 0usize;
-    for r in searched {
+    for r in searched.into_iter().flatten() {
         let (factor, region, problem, parameters, found) = r?;
         solves += found.solves;
         profile.assembly_s += found.profile.assembly_s;
         profile.clarabel_s += found.profile.clarabel_s;
         profile.verify_s += found.profile.verify_s;
         profile.candidates += found.profile.candidates;
+        profile.clarabel_iterations += found.profile.clarabel_iterations;
+        profile.largest_working_set = profile.largest_working_set.max(found.profile.largest_working_set);
         if let Some(e) = found.last_failure {
             last_failure = e;
         }
@@ -233,11 +295,66 @@ pub fn certify<const M: usize>(
         assumptions: assumptions(system, desired.proven(), sampled, options),
         sampled_disturbance_bound: setup.sampled_bound.iter().copied().collect(),
         motor_error_hypotheses: setup.hypotheses.clone(),
+        motor_error_basis: MotorErrorBasis::Checked { reason: "stated, not derived (certify alone)".into() },
+        time_suprema_proven: desired.proven(),
+        torque_bound_nm: Vec::new(),
+        saturation_proven_absent: false,
         sampled_data: sampled.clone(),
         solve_time_s: start.elapsed().as_secs_f64(),
         sdp_solves: solves,
         profile,
     })
+}
+
+/// One region factor's search result.
+type FactorResult = Result<(f64, Vec<f64>, Problem, Vec<String>, FactorSearch), SdpError>;
+
+/// The best verified bound of a factor's result (`∞`: none, or an error).
+fn bound_of(r: &FactorResult) -> f64 {
+    r.as_ref().ok().and_then(|x| x.4.best.as_ref()).map_or(f64::INFINITY, |c| c.0)
+}
+
+/// Search the region factors, each with `search`; the results in the order of `factors` (`None`:
+/// not searched). With `bracketing`, the two middle factors first (in parallel), then outwards
+/// in the direction of the better one while the bound improves; if neither middle factor gives a
+/// certificate, every other factor (in parallel). Without, every factor in parallel.
+fn search_factors(
+    factors: &[f64],
+    bracketing: bool,
+    search: &(dyn Fn(f64) -> FactorResult + Sync),
+) -> Vec<Option<FactorResult>> {
+    let all = |indices: Vec<usize>, out: &mut Vec<Option<FactorResult>>| {
+        let found: Vec<(usize, FactorResult)> = indices.into_par_iter().map(|i| (i, search(factors[i]))).collect();
+        for (i, r) in found {
+            out[i] = Some(r);
+        }
+    };
+    let mut out: Vec<Option<FactorResult>> = (0..factors.len()).map(|_| None).collect();
+    if !bracketing || factors.len() <= 2 {
+        all((0..factors.len()).collect(), &mut out);
+        return out;
+    }
+    let (a, b) = (factors.len() / 2 - 1, factors.len() / 2);
+    all(vec![a, b], &mut out);
+    let value = |out: &[Option<FactorResult>], i: usize| out[i].as_ref().map_or(f64::INFINITY, bound_of);
+    let (va, vb) = (value(&out, a), value(&out, b));
+    if va.is_infinite() && vb.is_infinite() {
+        all((0..factors.len()).filter(|i| *i != a && *i != b).collect(), &mut out);
+        return out;
+    }
+    // Ties go to the earlier factor, as in the final choice.
+    let (mut i, mut best, down) = if va <= vb { (a, va, true) } else { (b, vb, false) };
+    loop {
+        let next = if down { i.checked_sub(1) } else { Some(i + 1).filter(|n| *n < factors.len()) };
+        let Some(next) = next else { break };
+        out[next] = Some(search(factors[next]));
+        let v = value(&out, next);
+        if v >= best {
+            break;
+        }
+        (i, best) = (next, v);
+    }
+    out
 }
 
 /// What an SDP certificate assumes (listed in it).

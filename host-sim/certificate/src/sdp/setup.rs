@@ -8,7 +8,7 @@ use super::error::SdpError;
 use super::features::{AffineDynamics, Feature, Parametrization, affine_dynamics};
 use super::options::SdpOptions;
 use super::sampled_terms::{MotorErrorHypotheses, sampled_terms};
-use super::time_bounds::{desired_rates, disturbance_rate};
+use super::time_bounds::{desired_rates, disturbance_rate, tube_disturbance_rate};
 use crate::coordinates::Coordinates;
 use crate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind, dense_r, mass_matrix};
 use crate::sampled::SampledData;
@@ -78,16 +78,29 @@ impl Setup {
         let dynamics = affine_dynamics(system, &coordinates, &parametrization, options.fit_tolerance)?;
         let labels: Vec<String> = parametrization.features.iter().map(Feature::label).collect();
         let d0 = coordinates.form(&system.d0);
-        let (mut w_bar, mut velocity_box) = disturbance_bounds(system, &coordinates, &dynamics, desired);
+        if let Some(b) = &options.motor_error_hypotheses {
+            b.validate(M).map_err(SdpError::Unsupported)?;
+        }
+        let tube = options.motor_error_hypotheses.as_ref().and_then(|b| b.link_angle_rad.as_deref());
+        let epsilon = tube.map(|t| tube_widths(&dynamics.parametrization, t));
+        let (mut w_bar, mut w_tube, mut velocity_box) =
+            disturbance_bounds(system, &coordinates, &dynamics, desired, epsilon.as_deref());
         // Between the samples: the Lipschitz margins of time_bounds.rs (proven), when the
         // desired state is a function of the reference alone.
         let rates = desired.reference_rates.as_ref().map(|r| desired_rates(system, &coordinates, &dynamics, r));
         if let Some(rates) = &rates {
             let rigid = system.kind == FeedforwardKind::Rigid;
             w_bar += disturbance_rate(&dynamics, &d0, rigid, rates) * desired.step_s;
+            if let (Some(w), Some(e)) = (w_tube.as_mut(), epsilon.as_deref()) {
+                *w += tube_disturbance_rate(&dynamics, &d0, rigid, rates, e) * desired.step_s;
+            }
             for (j, v) in velocity_box.iter_mut().enumerate() {
                 *v += rates.rates[1][j] * desired.step_s;
             }
+        }
+        // Both are bounds on the same |w_i|: the smaller holds.
+        if let Some(w) = &w_tube {
+            w_bar = w_bar.zip_map(w, f64::min);
         }
         let (sampled_bound, hypotheses) = sampled_terms(
             system,
@@ -96,7 +109,7 @@ impl Setup {
             desired,
             rates.as_ref(),
             sampled,
-            (options.motor_error_fraction, options.motor_acceleration_factor),
+            (options.motor_error_fraction, options.motor_acceleration_factor, options.motor_error_hypotheses.as_ref()),
         )
         .map_err(SdpError::Unsupported)?;
         let w_bar =
@@ -146,19 +159,42 @@ impl Setup {
     }
 }
 
+/// `ε_f = min(2, Σ_{j ∈ ψ_f} tube_j)`: on the tube `|Δθ_l,j| ≤ tube_j`, a feature `φ_f` (`cos` or
+/// `sin` of the partial sum `ψ_f`, 1-Lipschitz and within `[−1, 1]`) is within `ε_f` of its value
+/// at the desired configuration.
+fn tube_widths(parametrization: &Parametrization, tube: &[f64]) -> Vec<f64> {
+    parametrization
+        .features
+        .iter()
+        .map(|f| {
+            let (Feature::Cos { first, last } | Feature::Sin { first, last }) = *f;
+            tube[first..=last].iter().sum::<f64>().min(2.0)
+        })
+        .collect()
+}
+
+/// What [`disturbance_bounds`] returns: `w̄` over every configuration, over the tube (with one),
+/// and the desired-velocity box.
+type Bounds = (DVector<f64>, Option<DVector<f64>>, Vec<f64>);
+
 /// `max_k F_i(t_k)` (working coordinates, without Coulomb friction): the sup over every
-/// configuration of `|w_i|` at each desired sample, and the largest `|θ̇_dj|` over the samples.
-/// [`Setup::new`] adds the margins that cover the time between the samples.
+/// configuration of `|w_i|` at each desired sample, `|a_0| + Σ_f |a_f|`; with a tube (`epsilon`,
+/// [`tube_widths`]) also the sup over the configurations in it, `|a_0 + Σ_f φ_f(θ_ld) a_f| +
+/// Σ_f ε_f |a_f|` (`w = a_0 + Σ_f φ_f(θ) a_f`, `|φ_f(θ) − φ_f(θ_ld)| ≤ ε_f`); and the largest `|θ̇_dj|`
+/// over the samples. [`Setup::new`] adds the margins that cover the time between the samples.
 fn disturbance_bounds<const M: usize>(
     system: &ErrorSystem<'_, M>,
     coordinates: &Coordinates,
     dynamics: &AffineDynamics,
     desired: &[crate::error_system::Desired],
-) -> (DVector<f64>, Vec<f64>) {
+    epsilon: Option<&[f64]>,
+) -> Bounds {
     let n = 2 * M;
     let d0 = coordinates.form(&system.d0);
     let mut bound = DVector::<f64>::zeros(n);
-    let k = dynamics.parametrization.features.len();
+    let mut tube = epsilon.map(|_| DVector::<f64>::zeros(n));
+    let features = &dynamics.parametrization.features;
+    let k = features.len();
     for d in desired {
         let (qd, qdd) = (coordinates.displacement(&d.velocity), coordinates.displacement(&d.acceleration));
         // w = a_0 + Σ_k φ_k a_k, sup over φ ∈ [−1,1]^k = |a_0| + Σ|a_k|.
@@ -183,11 +219,23 @@ fn disturbance_bounds<const M: usize>(
             let s: f64 = parts.iter().map(|p| p[i].abs()).sum();
             bound[i] = bound[i].max(s);
         }
+        if let (Some(tube), Some(epsilon)) = (tube.as_mut(), epsilon) {
+            let link = &d.angle.as_slice()[..M];
+            let mut at = parts[0].clone();
+            let mut spread = DVector::<f64>::zeros(n);
+            for (f, feature) in features.iter().enumerate() {
+                at += &parts[f + 1] * feature.value(link);
+                spread += parts[f + 1].abs() * epsilon[f];
+            }
+            for i in 0..n {
+                tube[i] = tube[i].max(at[i].abs() + spread[i]);
+            }
+        }
     }
     let velocity_box = (0..n)
         .map(|j| desired.iter().map(|d| (d.velocity[j] * coordinates.scale[j]).abs()).fold(0.0, f64::max))
         .collect();
-    (bound, velocity_box)
+    (bound, tube, velocity_box)
 }
 
 /// `w̄` and the desired-velocity box (working coordinates) the SDP would use for `system` along

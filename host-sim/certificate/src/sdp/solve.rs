@@ -98,7 +98,7 @@ pub(super) fn solve(
     active: &[usize],
     scaling: &Scaling,
     sigma: f64,
-    margin: f64,
+    (margin, tolerance): (f64, f64),
     profile: &mut SdpProfile,
 ) -> Result<Decision, String> {
     let start = std::time::Instant::now();
@@ -204,6 +204,9 @@ pub(super) fn solve(
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
+        .tol_gap_abs(tolerance)
+        .tol_gap_rel(tolerance)
+        .tol_feas(tolerance)
         // Small dense cones: nothing for a chordal decomposition to gain.
         .chordal_decomposition_enable(false)
         .build()
@@ -214,6 +217,8 @@ pub(super) fn solve(
     solver.solve();
     profile.clarabel_s += start.elapsed().as_secs_f64();
     profile.candidates += 1;
+    profile.clarabel_iterations += solver.solution.iterations as usize;
+    profile.largest_working_set = profile.largest_working_set.max(active.len());
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(sc.decision(&solver.solution.x)),
         s => Err(format!("Clarabel: {s:?} at σ = {sigma:.4} 1/s")),

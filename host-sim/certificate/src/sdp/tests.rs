@@ -101,6 +101,8 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
                 dv: c.form(&system.dv),
                 gradient_weight: weight,
                 vertices: vec![],
+                params: vec![],
+                constants: (DMatrix::zeros(n, n), DMatrix::zeros(n, n)),
                 mass_vertices: vec![],
                 disturbance: DVector::zeros(n),
                 link: DMatrix::zeros(2, 2 * n),
@@ -187,4 +189,330 @@ fn per_joint_gains_are_exact_tight_and_maximal_at_the_box_vertices() {
             assert!(g <= m * (1.0 + 1e-12), "interior gain {g} above the vertex maximum {m}");
         }
     }
+}
+
+/// The planar2 search timed inside this crate (quick to rebuild while tuning; the numbers in
+/// docs/results.md come from host-sim's `sdp_timing` example, the same computation):
+/// `cargo test --profile test -p certificate --lib timing -- --ignored --nocapture`.
+#[test]
+#[ignore = "seconds to minutes: the default search on planar2"]
+fn timing_planar2_default_search() {
+    use super::options::SdpOptions;
+    use super::search::certify;
+    for ff in [FeedforwardKind::Ff7, FeedforwardKind::Ff8, FeedforwardKind::Rigid] {
+        let (plant, config, trajectory) = planar2_scenario(ff);
+        let mut system = ErrorSystem::new(&plant, &config).unwrap();
+        let crate::testing::SdpInputs { desired, initial, sampled, .. } =
+            crate::testing::sdp_inputs(&mut system, &config, &trajectory);
+        let (start, cpu0) = (std::time::Instant::now(), cpu_s());
+        let c = certify(&system, &desired, &sampled, &initial, &SdpOptions::default()).unwrap();
+        eprintln!(
+            "{ff:?}: {} vertices, {} σ / {} SDPs, {:.2} s wall, {:.2} s CPU, profile {:?}, bound {:.4e} rad (joints {:?}), σ {:.3}, region {:.3?}",
+            c.vertices,
+            c.profile.candidates,
+            c.sdp_solves,
+            start.elapsed().as_secs_f64(),
+            cpu_s() - cpu0,
+            c.profile,
+            c.ultimate_link_error_bound_rad,
+            c.ultimate_joint_error_bound_rad,
+            c.sigma_per_s,
+            c.region_rad_per_s,
+        );
+    }
+}
+
+/// CPU seconds of this process, all threads (Linux `/proc/self/stat`, 100 ticks/s; 0 elsewhere).
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat.rsplit(')').next().unwrap_or("").split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+/// Random planar2 states for the parametrization tests: link angles (half of them at
+/// `θ2 = ±π/2`, where `sin θ2 = ±1`), desired velocities in the box and error velocities in the
+/// region (half of them on its boundary, at box corners of `θ̇_d`), all in working coordinates.
+fn random_state(
+    rng: &mut rand::rngs::StdRng,
+    velocity_box: &[f64],
+    region: &[f64],
+) -> (Vec<f64>, DVector<f64>, DVector<f64>) {
+    let n = velocity_box.len();
+    let edge = rng.random_bool(0.5);
+    let mut q: Vec<f64> = (0..n).map(|_| rng.random_range(-3.2..3.2)).collect();
+    if edge {
+        q[1] = if rng.random_bool(0.5) { 1.0 } else { -1.0 } * std::f64::consts::FRAC_PI_2;
+    }
+    let desired = DVector::from_fn(n, |j, _| {
+        let u: f64 = if edge { if rng.random_bool(0.5) { 1.0 } else { -1.0 } } else { rng.random_range(-1.0..1.0) };
+        u * velocity_box[j]
+    });
+    // Inside Σ_j (Δθ̇_j/γ_j)² ≤ 1 over the coupled joints (the region), anything elsewhere.
+    let mut u: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let coupled: Vec<usize> = (0..n).filter(|&j| region[j].is_finite()).collect();
+    let norm = coupled.iter().map(|&j| u[j] * u[j]).sum::<f64>().sqrt().max(1e-300);
+    let radius = if edge { 1.0 } else { rng.random_range(0.0..1.0) };
+    for &j in &coupled {
+        u[j] *= radius / norm;
+    }
+    let error = DVector::from_fn(n, |j, _| if region[j].is_finite() { u[j] * region[j] } else { u[j] * 10.0 });
+    (q, desired, error)
+}
+
+/// `M(θ)`, `C(θ, θ̇)`, `C(θ, θ̇_d)` and `∇r̄(ξ)` of planar2 in working coordinates, from the plant.
+fn exact_matrices(
+    system: &ErrorSystem<'_, 2>,
+    c: &Coordinates,
+    q: &[f64],
+    desired: &DVector<f64>,
+    error: &DVector<f64>,
+    xi: &[f64],
+) -> Vertex {
+    let plant = system.plant();
+    let n = 4;
+    let plant_velocity = |v: &DVector<f64>| -> Vec<f64> { (0..n).map(|j| v[j] / c.scale[j]).collect() };
+    let to = |a: Vec<Vec<f64>>| c.form(&DMatrix::from_fn(n, n, |r, k| a[r][k]));
+    let dynamics = plant.dynamics();
+    let gravity = plant.model().gravity();
+    let ql: [f64; 2] = [xi[0], xi[1]];
+    Vertex {
+        mass: c.form(&mass_matrix(plant, q)),
+        coriolis_actual: to(dynamics.coriolis_christoffel(q, &plant_velocity(&(desired + error)))),
+        coriolis_desired: to(dynamics.coriolis_christoffel(q, &plant_velocity(desired))),
+        gradient: DMatrix::from_fn(n, n, |r, k| {
+            if r < 2 && k < 2 {
+                let e: [f64; 2] = core::array::from_fn(|i| if i == k { 1.0 } else { 0.0 });
+                gravity.torques_and_rate(&ql, &e).1[r] / (c.scale[r] * c.scale[k])
+            } else {
+                0.0
+            }
+        }),
+    }
+}
+
+/// The setup of planar2 FF7 and its problem at region factor 4.
+fn planar2_problem(
+    system: &mut ErrorSystem<'_, 2>,
+    trajectory: &plant::trajectory::Trajectory<2>,
+    sampled: &crate::sampled::SampledData,
+    options: &super::options::SdpOptions,
+) -> (super::setup::Setup, Vec<f64>, Problem, Vec<String>) {
+    use super::certificate::SdpInitial;
+    let desired = crate::error_system::desired_along(system, trajectory, 1e-3);
+    let q0 = desired.first().unwrap().angle.clone();
+    let setup = super::setup::Setup::new(system, &desired, sampled, &SdpInitial::zero(q0), options).unwrap();
+    let region = setup.region(4.0, options);
+    let (problem, labels) = Problem::new(&setup, &region, options).unwrap();
+    (setup, region, problem, labels)
+}
+
+/// One parameter set for `C(θ, θ̇_d)` (in `e` and in the cubic term, with `C(θ, Δθ̇)` the rest):
+/// at every sampled state the parameters lie in the box and the box's affine matrices are the
+/// plant's `M`, `C(θ, θ̇)`, `C(θ, θ̇_d)` and `∇r̄`; and the fitted `C` is planar2's closed form
+/// `C(θ, a) = ½(a_2 D + (Da)e_2ᵀ − e_2(Da)ᵀ)` with `D = ∂M/∂θ_2 = −sin θ_2 A` from `M`'s `cos θ_2`
+/// term `A = [[2b, b], [b, 0]]` (links).
+#[test]
+fn one_coriolis_group_reproduces_m_and_c_exactly_and_is_planar2s_closed_form() {
+    let options = super::options::SdpOptions::default();
+    let (plant, config, trajectory) = planar2_scenario(FeedforwardKind::Ff7);
+    let mut system = ErrorSystem::new(&plant, &config).unwrap();
+    let sampled = crate::testing::short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap();
+    let (setup, region, problem, labels) = planar2_problem(&mut system, &trajectory, &sampled, &options);
+    let c = setup.coordinates.clone();
+    // M: cos θ2; θ̇_d1, θ̇_d2, Δθ̇1, Δθ̇2 times sin θ2 (one group each); ∇r̄: sin θ1, sin(θ1+θ2).
+    assert_eq!(labels.len(), 7, "{labels:?}");
+    assert_eq!(labels.iter().filter(|l| l.contains("θ̇_d")).count(), 2, "{labels:?}");
+    assert_eq!(labels.iter().filter(|l| l.contains("Δθ̇")).count(), 2, "{labels:?}");
+    assert_eq!(problem.vertices.len(), 128);
+    let features = &setup.dynamics.parametrization.features;
+    let (cos2, a) = setup.dynamics.mass.terms.first().map(|(k, a)| (*k, a.clone())).unwrap();
+    assert_eq!(features[cos2].label(), "cos(θ2)");
+    let b = a[(0, 1)];
+    assert!(b > 0.0);
+    let mut pattern = DMatrix::zeros(4, 4);
+    pattern[(0, 0)] = 2.0 * b;
+    pattern[(0, 1)] = b;
+    pattern[(1, 0)] = b;
+    assert!((&a - &pattern).amax() < 1e-12 * b, "{a}");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(23);
+    let rel = |x: &DMatrix<f64>, y: &DMatrix<f64>| (x - y).amax() / y.amax().max(1e-300);
+    for _ in 0..2000 {
+        let (q, desired, error) = random_state(&mut rng, &setup.velocity_box, &region);
+        let xi: Vec<f64> = (0..2).map(|_| rng.random_range(-3.2..3.2)).collect();
+        let phi: Vec<f64> = features.iter().map(|f| f.value(&q[..2])).collect();
+        let phi_g: Vec<f64> = features.iter().map(|f| f.value(&xi)).collect();
+        let s = problem.parameters_of(&phi, &phi_g, desired.as_slice(), error.as_slice());
+        assert!(s.iter().all(|v| v.abs() <= 1.0 + 1e-12), "outside the box: {s:?}");
+        let at = problem.at(&s);
+        let exact = exact_matrices(&system, &c, &q, &desired, &error, &xi);
+        assert!(rel(&at.mass, &exact.mass) < 1e-9, "M");
+        assert!(rel(&at.coriolis_desired, &exact.coriolis_desired) < 1e-9, "C(θ, θ̇_d)");
+        assert!(rel(&at.coriolis_actual, &exact.coriolis_actual) < 1e-9, "C(θ, θ̇)");
+        assert!(rel(&at.gradient, &exact.gradient) < 1e-9, "∇r̄");
+        // The closed form from M alone.
+        let d = &a * -q[1].sin();
+        let v = &desired + &error;
+        let dv = &d * &v;
+        let mut e2 = DVector::zeros(4);
+        e2[1] = 1.0;
+        let closed = (&d * v[1] + &dv * e2.transpose() - &e2 * dv.transpose()) * 0.5;
+        assert!(rel(&closed, &exact.coriolis_actual) < 1e-9, "closed form {closed} vs {}", exact.coriolis_actual);
+    }
+}
+
+/// The reduced vertex set is sound: a planar2 FF7 candidate verified at its 128 vertices keeps
+/// the dissipation LMI negative definite at 10,000 random states meeting the hypotheses, with
+/// the plant's exact `M(θ)`, `C(θ, θ̇)`, `C(θ, θ̇_d)` and `∇r̄(ξ)` (any `ξ`: the LMI is affine in
+/// `Ḡ`, a mean of such values).
+#[test]
+fn the_reduced_vertex_lmis_hold_at_random_states_in_the_box() {
+    use super::search::certify;
+    use super::verify::scaled_max_eigenvalue;
+    let options = super::options::SdpOptions {
+        sigma_grid_per_s: vec![3.0, 10.0, 30.0],
+        golden_iterations: 0,
+        region_factors: vec![4.0],
+        ..super::options::SdpOptions::default()
+    };
+    let (plant, config, trajectory) = planar2_scenario(FeedforwardKind::Ff7);
+    let mut system = ErrorSystem::new(&plant, &config).unwrap();
+    let sampled = crate::testing::short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap();
+    let (setup, region, problem, _) = planar2_problem(&mut system, &trajectory, &sampled, &options);
+    let desired = crate::error_system::desired_along(&mut system, &trajectory, 1e-3);
+    let q0 = desired.first().unwrap().angle.clone();
+    let cert = certify(&system, &desired, &sampled, &super::certificate::SdpInitial::zero(q0), &options).unwrap();
+    assert_eq!(cert.region_rad_per_s, region);
+    let d = Decision {
+        q: cert.q_matrix(),
+        pi: cert.pi_matrix(),
+        mu: cert.kinetic_weight,
+        lambda: DVector::from_column_slice(&cert.lambda),
+        level: 0.0,
+    };
+    let c = setup.coordinates.clone();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(29);
+    let mut worst = f64::NEG_INFINITY;
+    for _ in 0..10_000 {
+        let (q, desired, error) = random_state(&mut rng, &setup.velocity_box, &region);
+        let xi: Vec<f64> = (0..2).map(|_| rng.random_range(-3.2..3.2)).collect();
+        let exact = exact_matrices(&system, &c, &q, &desired, &error, &xi);
+        let (top, _) = scaled_max_eigenvalue(&problem.dissipation(&d, &exact, cert.sigma_per_s, 1.0));
+        worst = worst.max(top);
+    }
+    eprintln!(
+        "worst scaled eigenvalue over 10,000 states: {worst:.3e} (vertices: {:.3e})",
+        cert.worst_vertex_eigenvalue
+    );
+    assert!(worst < 0.0, "the dissipation inequality fails at a state in the box: {worst}");
+}
+
+/// The link tube's `w̄` (`setup.rs`) covers `|w_i|` at random times and configurations within the
+/// tube of the desired one, with the plant's exact `M(θ)` and `C(θ, θ̇_d)` (not the fit), for FF7
+/// and the rigid baseline; it is below the every-configuration `w̄` on the link rows; and without
+/// its spread term (a tube of zero width stated for a wider one) some state exceeds it.
+#[test]
+fn the_link_tube_disturbance_bound_covers_the_exact_w_within_the_tube() {
+    use super::sampled_terms::MotorErrorBounds;
+    use super::setup::Setup;
+    let tube = [0.02, 0.03];
+    for kind in [FeedforwardKind::Ff7, FeedforwardKind::Rigid] {
+        let (plant, config, trajectory) = planar2_scenario(kind);
+        let mut system = ErrorSystem::new(&plant, &config).unwrap();
+        let sampled = crate::sampled::SampledData::continuous(2);
+        let desired = crate::error_system::desired_along(&mut system, &trajectory, 1e-2);
+        // Fine samples: the times between the 10 ms samples, and the mutation's own samples (so
+        // the time margin does not hide the missing spread term).
+        let fine = crate::error_system::desired_along(&mut system, &trajectory, 1e-4);
+        let initial = super::certificate::SdpInitial::zero(desired[0].angle.clone());
+        let with = |samples: &crate::error_system::DesiredSamples, t: Option<[f64; 2]>| {
+            let hypotheses = MotorErrorBounds {
+                angle_rad: vec![0.01; 2],
+                velocity_rad_per_s: vec![0.05; 2],
+                acceleration_rad_per_s2: vec![0.5; 2],
+                link_angle_rad: t.map(|t| t.to_vec()),
+            };
+            let options = super::options::SdpOptions {
+                disturbance_margin: 0.0,
+                motor_error_hypotheses: Some(hypotheses),
+                ..super::options::SdpOptions::default()
+            };
+            Setup::new(&system, samples, &sampled, &initial, &options).unwrap()
+        };
+        let (global, local) = (with(&desired, None), with(&desired, Some(tube)));
+        // The mutation: a zero-width tube stated for states in the wider one.
+        let zero = with(&fine, Some([0.0; 2]));
+        let c = local.coordinates.clone();
+        eprintln!(
+            "{kind:?}: w̄ every configuration {:?}, in the tube {:?}",
+            global.w_bar.as_slice(),
+            local.w_bar.as_slice()
+        );
+        assert!((0..4).all(|i| local.w_bar[i] <= global.w_bar[i]));
+        assert!(local.w_bar[1] < 0.9 * global.w_bar[1], "the tube gains nothing on link 2");
+        let coulomb = c.force(&system.coulomb_nm);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(41);
+        let (mut worst, mut beyond_zero) = (0.0_f64, 0usize);
+        for _ in 0..20_000 {
+            let d = &fine[rng.random_range(0..fine.len())];
+            let mut q = d.angle.clone();
+            for (i, t) in tube.iter().enumerate() {
+                q[i] += if rng.random_bool(0.3) {
+                    t * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
+                } else {
+                    rng.random_range(-t..*t)
+                };
+            }
+            let v = d.velocity.as_slice();
+            let cd = plant.dynamics().coriolis_christoffel(q.as_slice(), v);
+            let cd = DMatrix::from_fn(4, 4, |r, k| cd[r][k]);
+            let mut w =
+                -(mass_matrix(&plant, q.as_slice()) * &d.acceleration) - cd * &d.velocity - &system.d0 * &d.velocity;
+            if kind == FeedforwardKind::Rigid {
+                let mut x = d.angle.as_slice().to_vec();
+                x.extend(std::iter::repeat_n(0.0, 4));
+                w -= system.rbar(&x) + &system.r * &d.angle;
+            }
+            let w = c.force(&w);
+            for i in 0..4 {
+                let room = local.w_bar[i] - coulomb[i];
+                worst = worst.max(w[i].abs() / room.max(f64::MIN_POSITIVE));
+                beyond_zero += usize::from(w[i].abs() > zero.w_bar[i] - coulomb[i]);
+            }
+        }
+        eprintln!("{kind:?}: worst |w|/w̄ in the tube {worst:.4}, {beyond_zero} states beyond the zero-width bound");
+        assert!(worst <= 1.0, "{kind:?}: |w| exceeds the tube's w̄ (ratio {worst})");
+        assert!(beyond_zero > 0, "{kind:?}: the spread term is never needed: the test cannot fail");
+    }
+}
+
+/// The fixed point's comparisons with a tube: a stated tube must be undercut by a derived one, and
+/// an unstated tube asks nothing.
+#[test]
+fn hypotheses_compare_with_and_without_a_tube() {
+    use super::sampled_terms::MotorErrorBounds;
+    let b = |e: f64, tube: Option<f64>| MotorErrorBounds {
+        angle_rad: vec![e, 1.0],
+        velocity_rad_per_s: vec![1.0, 1.0],
+        acceleration_rad_per_s2: vec![1.0, 1.0],
+        link_angle_rad: tube.map(|t| vec![t, 0.5]),
+    };
+    let stated = b(2.0, Some(2.0));
+    assert!(!b(1.0, Some(1.0)).strictly_below(&stated), "1.0 is not below the stated 1.0 of the other rows");
+    let mut derived = b(1.5, Some(1.0));
+    derived.velocity_rad_per_s = vec![0.5, 0.5];
+    derived.acceleration_rad_per_s2 = vec![0.5, 0.5];
+    derived.angle_rad = vec![1.5, 0.5];
+    derived.link_angle_rad = Some(vec![1.0, 0.25]);
+    assert!(derived.strictly_below(&stated));
+    // A tube above its hypothesis, or none derived against a stated one, does not close.
+    derived.link_angle_rad = Some(vec![2.5, 0.25]);
+    assert!(!derived.strictly_below(&stated));
+    derived.link_angle_rad = None;
+    assert!(!derived.strictly_below(&stated));
+    // No tube stated: the derived one is not compared.
+    let untubed = b(2.0, None);
+    derived.link_angle_rad = Some(vec![9.0, 9.0]);
+    assert!(derived.strictly_below(&untubed));
+    assert_eq!(stated.scaled(2.0).link_angle_rad, Some(vec![4.0, 1.0]));
 }

@@ -84,15 +84,11 @@ pub(super) fn desired_rates<const M: usize>(
     DesiredRates { rates, gravity_rate: y }
 }
 
-/// `sup|Ḟ_i|` of `F_i = Σ_k |a_{k,i}|`, `a_0 = −A_0θ̈_d − Σ_j θ̇_dj C^(j)_0 θ̇_d − D_0θ̇_d [− r(θ_d)]`,
-/// `a_f = −A_f θ̈_d − Σ_j θ̇_dj C^(j)_f θ̇_d` (working coordinates; the bracket for the rigid
-/// baseline, whose `r̄(θ_d) + Rθ_d = r(θ_d) = [g(θ_ld); 0]`).
-pub(super) fn disturbance_rate(
-    dynamics: &AffineDynamics,
-    d0: &DMatrix<f64>,
-    rigid: bool,
-    bounds: &DesiredRates,
-) -> DVector<f64> {
+/// `sup|ȧ_{k,i}|` per part `k` (`k = 0` the constant part, `k = f + 1` feature `f`), the parts
+/// `a_0 = −A_0θ̈_d − Σ_j θ̇_dj C^(j)_0 θ̇_d − D_0θ̇_d [− r(θ_d)]`, `a_f = −A_f θ̈_d − Σ_j θ̇_dj C^(j)_f θ̇_d`
+/// of `w` (working coordinates; the bracket for the rigid baseline, whose
+/// `r̄(θ_d) + Rθ_d = r(θ_d) = [g(θ_ld); 0]`).
+fn part_rates(dynamics: &AffineDynamics, d0: &DMatrix<f64>, rigid: bool, bounds: &DesiredRates) -> Vec<DVector<f64>> {
     let [r1, r2, r3] = &bounds.rates;
     let n = r1.len();
     let k = dynamics.parametrization.features.len();
@@ -112,5 +108,47 @@ pub(super) fn disturbance_rate(
     if rigid {
         parts[0] += &bounds.gravity_rate;
     }
-    parts.iter().fold(DVector::zeros(n), |acc, p| acc + p)
+    parts
+}
+
+/// `sup|Ḟ_i|` of `F_i = Σ_k |a_{k,i}|` (the parts of [`part_rates`]): `Σ_k sup|ȧ_{k,i}|`.
+pub(super) fn disturbance_rate(
+    dynamics: &AffineDynamics,
+    d0: &DMatrix<f64>,
+    rigid: bool,
+    bounds: &DesiredRates,
+) -> DVector<f64> {
+    let n = bounds.rates[0].len();
+    part_rates(dynamics, d0, rigid, bounds).iter().fold(DVector::zeros(n), |acc, p| acc + p)
+}
+
+/// `sup|Ḟ_i|` of the tube's `F_i = |a_0 + Σ_f φ_f(θ_ld) a_f|_i + Σ_f ε_f |a_{f,i}|` (`setup.rs`):
+/// `Σ_k sup|ȧ_{k,i}|` (`|φ_f| ≤ 1`) `+ Σ_f p_f sup|a_{f,i}|` (`|φ̇_f| ≤ p_f = Σ_{j ∈ ψ_f} sup|θ̇_lj|`)
+/// `+ Σ_f ε_f sup|ȧ_{f,i}|`, with `sup|a_f| ≤ |A_f| sup|θ̈_d| + Σ_j |C^(j)_f| sup|θ̇_d| sup|θ̇_dj|`.
+pub(super) fn tube_disturbance_rate(
+    dynamics: &AffineDynamics,
+    d0: &DMatrix<f64>,
+    rigid: bool,
+    bounds: &DesiredRates,
+    epsilon: &[f64],
+) -> DVector<f64> {
+    let [r1, r2, _] = &bounds.rates;
+    let parts = part_rates(dynamics, d0, rigid, bounds);
+    let mut out = parts.iter().fold(DVector::zeros(r1.len()), |acc, p| acc + p);
+    let features = &dynamics.parametrization.features;
+    let mut size = vec![DVector::<f64>::zeros(r1.len()); features.len()];
+    for (f, a) in &dynamics.mass.terms {
+        size[*f] += a.abs() * r2;
+    }
+    for (j, slice) in dynamics.christoffel.iter().enumerate() {
+        for (f, a) in &slice.terms {
+            size[*f] += a.abs() * r1 * r1[j];
+        }
+    }
+    for (f, feature) in features.iter().enumerate() {
+        let (Feature::Cos { first, last } | Feature::Sin { first, last }) = *feature;
+        let p: f64 = r1.rows(first, last - first + 1).sum();
+        out += &size[f] * p + &parts[f + 1] * epsilon[f];
+    }
+    out
 }

@@ -4,10 +4,11 @@
 //! the region level are recomputed (Cholesky, eigenvalues) and `max(V(0), V_∞) ≤ ℓ` is checked
 //! with those values. [`reverify`] repeats it from a certificate's numbers alone.
 
-use super::certificate::{SdpCertificate, SdpInitial};
+use super::certificate::{MotorErrorBasis, SdpCertificate, SdpInitial};
 use super::error::SdpError;
 use super::lmi::{Decision, Problem};
 use super::options::SdpOptions;
+use super::sampled_terms::MotorErrorBounds;
 use super::setup::Setup;
 use crate::error_system::{DesiredSamples, ErrorSystem};
 use crate::sampled::SampledData;
@@ -40,6 +41,96 @@ pub(super) fn max_multiple(h: &DMatrix<f64>, g: &DMatrix<f64>) -> Option<f64> {
 pub(super) fn row_gains(h: &DMatrix<f64>, g: &DMatrix<f64>) -> Option<Vec<f64>> {
     let x = h.clone().cholesky()?.solve(&g.transpose());
     Some((0..g.nrows()).map(|i| g.row(i).transpose().dot(&x.column(i))).collect())
+}
+
+/// The motor-error bounds `(E', Γ', A')` derived from the certified set `{V ≤ level}` of
+/// candidate `d` (motor side, per joint; `scale` the working coordinates' `T`, motor row `1/N`),
+/// and the link-error tube it implies (the per-joint bounds): the derivation is in `derived.rs`.
+/// `None` when some `H(θ)` is not positive definite. The level is the verified
+/// `ℓ* = max(V(0), V_∞)` of `verified`.
+///
+/// - `|Δθ_l,i|`: the verified per-joint bound at `ℓ*` ([`Verified::joint_bounds`]).
+/// - `|Δθ_m,i|`, `|Δθ̇_m,i|`: [`row_gains`] on the motor rows of `z`, maximized over the `M`
+///   vertices (`H ↦ cᵀH⁻¹c` convex, `H` affine in the mass parameters).
+/// - `|Δθ̈_m,i|`: the error system gives `MΔθ̈ = w − K(p)z` with
+///   `K = [P + s_gḠ, C(θ,θ̇) + C(θ,θ̇_d) + D_v]`, affine in the box parameters like `H`. On
+///   `½zᵀHz ≤ ℓ`, `‖Kz‖² ≤ 2ℓ λ_max(KH⁻¹Kᵀ)`, and `(K, H) ↦ KH⁻¹Kᵀ` is jointly matrix convex,
+///   so `λ_max` of it is convex in the parameters: its maximum over the box is at a vertex.
+///   `‖w‖ ≤ ‖w̄‖` (componentwise bound), and `‖M⁻¹‖ = 1/λ_min(M)` with `λ_min` concave and `M`
+///   affine: its minimum over the box is at a mass vertex. So
+///   `|Δθ̈_i| ≤ (‖w̄‖ + sqrt(2ℓ max_p λ_max(KH⁻¹Kᵀ))) / min_p λ_min(M)`, every constant derived;
+///   where `M` has no parameter, the per-row bound of [`per_row_acceleration`] if smaller.
+pub(super) fn derived_motor_bounds(
+    problem: &Problem,
+    d: &Decision,
+    verified: &Verified,
+    scale: &[f64],
+) -> Option<MotorErrorBounds> {
+    let level = verified.initial_v.max(verified.ultimate_v);
+    let n = problem.n;
+    let m = n / 2;
+    let rows = |offset: usize| DMatrix::from_fn(m, 2 * n, |r, c| if c == offset + m + r { 1.0 } else { 0.0 });
+    let (angle_rows, velocity_rows) = (rows(0), rows(n));
+    let mut angle = vec![0.0_f64; m];
+    let mut velocity = vec![0.0_f64; m];
+    let mut mass_min = f64::INFINITY;
+    for mass in &problem.mass_vertices {
+        let h = Problem::hessian(d, mass);
+        for (worst, g) in angle.iter_mut().zip(row_gains(&h, &angle_rows)?) {
+            *worst = worst.max(g);
+        }
+        for (worst, g) in velocity.iter_mut().zip(row_gains(&h, &velocity_rows)?) {
+            *worst = worst.max(g);
+        }
+        let e = mass.clone().symmetric_eigen().eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
+        mass_min = mass_min.min(e);
+    }
+    if mass_min <= 0.0 {
+        return None;
+    }
+    let mut stiffness_gain = 0.0_f64;
+    for v in &problem.vertices {
+        let k = problem.error_gain(v);
+        let h = Problem::hessian(d, &v.mass);
+        stiffness_gain = stiffness_gain.max(1.0 / max_multiple(&h, &k)?);
+    }
+    let acceleration = (problem.disturbance.norm() + (2.0 * level * stiffness_gain).sqrt()) / mass_min;
+    let per_row = per_row_acceleration(problem, d, level);
+    let motor = |g: f64, i: usize| (2.0 * level * g).sqrt() / scale[m + i];
+    Some(MotorErrorBounds {
+        angle_rad: (0..m).map(|i| motor(angle[i], i)).collect(),
+        velocity_rad_per_s: (0..m).map(|i| motor(velocity[i], i)).collect(),
+        acceleration_rad_per_s2: (0..m)
+            .map(|i| per_row.as_ref().map_or(acceleration, |r| r[i].min(acceleration)) / scale[m + i])
+            .collect(),
+        link_angle_rad: Some(verified.joint_bounds(level).iter().zip(scale).map(|(b, s)| b / s).collect()),
+    })
+}
+
+/// Per motor row `i`, the bound on `|Δθ̈_m,i|` (working coordinates) when `M` is the same at every
+/// vertex (no mass parameter: spong1), `None` otherwise: with `g = M⁻¹e_{m+i}`,
+/// `|gᵀ(w − Kz)| ≤ Σ_j |g_j| w̄_j + sqrt(2ℓ max_p gᵀK(p)H⁻¹K(p)ᵀg)` (Cauchy–Schwarz on the set;
+/// `H` constant, so the quadratic form is convex in the box parameters and its maximum is at a
+/// vertex). Both it and the row-blind bound (which charges `‖w̄‖` to every row through
+/// `1/λ_min(M)`) hold; [`derived_motor_bounds`] takes the smaller.
+fn per_row_acceleration(problem: &Problem, d: &Decision, level: f64) -> Option<Vec<f64>> {
+    let [mass] = problem.mass_vertices.as_slice() else { return None };
+    let (n, m) = (problem.n, problem.n / 2);
+    let inverse = mass.clone().try_inverse()?;
+    let h = Problem::hessian(d, mass);
+    let gains: Vec<DMatrix<f64>> = problem.vertices.iter().map(|v| problem.error_gain(v)).collect();
+    (0..m)
+        .map(|i| {
+            let g = inverse.row(m + i).transpose();
+            let forced: f64 = (0..n).map(|j| g[j].abs() * problem.disturbance[j]).sum();
+            let mut gain = 0.0_f64;
+            for k in &gains {
+                let row = DMatrix::from_fn(1, 2 * n, |_, c| k.column(c).dot(&g));
+                gain = gain.max(row_gains(&h, &row)?[0]);
+            }
+            Some(forced + (2.0 * level * gain).sqrt())
+        })
+        .collect()
 }
 
 /// Verified numbers of a candidate.
@@ -124,6 +215,9 @@ pub fn reverify<const M: usize>(
     certificate: &SdpCertificate,
     options: &SdpOptions,
 ) -> Result<(), SdpError> {
+    // The certificate's own hypotheses give its w̄ (whatever rule or fixed point chose them).
+    let stated = certificate.motor_error_hypotheses.bounds();
+    let options = &SdpOptions { motor_error_hypotheses: Some(stated.clone()), ..options.clone() };
     let setup = Setup::new(system, desired, sampled, initial, options)?;
     let (problem, _) = Problem::new(&setup, &certificate.region_rad_per_s, options)?;
     let d = Decision {
@@ -140,6 +234,16 @@ pub fn reverify<const M: usize>(
             "recomputed ultimate bound {bound:.6e} rad exceeds the stated {:.6e} rad",
             certificate.ultimate_link_error_bound_rad
         )));
+    }
+    if let MotorErrorBasis::Derived { .. } = certificate.motor_error_basis {
+        // A priori only if every stated hypothesis lies above what the certified set implies.
+        let derived = derived_motor_bounds(&problem, &d, &v, &setup.coordinates.scale)
+            .ok_or_else(|| SdpError::Verification("H(θ) is not positive definite".into()))?;
+        if !derived.strictly_below(&stated) {
+            return Err(SdpError::Verification(format!(
+                "stated motor-error hypotheses {stated:?} are not all above the derived bounds {derived:?}"
+            )));
+        }
     }
     let stated = [
         ("ultimate", &certificate.ultimate_joint_error_bound_rad, v.ultimate_v),

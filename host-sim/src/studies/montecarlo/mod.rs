@@ -22,6 +22,6 @@ pub use generate::{Case, DEFAULT_ARMS, Options, case, case_seed};
 pub use outputs::{
     MERGED_FILES, STEM, merge, prepare_shard, read_csv, shard_files, write_csv, write_merged, write_shard,
 };
-pub use plot::latency_histogram_svg;
+pub use plot::latency_histogram;
 pub use report::{CERTIFICATE_NOTE, Line, Summary, summary_markdown, summary_text};
 pub use run::{McResult, McRow, case_file_name, run, run_case};

@@ -4,10 +4,10 @@
 //! `montecarlo.csv`, `summary.md`, `summary.txt`, `detection_latency.svg`, then `complete.json`.
 
 use super::error::MonteCarloError;
-use super::plot::latency_histogram_svg;
+use super::plot::latency_histogram;
 use super::report::{Summary, summary_markdown, summary_text};
 use super::run::{McResult, McRow};
-use crate::output::{COMPLETE_MARKER, prepare_dir, write_atomic, write_complete_marker};
+use crate::output::{COMPLETE_MARKER, prepare_dir, write_atomic, write_complete_marker, write_figure};
 use crate::studies::sweep::{
     Shard, SweepError, check_shard_set_named, prepare_shard_named, shard_files_named, write_shard_with,
 };
@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 pub const STEM: &str = "montecarlo";
 
 /// The merged outputs (besides the marker).
-pub const MERGED_FILES: [&str; 4] = ["montecarlo.csv", "summary.md", "summary.txt", "detection_latency.svg"];
+pub const MERGED_FILES: [&str; 5] =
+    ["montecarlo.csv", "summary.md", "summary.txt", "detection_latency.svg", "detection_latency.png"];
 
 /// `shard`'s CSV and marker file names.
 pub fn shard_files(shard: Shard) -> [String; 2] {
@@ -97,9 +98,8 @@ pub fn write_merged(files: &[PathBuf], out: &Path, command: &str) -> Result<Summ
         let file = out.join(name);
         write_atomic(&file, bytes).map_err(write_err(&file))?;
     }
-    let file = out.join("detection_latency.svg");
-    let svg = latency_histogram_svg(&rows).map_err(SweepError::Plot)?;
-    write_atomic(&file, svg.as_bytes()).map_err(write_err(&file))?;
+    let figure = latency_histogram(&rows).map_err(SweepError::Plot)?;
+    write_figure(out, "detection_latency", &figure).map_err(write_err(&out.join("detection_latency.svg")))?;
     let mut written: Vec<String> = MERGED_FILES.iter().map(|f| f.to_string()).collect();
     written.extend(files.iter().filter_map(|f| f.file_name().map(|n| n.to_string_lossy().to_string())));
     write_complete_marker(out, "montecarlo-merge", &written).map_err(write_err(&out.join(COMPLETE_MARKER)))?;

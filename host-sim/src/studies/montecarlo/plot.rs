@@ -2,11 +2,11 @@
 //! sensor fault to the controller's fault), drawn with the one plot helper.
 
 use super::run::McRow;
-use crate::output::plot::{Chart, Scale, Series, line_chart_svg};
+use crate::output::plot::{Chart, Figure, Scale, Series, line_figure};
 
-/// The histogram of [`McRow::detection_latency_ticks`] as SVG (bars drawn as a step outline;
+/// The histogram of [`McRow::detection_latency_ticks`] as a figure (bars drawn as a step outline;
 /// an empty chart, titled so, when no fault was flagged).
-pub fn latency_histogram_svg(rows: &[McRow]) -> std::io::Result<String> {
+pub fn latency_histogram(rows: &[McRow]) -> std::io::Result<Figure> {
     let latencies: Vec<u64> = rows.iter().filter_map(|r| r.detection_latency_ticks).collect();
     let top = latencies.iter().copied().max().unwrap_or(0) as usize;
     let mut counts = vec![0usize; top + 1];
@@ -31,10 +31,10 @@ pub fn latency_histogram_svg(rows: &[McRow]) -> std::io::Result<String> {
         size: (960, 480),
         x: -1.0..(top as f64 + 1.0),
         y: 0.0..y_top,
-        x_desc: "ticks from injection to the controller's fault",
-        y_desc: "runs",
+        x_desc: "detection latency: injection to the controller's fault [ticks]",
+        y_desc: "runs [count]",
         x_scale: Scale::Linear,
         y_scale: Scale::Linear,
     };
-    line_chart_svg(&chart, &series)
+    line_figure(&chart, &series)
 }

@@ -2,15 +2,15 @@
 
 use super::error::SweepError;
 use super::run::SweepRow;
-use crate::output::plot::{Band, Chart, Curve, Scale, Style, chart_svg};
-use crate::output::write_atomic;
+use crate::output::plot::{Band, Chart, Curve, Figure, Scale, Style, figure};
+use crate::output::write_figure;
 use std::path::Path;
 
 /// The chart of one scenario's gravity-1 rows: per controller (one colour each) the measured
 /// max link error with a marker at every swept speed; where certified, the SDP ultimate bound
 /// as a line over a band from the measured ultimate error up to it, the paper's ultimate bound
 /// (dashed); and the a-posteriori route's bound (dashed). `None` without a positive error.
-pub fn scenario_chart(rows: &[SweepRow], scenario: &str) -> Option<std::io::Result<String>> {
+pub fn scenario_chart(rows: &[SweepRow], scenario: &str) -> Option<std::io::Result<Figure>> {
     let mine: Vec<&SweepRow> = rows.iter().filter(|r| r.scenario == scenario && r.gravity_scale == 1.0).collect();
     let mut controllers: Vec<_> = mine.iter().map(|r| r.controller).collect();
     controllers.sort_by_key(|c| c.label());
@@ -62,23 +62,23 @@ pub fn scenario_chart(rows: &[SweepRow], scenario: &str) -> Option<std::io::Resu
         size: (1160, 560),
         x: xlo..xhi.max(xlo * 1.01),
         y: ylo..yhi.max(ylo * 1.01),
-        x_desc: "trajectory speed scale (1 = the scenario's)",
+        x_desc: "trajectory speed scale [×, 1 = the scenario's]",
         y_desc: "link error ‖Δθ_l‖ [rad]",
         x_scale: Scale::Log,
         y_scale: Scale::Log,
     };
-    Some(chart_svg(&chart, &curves, &bands))
+    Some(figure(&chart, &curves, &bands))
 }
 
-/// One SVG per scenario ([`scenario_chart`]), `sweep-<scenario>.svg`.
+/// One figure per scenario ([`scenario_chart`]), `sweep-<scenario>.svg` and `.png`.
 pub fn write_plots(rows: &[SweepRow], dir: &Path) -> Result<(), SweepError> {
     let mut scenarios: Vec<&str> = rows.iter().map(|r| r.scenario.as_str()).collect();
     scenarios.dedup();
     for scenario in scenarios {
-        let Some(svg) = scenario_chart(rows, scenario) else { continue };
-        let svg = svg.map_err(SweepError::Plot)?;
+        let Some(figure) = scenario_chart(rows, scenario) else { continue };
+        let figure = figure.map_err(SweepError::Plot)?;
         let name = Path::new(scenario).file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
-        write_atomic(&dir.join(format!("sweep-{name}.svg")), svg.as_bytes()).map_err(SweepError::Plot)?;
+        write_figure(dir, &format!("sweep-{name}"), &figure).map_err(SweepError::Plot)?;
     }
     Ok(())
 }
@@ -112,7 +112,7 @@ mod tests {
         // A failed point (NaN error) and another gravity scale are not swept points of the plot.
         rows.push(row(Ff8, 8.0, f64::NAN));
         rows.push(SweepRow { gravity_scale: 2.0, ..row(Rigid, 1.0, 1e-2) });
-        let svg = scenario_chart(&rows, "s").unwrap().unwrap();
+        let svg = scenario_chart(&rows, "s").unwrap().unwrap().svg;
         assert_eq!(svg.matches("<circle").count(), 15);
         let texts = svg_texts(&svg);
         let ticks: Vec<&String> = texts.iter().filter(|t| t.parse::<f64>().is_ok()).collect();
