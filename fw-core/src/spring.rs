@@ -269,9 +269,51 @@ impl SpringLaw<f64> {
         }
     }
 
+    /// `sup |k_1''(δ)|` over `|δ| ≤ range_rad`, N·m/rad², from the law's data: `0` for the linear
+    /// law, `6K_3·range` for the cubic, twice the largest curvature of a blend that starts inside
+    /// the range for the three-segment law (its straight pieces have none).
+    pub fn curvature_bound_nm_per_rad2(&self, range_rad: f64) -> f64 {
+        let r = range_rad.abs();
+        match *self {
+            SpringLaw::Linear { .. } => 0.0,
+            SpringLaw::CubicHardening { cubic_nm_per_rad3, .. } => 6.0 * cubic_nm_per_rad3.abs() * r,
+            SpringLaw::PiecewiseLinear(p) => p
+                .pieces
+                .iter()
+                .filter(|q| q.start_rad < r)
+                .map(|q| 2.0 * q.curvature_nm_per_rad2.abs())
+                .fold(0.0, f64::max),
+        }
+    }
+
     /// Whether the law is `K δ` at every deflection ([`Self::linear_range_rad`] is unbounded).
     pub fn is_linear(&self) -> bool {
         self.linear_range_rad() == f64::INFINITY
+    }
+
+    /// The exact range `[min, max]` of the tangent stiffness `k_1'(δ)` over `|δ| ≤ range_rad`,
+    /// N·m/rad, from the law's data: `k_1'` is even; the cubic's is `K + 3K_3δ²` (extremes at 0
+    /// and the range's end); the three-segment law's is piecewise linear in `|δ|` (constant on the
+    /// straight pieces, linear on the blends), so its extremes over `[0, range]` lie at `0`, at
+    /// `range` or at a piece start inside. A certificate's sector bound on the spring rests on it.
+    pub fn stiffness_range_nm_per_rad(&self, range_rad: f64) -> (f64, f64) {
+        let r = range_rad.abs();
+        match *self {
+            SpringLaw::Linear { stiffness_nm_per_rad, .. } => (stiffness_nm_per_rad, stiffness_nm_per_rad),
+            SpringLaw::CubicHardening { stiffness_nm_per_rad, .. } => {
+                let (a, b) = (stiffness_nm_per_rad, self.stiffness_nm_per_rad(r));
+                (a.min(b), a.max(b))
+            }
+            SpringLaw::PiecewiseLinear(p) => {
+                let mut lo = self.stiffness_nm_per_rad(r);
+                let mut hi = lo;
+                for q in p.pieces.iter().filter(|q| q.start_rad < r) {
+                    lo = lo.min(q.stiffness_nm_per_rad);
+                    hi = hi.max(q.stiffness_nm_per_rad);
+                }
+                (lo, hi)
+            }
+        }
     }
 
     /// Convert the (validated) law to the controller's scalar.
@@ -539,6 +581,44 @@ mod tests {
         let h1 = HARMONIC_DRIVE_CORNER_FRACTION * phi1.min(phi2 - phi1);
         assert!((link(phi1) - (14.0 + (5.0e4 - 3.1e4) * h1 / 4.0)).abs() < 1e-9);
         assert!((link(phi1) - 14.0) / 14.0 < 0.016);
+    }
+
+    #[test]
+    fn stiffness_range_is_the_exact_extent_of_the_slope() {
+        let h = harmonic();
+        let SpringLaw::PiecewiseLinear(p) = h else { unreachable!() };
+        let [k1, k2, k3] = p.stiffness_nm_per_rad;
+        // Inside the first straight piece: exactly K1; past the last corner: K1 to K3.
+        assert_eq!(h.stiffness_range_nm_per_rad(0.5 * p.pieces[1].start_rad), (k1, k1));
+        assert_eq!(h.stiffness_range_nm_per_rad(2.0 * p.pieces[4].start_rad), (k1.min(k2), k3.max(k2)));
+        let c = cubic();
+        let SpringLaw::CubicHardening { stiffness_nm_per_rad: k, cubic_nm_per_rad3: k3c } = c else { unreachable!() };
+        let (lo, hi) = c.stiffness_range_nm_per_rad(-0.2);
+        assert!(lo == k && (hi - (k + 3.0 * k3c * 0.04)).abs() <= 1e-12 * hi, "({lo}, {hi})");
+        // Dense samples of k_1' lie inside the range and reach both ends (to the sampling step).
+        for law in [h, c] {
+            for range in [0.01, 0.05, 0.08, 0.12, 0.3] {
+                let (lo, hi) = law.stiffness_range_nm_per_rad(range);
+                let (mut seen_lo, mut seen_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for i in -4000..=4000 {
+                    let s = law.stiffness_nm_per_rad(range * i as f64 / 4000.0);
+                    assert!(s >= lo * (1.0 - 1e-12) && s <= hi * (1.0 + 1e-12), "{s} outside [{lo}, {hi}] at {range}");
+                    seen_lo = seen_lo.min(s);
+                    seen_hi = seen_hi.max(s);
+                }
+                assert!(
+                    seen_lo - lo <= 1e-3 * hi && hi - seen_hi <= 1e-3 * hi,
+                    "{range}: [{lo}, {hi}] vs [{seen_lo}, {seen_hi}]"
+                );
+                // k_1'' by central differences stays within the curvature bound.
+                let bound = law.curvature_bound_nm_per_rad2(range);
+                for i in -999..=999 {
+                    let (d, e) = (range * i as f64 / 1000.0, 1e-7 * range);
+                    let second = (law.stiffness_nm_per_rad(d + e) - law.stiffness_nm_per_rad(d - e)) / (2.0 * e);
+                    assert!(second.abs() <= bound * (1.0 + 1e-6) + 1e-9 * hi / range, "{second} > {bound} at {d}");
+                }
+            }
+        }
     }
 
     #[test]

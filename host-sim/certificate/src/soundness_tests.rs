@@ -3,7 +3,7 @@
 
 use crate::error_system::{ErrorSystem, FeedforwardKind, NotApplicable, desired_along, model_mismatch};
 use crate::paper::constants::{Knowledge, configuration_bounds};
-use crate::sdp::{SdpError, SdpInitial, SdpOptions, certify};
+use crate::sdp::{SdpError, SdpInitial, SdpOptions, certify, disturbance_and_velocity_bounds};
 use crate::testing::{planar2_scenario, short_run};
 use crate::{CertifyError, Options, certify_run};
 use fw_core::SpringSpec;
@@ -22,7 +22,7 @@ fn late_corner() -> SpringSpec {
 }
 
 #[test]
-fn a_harmonic_drive_with_a_late_corner_is_not_taken_for_a_linear_spring() {
+fn a_harmonic_drive_with_a_late_corner_is_not_taken_for_a_linear_spring_it_gets_a_stated_range_and_sector() {
     let mut arm = plant::load::load_named("planar2").unwrap();
     arm.joints[1].drive.gear_ratio = 120.0;
     arm.joints[1].drive.spring = late_corner();
@@ -36,16 +36,45 @@ fn a_harmonic_drive_with_a_late_corner_is_not_taken_for_a_linear_spring() {
     assert!([-0.05, -1e-3, 1e-3, 0.05].iter().all(|d| spring.nonlinear_remainder(*d).0 == 0.0));
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
     let desired = desired_along(&mut system, &trajectory, 1e-2);
+    // Not taken for linear: the SDP states a deflection range for joint 2 (and none for joint 1),
+    // and its sector is that of the law over the range (zero width inside the linear part).
+    let (w_bar, _) = disturbance_and_velocity_bounds(
+        &system,
+        &desired,
+        &crate::sampled::SampledData::continuous(2),
+        &SdpOptions::default(),
+    )
+    .unwrap();
+    assert!(w_bar.iter().all(|w| w.is_finite()));
     let initial = SdpInitial::zero(desired[0].angle.clone());
-    let err = certify(&system, &desired, &crate::sampled::SampledData::continuous(2), &initial, &SdpOptions::default())
-        .unwrap_err();
-    match err {
-        SdpError::NeedsDeflectionRange { joint, linear_range_rad } => {
-            assert_eq!(joint, 1);
-            assert_eq!(linear_range_rad, spring.linear_range_rad());
-            assert!(linear_range_rad > 0.05 && linear_range_rad.is_finite());
+    let setup_ranges = |options: &SdpOptions| {
+        let cert = certify(&system, &desired, &crate::sampled::SampledData::continuous(2), &initial, options)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let ranges = cert.motor_error_hypotheses.deflection_rad.clone().expect("a nonlinear spring states a range");
+        (cert, ranges)
+    };
+    let (cert, ranges) = setup_ranges(&SdpOptions::default());
+    assert!(ranges[0].is_infinite() && ranges[1].is_finite() && ranges[1] > 0.0, "{ranges:?}");
+    assert_eq!(cert.springs.len(), 1);
+    let sector = &cert.springs[0];
+    assert_eq!(sector.joint, 1);
+    assert_eq!(sector.stiffness_range_nm_per_rad, spring.stiffness_range_nm_per_rad(sector.range_rad));
+    assert!(cert.assumptions.iter().any(|a| a.contains("stated deflection range")), "{:?}", cert.assumptions);
+    // A range reaching past the first corner widens the sector and adds its box parameter.
+    let wide = SdpOptions {
+        motor_error_hypotheses: Some(crate::sdp::MotorErrorBounds {
+            deflection_rad: Some(vec![f64::INFINITY, 2.0 * spring.linear_range_rad()]),
+            ..cert.motor_error_hypotheses.bounds()
+        }),
+        ..SdpOptions::default()
+    };
+    match certify(&system, &desired, &crate::sampled::SampledData::continuous(2), &initial, &wide) {
+        Ok(c) => {
+            let (lo, hi) = c.springs[0].stiffness_range_nm_per_rad;
+            assert!(hi > lo, "[{lo}, {hi}]");
+            assert!(c.parameters.iter().any(|p| p.starts_with("κ̄2")), "{:?}", c.parameters);
         }
-        e => panic!("expected NeedsDeflectionRange, got {e}"),
+        Err(e) => assert!(matches!(e, SdpError::Infeasible { .. }), "{e}"),
     }
     // The paper certificate states a finite deflection range for that joint (checked along the
     // run), and none for the linear one.

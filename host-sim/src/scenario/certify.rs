@@ -108,8 +108,5 @@ pub(crate) fn sdp_lyapunov<const M: usize>(
         return Vec::new();
     };
     let stride = trace.len().div_ceil(LYAPUNOV_SAMPLES).max(1);
-    certificate::ticks::ticks(&mut system, trace, stride)
-        .iter()
-        .map(|t| (t.time_s, c.value(&t.mass, &t.angle_error, &t.velocity_error)))
-        .collect()
+    certificate::ticks::ticks(&mut system, trace, stride).iter().map(|t| (t.time_s, c.value_at(&system, t))).collect()
 }

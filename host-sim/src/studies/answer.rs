@@ -142,6 +142,7 @@ fn failed_hypotheses(k: &certificate::sdp::SdpRunCheck) -> String {
         (k.velocity_box_violations, "θ̇_d outside its box"),
         (k.motor_hypothesis_violations, "motor error beyond E, Γ, A"),
         (k.link_tube_violations, "link error beyond the tube"),
+        (k.deflection_range_violations, "spring deflection beyond its stated range"),
         (k.hold_violations, "hold bound exceeded"),
     ];
     let failed: Vec<String> =

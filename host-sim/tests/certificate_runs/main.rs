@@ -6,6 +6,7 @@
 //!
 //! - [`paper`]: constants, the paper's certificate, the error system and the run check.
 //! - [`sdp`]: the SDP certificate.
+//! - [`springs`]: a harmonic-drive spong1 certified with its deflection range.
 //! - [`grid_samples`]: the configuration suprema from cached grid samples, bit for bit.
 
 mod apriori;
@@ -13,3 +14,4 @@ mod grid_samples;
 mod paper;
 mod sampled;
 mod sdp;
+mod springs;

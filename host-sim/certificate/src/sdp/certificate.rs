@@ -77,6 +77,9 @@ pub struct SdpCertificate {
     pub method: String,
     /// What it assumes.
     pub assumptions: Vec<String>,
+    /// The nonlinear springs' stated deflection ranges and sectors (`springs.rs`; empty: every
+    /// spring linear).
+    pub springs: Vec<super::springs::SpringSector>,
     /// The sampled-data part of `disturbance_bound` (working coordinates, N·m).
     pub sampled_disturbance_bound: Vec<f64>,
     /// The motor-error hypotheses that part assumes (checked along the run).
@@ -106,6 +109,7 @@ pub struct SdpCertificate {
 
 /// How the motor-error hypotheses `(E, Γ, A)` of the sampled-data term are established.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[expect(clippy::large_enum_variant, reason = "one per certificate, built once: boxing would buy nothing")]
 pub enum MotorErrorBasis {
     /// Stated and checked at every row of the run (a posteriori), with why they are not derived.
     Checked {
@@ -228,12 +232,34 @@ impl SdpCertificate {
         DMatrix::from_fn(n, n, |r, c| self.pi[r][c])
     }
 
-    /// `V` at an error state given in plant (motor-side) coordinates: `mass = M(θ)`, `dq = Δθ`,
+    /// The quadratic part of `V` (all of it with linear springs) at an error state given in plant
+    /// (motor-side) coordinates: `mass = M(θ)`, `dq = Δθ`,
     /// `dqd = Δθ̇`.
     pub fn value(&self, mass: &DMatrix<f64>, dq: &DVector<f64>, dqd: &DVector<f64>) -> f64 {
         let (x, v, m) =
             (self.coordinates.displacement(dq), self.coordinates.displacement(dqd), self.coordinates.form(mass));
         value_working(&self.q_matrix(), &self.pi_matrix(), self.kinetic_weight, &m, &x, &v)
+    }
+
+    /// `V` at `tick`: [`Self::value`] plus `μ` times the nonlinear springs' energy term
+    /// (`springs.rs`; FF7 and rigid, whose `V` holds it).
+    pub fn value_at<const M: usize>(
+        &self,
+        system: &crate::error_system::ErrorSystem<'_, M>,
+        tick: &crate::ticks::Tick,
+    ) -> f64 {
+        let quadratic = self.value(&tick.mass, &tick.angle_error, &tick.velocity_error);
+        if self.feedforward == crate::error_system::FeedforwardKind::Ff8 || self.springs.is_empty() {
+            return quadratic;
+        }
+        quadratic
+            + self.kinetic_weight
+                * super::springs::spring_energy_sum(
+                    system,
+                    &self.springs,
+                    tick.desired.angle.as_slice(),
+                    tick.angle_error.as_slice(),
+                )
     }
 
     /// The envelope `e^{−σt}(V(0) − V_∞) + V_∞`.

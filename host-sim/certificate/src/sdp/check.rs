@@ -4,6 +4,7 @@
 //! the hypotheses hold is an error ([`SdpEnvelopeViolated`]): a bug in the maths or the code.
 
 use super::certificate::SdpCertificate;
+use super::springs::deflection_rad;
 use crate::envelope;
 use crate::error_system::{ErrorSystem, FeedforwardKind};
 use crate::ticks::Tick;
@@ -27,6 +28,8 @@ pub struct SdpRunCheck {
     pub motor_hypothesis_violations: usize,
     /// Rows where the link tube `w̄` assumes (`|Δθ_l| ≤ T`, where the certificate states one) failed.
     pub link_tube_violations: usize,
+    /// Rows where a nonlinear spring's actual or desired deflection left its stated range.
+    pub deflection_range_violations: usize,
     /// Rows where the applied torque left the sampled-data bound around the continuous law:
     /// `|u − u_c(t)| > floor + (held + d h) · rate` (a loop slower or later than modelled).
     pub hold_violations: usize,
@@ -91,6 +94,7 @@ pub fn check_sdp_run<const M: usize>(
         saturated_ticks: 0,
         motor_hypothesis_violations: 0,
         link_tube_violations: 0,
+        deflection_range_violations: 0,
         hold_violations: 0,
         worst_hold_ratio: 0.0,
         rows_checked: ticks.len(),
@@ -140,6 +144,16 @@ pub fn check_sdp_run<const M: usize>(
         }));
         out.link_tube_violations +=
             usize::from(h.link_angle_rad.as_ref().is_some_and(|t| (0..M).any(|i| tick.angle_error[i].abs() > t[i])));
+        // A nonlinear spring's stated range: the actual and the desired deflection (springs.rs).
+        if let Some(range) = &h.deflection_rad {
+            let gear = system.plant().model().gear_ratio();
+            let beyond = (0..M).any(|i| {
+                let actual = deflection_rad(q.as_slice(), M, i, gear[i]).abs();
+                let wanted = deflection_rad(tick.desired.angle.as_slice(), M, i, gear[i]).abs();
+                range[i].is_finite() && actual.max(wanted) > range[i]
+            });
+            out.deflection_range_violations += usize::from(beyond);
+        }
         if certificate.sampled_data.period_s > 0.0 {
             let ratio = (0..M)
                 .map(|i| {
@@ -152,7 +166,7 @@ pub fn check_sdp_run<const M: usize>(
             out.worst_hold_ratio = out.worst_hold_ratio.max(ratio);
             out.hold_violations += usize::from(ratio > 1.0);
         }
-        let v = certificate.value(&tick.mass, &tick.angle_error, &tick.velocity_error);
+        let v = certificate.value_at(system, tick);
         let link_error = tick.angle_error.rows(0, M).norm();
         if tick.time_s >= half {
             out.measured_ultimate_link_error_rad = out.measured_ultimate_link_error_rad.max(link_error);
@@ -168,6 +182,7 @@ pub fn check_sdp_run<const M: usize>(
         && out.saturated_ticks == 0
         && out.motor_hypothesis_violations == 0
         && out.link_tube_violations == 0
+        && out.deflection_range_violations == 0
         && out.hold_violations == 0;
     for (t, v) in values {
         let envelope = certificate.envelope(t - t0);

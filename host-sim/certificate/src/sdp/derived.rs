@@ -46,7 +46,7 @@
 //! `|u_i| ≤ sup|u_ff,i| + K_p E_i + K_v Γ_i + δ̄_i` (the derived `E'`, `Γ'` when it closed). FF7's
 //! `u_ff = r_2(θ_d) = (Rθ_d)_m + r̄_m(θ_d)`, its sup over time the samples' plus
 //! `h_s Σ_j |R_mj| sup|θ̇_dj|` (the proven velocity box; `r̄_m = 0` for linear springs with rotors
-//! on their axes); the rigid baseline's `u_ff = 0`. Within every drive limit, saturation is
+//! on their axes; a nonlinear spring's `u_ff = k_1(δ_d)` moves at most `k_max/K` times faster); the rigid baseline's `u_ff = 0`. Within every drive limit, saturation is
 //! proven absent ([`SdpCertificate::saturation_proven_absent`]); above one, "no saturation"
 //! stays a hypothesis the run check tests and the basis says so. (Refusing instead would lose
 //! spong1 FF7: its bound is 1.33 N·m against a 0.5 N·m limit, the sum of separate suprema.) FF8's
@@ -155,6 +155,12 @@ pub fn certify_a_priori<const M: usize>(
                     t.iter().copied().fold(0.0, f64::max)
                 ),
                 None => String::new(),
+            } + &match &cert.motor_error_hypotheses.deflection_rad {
+                Some(d) => format!(
+                    " and the springs' deflection ranges {:?} rad",
+                    d.iter().map(|x| format!("{x:.3e}")).collect::<Vec<_>>()
+                ),
+                None => String::new(),
             },
             derived.angle_rad.iter().copied().fold(0.0, f64::max),
             derived.velocity_rad_per_s.iter().copied().fold(0.0, f64::max),
@@ -246,8 +252,14 @@ pub fn torque_needed<const M: usize>(
                         (system.rbar(&x)[m] + (&system.r * &d.angle)[m]).abs()
                     })
                     .fold(0.0, f64::max);
-                let rate: f64 =
-                    (0..n).map(|j| system.r[(m, j)].abs() * cert.desired_velocity_bound[j] / scale[j]).sum();
+                // u_ff = k_1(δ_d): its rate k_1'(δ_d) δ̇_d, k_1' ≤ k_max on a nonlinear spring's range.
+                let stiffening = cert
+                    .springs
+                    .iter()
+                    .find(|s| s.joint == i)
+                    .map_or(1.0, |s| s.stiffness_range_nm_per_rad.1 / s.linear_stiffness_nm_per_rad);
+                let rate: f64 = stiffening
+                    * (0..n).map(|j| system.r[(m, j)].abs() * cert.desired_velocity_bound[j] / scale[j]).sum::<f64>();
                 at_samples + desired.step_s * rate
             };
             feedforward

@@ -5,16 +5,6 @@
 pub enum SdpError {
     /// The configuration is outside what the method covers.
     Unsupported(String),
-    /// A spring is not linear at every deflection (decided from its law,
-    /// [`fw_core::SpringLaw::linear_range_rad`]). The method assumes `r̄ = gravity`; certifying
-    /// inside the law's linear range would need that range as a hypothesis, proven invariant,
-    /// which it does not have.
-    NeedsDeflectionRange {
-        /// Joint index.
-        joint: usize,
-        /// The motor-side deflections `|δ| ≤` this over which the law is linear, rad.
-        linear_range_rad: f64,
-    },
     /// The stated parametrization does not reproduce a matrix of the arm.
     NotAffine {
         /// Which matrix.
@@ -42,11 +32,6 @@ impl std::fmt::Display for SdpError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::Unsupported(s) => write!(f, "SDP certificate not applicable: {s}"),
-            Self::NeedsDeflectionRange { joint, linear_range_rad } => write!(
-                f,
-                "SDP certificate not applicable: the spring of joint {joint} is nonlinear beyond |δ| = {linear_range_rad:.4e} \
-                 motor-rad, and the method covers linear springs only (no deflection-range hypothesis)"
-            ),
             Self::NotAffine { quantity, relative_residual } => write!(
                 f,
                 "{quantity} is not affine in the stated features (relative residual {relative_residual:.2e}): not a planar arm?"

@@ -35,6 +35,11 @@ enum Group {
     /// `C(θ, Δθ̇)`: the rest of `C(θ, θ̇)` in `V̇`'s cubic term.
     CoriolisError,
     Gradient,
+    /// The mean remainder slope `κ̄_i` of a nonlinear spring over `[δ_d, δ]` (`springs.rs`): part
+    /// of `Ḡ`.
+    Spring,
+    /// `(κ̄_i − k̃'(δ_d))δ̇_d,i`, the rate term of the spring's energy in `V` (`springs.rs`).
+    SpringRate,
 }
 
 /// The matrices of one vertex (working coordinates).
@@ -48,6 +53,11 @@ pub(super) struct Vertex {
     pub(super) coriolis_desired: DMatrix<f64>,
     /// `Ḡ`, the mean `∇r̄`.
     pub(super) gradient: DMatrix<f64>,
+    /// The nonlinear springs' part `Σκ̄_j b_jb_jᵀ` of `Ḡ` (its `μ` term cancels against the springs'
+    /// energy in `V`).
+    pub(super) spring: DMatrix<f64>,
+    /// `Σ_j (κ̄_j − k̃'_j(δ_d))δ̇_d,j b_jb_jᵀ`: `μ` times it enters `V̇`'s `ΔθΔθ` block.
+    pub(super) spring_rate: DMatrix<f64>,
 }
 
 /// Everything fixed during one SDP.
@@ -65,8 +75,14 @@ pub(super) struct Problem {
     pub(super) vertices: Vec<Vertex>,
     /// The box parameters (for [`Problem::at`]).
     pub(super) params: Vec<Param>,
-    /// The constant parts `M_0`, `∇r̄_0` the parameters add to.
-    pub(super) constants: (DMatrix<f64>, DMatrix<f64>),
+    /// The constant parts `M_0`, `∇r̄_0` (with the springs' sector centres) and that centre part
+    /// alone, the parameters add to.
+    pub(super) constants: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+    /// `Σ_j m_lo,j b_jb_jᵀ`, `Σ_j m_hi,j b_jb_jᵀ` (`m` the remainder slope range): the springs'
+    /// energy in `V` lies between `½Δθᵀ(·)Δθ` of the two.
+    pub(super) spring_bounds: (DMatrix<f64>, DMatrix<f64>),
+    /// The springs' energy term `Σ_j B_j` at `t = 0` (`springs.rs`).
+    pub(super) initial_spring_energy: f64,
     /// Distinct `M` vertices (for `H`).
     pub(super) mass_vertices: Vec<DMatrix<f64>>,
     /// `w̄`.
@@ -77,6 +93,8 @@ pub(super) struct Problem {
     pub(super) region: Option<DMatrix<f64>>,
     /// `M(θ(0))`, `Δθ(0)`, `Δθ̇(0)`.
     pub(super) initial: (DMatrix<f64>, DVector<f64>, DVector<f64>),
+    /// The nonlinear springs' sectors (for the derived deflection bounds).
+    pub(super) springs: Vec<super::springs::SpringSector>,
 }
 
 /// Decision variables: `Q` (upper triangle), `Π` (all entries), `μ`, `λ`, `ℓ`.
@@ -127,6 +145,38 @@ impl Problem {
                 velocity: None,
             }));
         }
+        let mut gradient_constant = dynamics.rbar_gradient.constant.clone();
+        let mut spring_constant = DMatrix::zeros(n, n);
+        let mut spring_bounds = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        for sector in setup.energy_springs() {
+            let j = sector.joint;
+            let m = n / 2;
+            let form = setup.coordinates.form(&sector.deflection_form(m, 1.0 / setup.coordinates.scale[m + j]));
+            let (lo, hi) = sector.remainder_slope_range();
+            spring_constant += &form * (0.5 * (lo + hi));
+            spring_bounds.0 += &form * lo;
+            spring_bounds.1 += &form * hi;
+            if hi > lo {
+                params.push(Param {
+                    label: format!("κ̄{} ∈ [{lo:.4e}, {hi:.4e}] N·m/rad", j + 1),
+                    group: Group::Spring,
+                    matrix: &form * (0.5 * (hi - lo)),
+                    feature: None,
+                    velocity: None,
+                });
+                let rate = (hi - lo) * sector.desired_deflection_rate_rad_per_s;
+                if rate > 0.0 {
+                    params.push(Param {
+                        label: format!("(κ̄{0} − k̃'(δ_d))δ̇_d{0} ∈ ±{rate:.4e} N·m/(rad·s)", j + 1),
+                        group: Group::SpringRate,
+                        matrix: form * rate,
+                        feature: None,
+                        velocity: None,
+                    });
+                }
+            }
+        }
+        gradient_constant += &spring_constant;
         if params.len() > options.max_parameters {
             return Err(SdpError::TooManyVertices { parameters: params.len(), limit: options.max_parameters });
         }
@@ -152,12 +202,15 @@ impl Problem {
             gradient_weight,
             vertices: Vec::new(),
             params: params.clone(),
-            constants: (dynamics.mass.constant.clone(), dynamics.rbar_gradient.constant.clone()),
+            constants: (dynamics.mass.constant.clone(), gradient_constant, spring_constant),
+            spring_bounds,
+            initial_spring_energy: setup.initial_spring_energy,
             mass_vertices,
             disturbance: setup.w_bar.clone(),
             link: setup.link.clone(),
             region: region_matrix,
             initial: setup.initial_w.clone(),
+            springs: setup.springs.clone(),
         };
         problem.vertices = (0..1usize << params.len())
             .map(|bits| {
@@ -189,6 +242,8 @@ impl Problem {
                     Group::Gradient => feature(phi_gradient),
                     Group::CoriolisDesired => feature(phi) * velocity(desired_velocity),
                     Group::CoriolisError => feature(phi) * velocity(error_velocity),
+                    // Linear springs only in the tests that call this.
+                    Group::Spring | Group::SpringRate => f64::NAN,
                 }
             })
             .collect()
@@ -196,7 +251,7 @@ impl Problem {
 
     /// The matrices at the point `s` of the parameter box (a vertex when every `s_i = ±1`).
     pub(super) fn at(&self, s: &[f64]) -> Vertex {
-        point(&self.constants.0, &self.constants.1, &self.params, self.n, s)
+        point(&self.constants, &self.params, self.n, s)
     }
 
     /// `K(p) = [P + s_gḠ, C(θ,θ̇) + C(θ,θ̇_d) + D_v]` at vertex `v`: the error system is
@@ -221,19 +276,36 @@ impl Problem {
         h
     }
 
-    /// `[[S + (σ/2)H, ½[Πᵀ; I]], [·, −Λ]]` at vertex `v`.
+    /// `H` with the springs' energy at its lower bound: `V ≥ ½zᵀ(this)z` (`springs.rs`; `H` itself
+    /// without nonlinear springs).
+    pub(super) fn lower_hessian(&self, d: &Decision, mass: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut h = Self::hessian(d, mass);
+        let n = self.n;
+        let mut block = h.view((0, 0), (n, n)).clone_owned();
+        block += &self.spring_bounds.0 * d.mu;
+        h.view_mut((0, 0), (n, n)).copy_from(&block);
+        h
+    }
+
+    /// `[[S + (σ/2)H, ½[Πᵀ; I]], [·, −Λ]]` at vertex `v` (with nonlinear springs, `H` at the
+    /// springs' energy's upper bound and their `μ` terms as in `springs.rs`).
     pub(super) fn dissipation(&self, d: &Decision, v: &Vertex, sigma: f64, lambda_scale: f64) -> DMatrix<f64> {
         let n = self.n;
         let sym = |a: &DMatrix<f64>| (a + a.transpose()) * 0.5;
         let pit = d.pi.transpose();
         let g = &v.gradient * self.gradient_weight;
-        let a11 = -(&pit * &self.p) - &pit * &g;
         let mu = d.mu;
+        let a11 = -(&pit * &self.p) - &pit * &g + &v.spring_rate * mu;
+        // The springs' part of Ḡ in μΔθ̇ᵀe cancels against their energy's rate in V.
+        let g_kinetic = &g - &v.spring * self.gradient_weight;
         let a12 = &d.q - &self.p * mu - &pit * &self.dv + &pit * v.coriolis_actual.transpose()
             - &pit * &v.coriolis_desired
-            - g.transpose() * mu;
+            - g_kinetic.transpose() * mu;
         let a22 = &pit * &v.mass - (&self.dv + &v.coriolis_desired) * mu;
-        let h = Self::hessian(d, &v.mass);
+        let mut h = Self::hessian(d, &v.mass);
+        let mut block = h.view((0, 0), (n, n)).clone_owned();
+        block += &self.spring_bounds.1 * mu;
+        h.view_mut((0, 0), (n, n)).copy_from(&block);
         let mut l = DMatrix::zeros(3 * n, 3 * n);
         l.view_mut((0, 0), (n, n)).copy_from(&sym(&a11));
         l.view_mut((0, n), (n, n)).copy_from(&(&a12 * 0.5));
@@ -255,7 +327,7 @@ impl Problem {
     /// `V(0)`.
     pub(super) fn initial_v(&self, d: &Decision) -> f64 {
         let (m, x, v) = &self.initial;
-        value_working(&d.q, &d.pi, d.mu, m, x, v)
+        value_working(&d.q, &d.pi, d.mu, m, x, v) + d.mu * self.initial_spring_energy
     }
 
     /// `V_∞ = Σλ_iw̄_i²/σ`.
@@ -264,13 +336,21 @@ impl Problem {
     }
 }
 
-/// The matrices at the point `s ∈ [−1, 1]^k` of the box of `params`.
-fn point(mass: &DMatrix<f64>, gradient: &DMatrix<f64>, params: &[Param], n: usize, s: &[f64]) -> Vertex {
+/// The matrices at the point `s ∈ [−1, 1]^k` of the box of `params` (`constants`: `M_0`, `Ḡ_0`,
+/// the springs' part of `Ḡ_0`).
+fn point(
+    (mass, gradient, spring): &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+    params: &[Param],
+    n: usize,
+    s: &[f64],
+) -> Vertex {
     let mut v = Vertex {
         mass: mass.clone(),
         coriolis_actual: DMatrix::zeros(n, n),
         coriolis_desired: DMatrix::zeros(n, n),
         gradient: gradient.clone(),
+        spring: spring.clone(),
+        spring_rate: DMatrix::zeros(n, n),
     };
     for (prm, &si) in params.iter().zip(s) {
         let step = &prm.matrix * si;
@@ -282,6 +362,11 @@ fn point(mass: &DMatrix<f64>, gradient: &DMatrix<f64>, params: &[Param], n: usiz
             }
             Group::CoriolisError => v.coriolis_actual += step,
             Group::Gradient => v.gradient += step,
+            Group::Spring => {
+                v.gradient += &step;
+                v.spring += step;
+            }
+            Group::SpringRate => v.spring_rate += step,
         }
     }
     v

@@ -79,8 +79,9 @@
 //! hold, delay, quantization and rounding bounded in `w̄`'s motor rows by `sampled_terms.rs`,
 //! under motor-error hypotheses derived from the certified set by `derived.rs`, or tested at every
 //! row when its fixed point does not close), exact plant parameters, static `K_v`, no saturation
-//! (proven on the certified set for FF7 and rigid by `derived.rs`), linear springs with the controller's `R` their linear
-//! part, the desired-state suprema proven between samples (`time_bounds.rs`; FF8: over the
+//! (proven on the certified set for FF7 and rigid by `derived.rs`), the controller's `R` the
+//! springs' linear part and a nonlinear spring within its stated deflection range (`springs.rs`:
+//! a sector parameter in `Ḡ`; the range derived with `E, Γ, A` when the fixed point closes), the desired-state suprema proven between samples (`time_bounds.rs`; FF8: over the
 //! run's ticks, an a-posteriori bound), planar (affine-in-features) dynamics as checked by the fit.
 //!
 //! **Files.**
@@ -93,6 +94,7 @@
 //! - `solve.rs`: the SDP of one `σ` posed for Clarabel in scaled units.
 //! - `verify.rs`: the exact, solver-independent check of a candidate, and [`reverify`].
 //! - `search.rs`: the region-factor and `σ` search, [`certify`].
+//! - `springs.rs`: a nonlinear spring's stated deflection range and the slope sector over it.
 //! - `derived.rs`: the motor-error hypotheses proven by a fixed point around [`certify`]
 //!   ([`certify_a_priori`]), and saturation proven absent.
 //! - `check.rs`: the certificate along a simulated run, [`check_sdp_run`].
@@ -111,6 +113,7 @@ mod sampled_terms;
 mod search;
 mod setup;
 mod solve;
+mod springs;
 mod time_bounds;
 mod verify;
 
@@ -126,4 +129,5 @@ pub use options::SdpOptions;
 pub use sampled_terms::{MotorErrorBounds, MotorErrorHypotheses};
 pub use search::certify;
 pub use setup::disturbance_and_velocity_bounds;
+pub use springs::{SpringSector, deflection_rad};
 pub use verify::reverify;

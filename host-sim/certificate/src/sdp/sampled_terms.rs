@@ -27,6 +27,7 @@
 //!   `K_v sup|θ̇_l|/(NK)`. A fixed-point scalar's rounding is not derived here: refused.
 
 use super::features::AffineDynamics;
+use super::springs::SpringSector;
 use super::time_bounds::DesiredRates;
 use crate::coordinates::Coordinates;
 use crate::error_system::{Desired, DesiredSamples, ErrorSystem, FeedforwardKind};
@@ -54,6 +55,9 @@ pub struct MotorErrorBounds {
     /// configurations within it of the desired one (`setup.rs`) instead of over every one. `None`:
     /// no such hypothesis (every configuration).
     pub link_angle_rad: Option<Vec<f64>>,
+    /// The deflection range `|δ_i|, |δ_d,i| ≤ this`, rad (motor side) of the nonlinear springs
+    /// (`springs.rs`; `∞` for a linear spring). `None`: the default rule of `springs.rs`.
+    pub deflection_rad: Option<Vec<f64>>,
 }
 
 impl MotorErrorBounds {
@@ -61,15 +65,23 @@ impl MotorErrorBounds {
     pub fn strictly_below(&self, other: &Self) -> bool {
         let below = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x < y);
         // No tube stated: nothing to prove of the link error.
-        let tube = match (&self.link_angle_rad, &other.link_angle_rad) {
+        let optional = |a: &Option<Vec<f64>>, b: &Option<Vec<f64>>| match (a, b) {
             (_, None) => true,
             (Some(a), Some(b)) => below(a, b),
             (None, Some(_)) => false,
         };
+        // A linear spring states no range (∞ on both sides): nothing to prove.
+        let finite = |v: &Option<Vec<f64>>| {
+            v.as_ref().map(|v| v.iter().map(|x| if x.is_finite() { *x } else { f64::MAX }).collect::<Vec<f64>>())
+        };
         below(&self.angle_rad, &other.angle_rad)
             && below(&self.velocity_rad_per_s, &other.velocity_rad_per_s)
             && below(&self.acceleration_rad_per_s2, &other.acceleration_rad_per_s2)
-            && tube
+            && optional(&self.link_angle_rad, &other.link_angle_rad)
+            && match (finite(&self.deflection_rad), finite(&other.deflection_rad)) {
+                (Some(a), Some(b)) => a.iter().zip(&b).all(|(x, y)| x < y || (*x == f64::MAX && *y == f64::MAX)),
+                (a, b) => optional(&a, &b),
+            }
     }
 
     /// Shape and range for an arm of `m` joints: `m` values per bound, a tube's `≥ 0`.
@@ -77,8 +89,12 @@ impl MotorErrorBounds {
         let bounds = [&self.angle_rad, &self.velocity_rad_per_s, &self.acceleration_rad_per_s2];
         if bounds.iter().any(|v| v.len() != m)
             || self.link_angle_rad.as_ref().is_some_and(|t| t.len() != m || t.iter().any(|x| x.is_nan() || *x < 0.0))
+            || self.deflection_rad.as_ref().is_some_and(|t| t.len() != m || t.iter().any(|x| x.is_nan() || *x <= 0.0))
         {
-            return Err(format!("explicit motor-error hypotheses need {m} values per bound (a tube: {m} values ≥ 0)"));
+            return Err(format!(
+                "explicit motor-error hypotheses need {m} values per bound (a tube: {m} values ≥ 0; deflection ranges: {m} \
+                 values > 0)"
+            ));
         }
         Ok(())
     }
@@ -91,6 +107,7 @@ impl MotorErrorBounds {
             velocity_rad_per_s: s(&self.velocity_rad_per_s),
             acceleration_rad_per_s2: s(&self.acceleration_rad_per_s2),
             link_angle_rad: self.link_angle_rad.as_deref().map(s),
+            deflection_rad: self.deflection_rad.as_deref().map(s),
         }
     }
 }
@@ -106,6 +123,9 @@ pub struct MotorErrorHypotheses {
     pub acceleration_rad_per_s2: Vec<f64>,
     /// The configuration tube `|Δθ_l,i| ≤ this`, rad, that `w̄` assumes (`None`: none).
     pub link_angle_rad: Option<Vec<f64>>,
+    /// The deflection ranges `|δ_i|, |δ_d,i| ≤ this`, rad (motor side; `∞` for a linear spring)
+    /// the spring sectors assume (`None`: every spring linear).
+    pub deflection_rad: Option<Vec<f64>>,
     /// The held torque's drift rate `sup|u̇_ff| + K_pΓ + K_vA`, N·m/s (motor side): the run check
     /// tests `|u − u_c(t)| ≤ floor + (held + d h) · rate` at every row, `u_c` the continuous law.
     pub hold_rate_nm_per_s: Vec<f64>,
@@ -123,6 +143,7 @@ impl MotorErrorHypotheses {
             velocity_rad_per_s: self.velocity_rad_per_s.clone(),
             acceleration_rad_per_s2: self.acceleration_rad_per_s2.clone(),
             link_angle_rad: self.link_angle_rad.clone(),
+            deflection_rad: self.deflection_rad.clone(),
         }
     }
 
@@ -146,7 +167,7 @@ pub(super) fn sampled_terms<const M: usize>(
     desired: &DesiredSamples,
     rates: Option<&DesiredRates>,
     data: &SampledData,
-    (fraction, acceleration_factor, explicit): (f64, f64, Option<&MotorErrorBounds>),
+    (fraction, acceleration_factor, explicit, springs): (f64, f64, Option<&MotorErrorBounds>, &[SpringSector]),
 ) -> Result<(DVector<f64>, MotorErrorHypotheses), String> {
     if let LoopScalar::Fixed { .. } = data.scalar
         && data.period_s > 0.0
@@ -164,6 +185,9 @@ pub(super) fn sampled_terms<const M: usize>(
         velocity_rad_per_s: vec![],
         acceleration_rad_per_s2: vec![],
         link_angle_rad: explicit.and_then(|b| b.link_angle_rad.clone()),
+        deflection_rad: (!springs.is_empty()).then(|| {
+            (0..M).map(|i| springs.iter().find(|s| s.joint == i).map_or(f64::INFINITY, |s| s.range_rad)).collect()
+        }),
         hold_rate_nm_per_s: vec![],
         hold_floor_nm: vec![],
         delay_s: data.delay_samples as f64 * data.period_s,
@@ -199,13 +223,29 @@ pub(super) fn sampled_terms<const M: usize>(
             // Gravity coefficients Σ_s|c_s| of row i, the static deflection |δ_d| = |g|/(NK) ≤ that/(NK).
             let coefficients: f64 = dynamics.rbar_gradient.terms.iter().map(|(_, a)| a[(i, i)].abs()).sum();
             let nk = form[(i, i)] / ni; // N K (motor side) from N²K.
-            let deflection = coefficients / nk;
+            // A nonlinear spring's |δ_d| is within its stated range (springs.rs).
+            let deflection = springs.iter().find(|s| s.joint == i).map_or(coefficients / nk, |s| s.range_rad);
             let link_speed = rates.map_or(v1 / ni, |r| r.rates[0][i]);
             let rigid = system.kind == FeedforwardKind::Rigid;
             let gravity_error = if rigid { 0.0 } else { (SIN_COS_F32_ABS_ERROR + gk) * coefficients };
             let u_ff = if rigid { 0.0 } else { coefficients / ni };
-            gk * (u_ff + kp * (2.0 * x + err + 2.0 * deflection) + kv * (2.0 * v1 + gamma))
-                + gravity_error * (1.0 / ni + kp / nk + kv * link_speed / nk)
+            let linear = gk * (u_ff + kp * (2.0 * x + err + 2.0 * deflection) + kv * (2.0 * v1 + gamma));
+            match springs.iter().find(|s| s.joint == i) {
+                None => linear + gravity_error * (1.0 / ni + kp / nk + kv * link_speed / nk),
+                Some(sector) => {
+                    linear
+                        + nonlinear_spring_rounding(
+                            sector,
+                            ni,
+                            (kp, kv),
+                            gk,
+                            u,
+                            gravity_error,
+                            coefficients,
+                            link_speed,
+                        )
+                }
+            }
         };
         out[m] = hold + rounding;
         hyp.hold_rate_nm_per_s.push(rate);
@@ -216,4 +256,31 @@ pub(super) fn sampled_terms<const M: usize>(
     }
     // Motor-side torques to working coordinates.
     Ok((coordinates.force(&out), hyp))
+}
+
+/// The rounding terms a nonlinear spring adds to `ρ̄` (joint `sector.joint`, motor side, N·m):
+/// the remainder `k̃` FF8's `u_ff` and `θ_md` evaluate (`|k̃| ≤ (k_max − K)D`, twice in each),
+/// FF7's spring inverse (its residual `≤ 16u|τ|`, `τ ≤ Σ_s|c_s|/N`, moves `δ_d` by
+/// `≤ 16u|τ|/k_min`) and the gravity error `e_g` through `δ_d` (`/(N k_min)`), each entering
+/// `θ_md` with `K_p` and `θ̇_md = Nθ̇_ld + ġ/(N k_1'(δ_d))` with
+/// `K_v (sup|ġ|/N) k''_max/k_min²` per unit of `δ_d` error (`sup|ġ| ≤ Σ_s|c_s| sup|θ̇_l|`), plus
+/// the gravity error's own `K_v sup|θ̇_l|/(N k_min)` and `1/N`.
+#[allow(clippy::too_many_arguments)]
+fn nonlinear_spring_rounding(
+    sector: &SpringSector,
+    gear: f64,
+    (kp, kv): (f64, f64),
+    gk: f64,
+    unit_roundoff: f64,
+    gravity_error: f64,
+    coefficients: f64,
+    link_speed: f64,
+) -> f64 {
+    let (k_min, k_max) = sector.stiffness_range_nm_per_rad;
+    let remainder = (k_max - sector.linear_stiffness_nm_per_rad).abs() * sector.range_rad;
+    let evaluation = gk * 2.0 * remainder * (1.0 + kp / sector.linear_stiffness_nm_per_rad);
+    let deflection_error = (16.0 * unit_roundoff * coefficients / gear + gravity_error / gear) / k_min;
+    let gravity_rate = coefficients * link_speed;
+    let slope_error = kv * (gravity_rate / gear) * sector.curvature_bound_nm_per_rad2 / (k_min * k_min);
+    evaluation + deflection_error * (kp + slope_error) + gravity_error * (1.0 / gear + kv * link_speed / (gear * k_min))
 }

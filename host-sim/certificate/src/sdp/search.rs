@@ -10,6 +10,7 @@ use super::lmi::{Decision, Problem};
 use super::options::SdpOptions;
 use super::setup::Setup;
 use super::solve::{Scaling, solve};
+use super::springs::SpringSector;
 use super::verify::{Verified, scaled_max_eigenvalue, verify};
 use crate::error_system::{DesiredSamples, ErrorSystem};
 use crate::paper::constants::Knowledge;
@@ -292,7 +293,8 @@ pub fn certify<const M: usize>(
         parameters,
         feedforward: system.kind,
         knowledge: Knowledge::of(system.kind),
-        assumptions: assumptions(system, desired.proven(), sampled, options),
+        assumptions: assumptions(system, desired.proven(), sampled, options, &setup.springs),
+        springs: setup.springs.clone(),
         sampled_disturbance_bound: setup.sampled_bound.iter().copied().collect(),
         motor_error_hypotheses: setup.hypotheses.clone(),
         motor_error_basis: MotorErrorBasis::Checked { reason: "stated, not derived (certify alone)".into() },
@@ -363,8 +365,33 @@ fn assumptions<const M: usize>(
     proven: bool,
     sampled: &SampledData,
     options: &SdpOptions,
+    springs: &[SpringSector],
 ) -> Vec<String> {
     let knowledge = Knowledge::of(system.kind);
+    let spring_assumption = if springs.is_empty() {
+        "springs linear at every deflection (decided from the law) with the controller's R their linear part \
+         (r̄ = gravity)"
+            .to_string()
+    } else {
+        let each: Vec<String> = springs
+            .iter()
+            .map(|s| {
+                let (lo, hi) = s.stiffness_range_nm_per_rad;
+                format!(
+                    "joint {}: |δ|, |δ_d| ≤ {:.4e} rad (sup|δ_d| = {:.4e}), k₁' ∈ [{lo:.4e}, {hi:.4e}] N·m/rad",
+                    s.joint + 1,
+                    s.range_rad,
+                    s.desired_deflection_rad
+                )
+            })
+            .collect();
+        format!(
+            "the controller's R the springs' linear part; nonlinear springs within a stated deflection range (motor \
+             side, checked at every row; derived from the certified set when the fixed point closes), their remainder \
+             in the sector of its exact slope range there ({})",
+            each.join("; ")
+        )
+    };
     vec![
         format!(
             "{} (the controller's sample_period_s is the run's, {}); the hold, delay, quantization and rounding enter \
@@ -376,9 +403,7 @@ fn assumptions<const M: usize>(
         "exact plant parameters (the controller's model is the plant's, checked field by field), static K_v, no \
          torque saturation"
             .into(),
-        "springs linear at every deflection (decided from the law) with the controller's R their linear part \
-         (r̄ = gravity)"
-            .into(),
+        spring_assumption,
         "M, the Christoffel slices and ∇r̄ affine in the stated trigonometric features (fit checked at random \
          configurations); features treated as independent in [−1, 1]"
             .into(),

@@ -1,5 +1,5 @@
-//! What every SDP of one certification shares: the method's applicability (linear springs, the
-//! controller's `R` their linear part), the affine fit of [`super::features`], the a-priori
+//! What every SDP of one certification shares: the method's applicability (the controller's `R`
+//! the springs' linear part; a nonlinear spring's stated range and sector, `springs.rs`), the affine fit of [`super::features`], the a-priori
 //! disturbance bound `w̄` (the structure of `e` in [`super`]), the desired-velocity box, and the
 //! plant's matrices in working (link-side) coordinates.
 
@@ -8,6 +8,7 @@ use super::error::SdpError;
 use super::features::{AffineDynamics, Feature, Parametrization, affine_dynamics};
 use super::options::SdpOptions;
 use super::sampled_terms::{MotorErrorHypotheses, sampled_terms};
+use super::springs::{SpringSector, check_desired_deflection, spring_energy_sum, spring_sectors};
 use super::time_bounds::{desired_rates, disturbance_rate, tube_disturbance_rate};
 use crate::coordinates::Coordinates;
 use crate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind, dense_r, mass_matrix};
@@ -45,6 +46,10 @@ pub(super) struct Setup {
     pub(super) link: DMatrix<f64>,
     /// `M(θ(0))`, `Δθ(0)`, `Δθ̇(0)`.
     pub(super) initial_w: (DMatrix<f64>, DVector<f64>, DVector<f64>),
+    /// The nonlinear springs' stated ranges and sectors (`springs.rs`).
+    pub(super) springs: Vec<SpringSector>,
+    /// Their energy term `Σ_j B_j` at `t = 0` (FF7 and rigid; zero for FF8).
+    pub(super) initial_spring_energy: f64,
 }
 
 impl Setup {
@@ -59,12 +64,6 @@ impl Setup {
         let n = 2 * M;
         let plant = system.plant();
         let model = plant.model();
-        // Linear from the law itself (a harmonic drive's first corner may lie beyond any sample).
-        for (joint, spring) in model.springs().iter().enumerate() {
-            if !spring.is_linear() {
-                return Err(SdpError::NeedsDeflectionRange { joint, linear_range_rad: spring.linear_range_rad() });
-            }
-        }
         let r_spring = dense_r(&fw_core::RMatrix::spring_linear_part(model));
         if (&system.r - r_spring).amax() > 1e-9 * system.r.amax() {
             return Err(SdpError::Unsupported("the controller's R is not the springs' linear part".into()));
@@ -81,13 +80,20 @@ impl Setup {
         if let Some(b) = &options.motor_error_hypotheses {
             b.validate(M).map_err(SdpError::Unsupported)?;
         }
+        // Linear or not from the law itself (a harmonic drive's first corner may lie beyond any
+        // sample); a nonlinear spring gets a stated deflection range and its sector.
+        let stated_ranges = options.motor_error_hypotheses.as_ref().and_then(|b| b.deflection_rad.as_deref());
+        let mut springs = spring_sectors(system, desired, stated_ranges).map_err(SdpError::Unsupported)?;
         let tube = options.motor_error_hypotheses.as_ref().and_then(|b| b.link_angle_rad.as_deref());
         let epsilon = tube.map(|t| tube_widths(&dynamics.parametrization, t));
         let (mut w_bar, mut w_tube, mut velocity_box) =
             disturbance_bounds(system, &coordinates, &dynamics, desired, epsilon.as_deref());
         // Between the samples: the Lipschitz margins of time_bounds.rs (proven), when the
         // desired state is a function of the reference alone.
-        let rates = desired.reference_rates.as_ref().map(|r| desired_rates(system, &coordinates, &dynamics, r));
+        let rates = desired
+            .reference_rates
+            .as_ref()
+            .map(|r| desired_rates(system, &coordinates, &dynamics, r, (&springs, desired.step_s)));
         if let Some(rates) = &rates {
             let rigid = system.kind == FeedforwardKind::Rigid;
             w_bar += disturbance_rate(&dynamics, &d0, rigid, rates) * desired.step_s;
@@ -98,6 +104,8 @@ impl Setup {
                 *v += rates.rates[1][j] * desired.step_s;
             }
         }
+        check_desired_deflection(&mut springs, rates.as_ref().map(|r| r.deflection_rate.as_slice()), desired.step_s)
+            .map_err(SdpError::Unsupported)?;
         // Both are bounds on the same |w_i|: the smaller holds.
         if let Some(w) = &w_tube {
             w_bar = w_bar.zip_map(w, f64::min);
@@ -109,7 +117,12 @@ impl Setup {
             desired,
             rates.as_ref(),
             sampled,
-            (options.motor_error_fraction, options.motor_acceleration_factor, options.motor_error_hypotheses.as_ref()),
+            (
+                options.motor_error_fraction,
+                options.motor_acceleration_factor,
+                options.motor_error_hypotheses.as_ref(),
+                &springs,
+            ),
         )
         .map_err(SdpError::Unsupported)?;
         let w_bar =
@@ -122,6 +135,13 @@ impl Setup {
         let p = coordinates.form(&system.p);
         let dv = coordinates.form(&system.dv);
         let link = DMatrix::from_fn(M, 2 * n, |r, c| if r == c { 1.0 } else { 0.0 });
+        let desired_start: Vec<f64> =
+            initial.configuration_rad.iter().zip(initial.angle_error.iter()).map(|(q, e)| q - e).collect();
+        let initial_spring_energy = if gradient_weight > 0.0 {
+            spring_energy_sum(system, &springs, &desired_start, initial.angle_error.as_slice())
+        } else {
+            0.0
+        };
         let initial_w = (
             coordinates.form(&mass_matrix(plant, initial.configuration_rad.as_slice())),
             coordinates.displacement(&initial.angle_error),
@@ -142,7 +162,15 @@ impl Setup {
             dv,
             link,
             initial_w,
+            initial_spring_energy,
+            springs,
         })
+    }
+
+    /// The springs whose energy is in `V` and whose remainder is in `Ḡ`: FF7's and the rigid
+    /// baseline's (FF8's `r̄` terms cancel).
+    pub(super) fn energy_springs(&self) -> &[SpringSector] {
+        if self.gradient_weight > 0.0 { &self.springs } else { &[] }
     }
 
     /// Region half-widths `γ_j` for a factor.

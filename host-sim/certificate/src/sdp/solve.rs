@@ -122,11 +122,15 @@ pub(super) fn solve(
     let link_form = problem.link.transpose() * &problem.link * kappa0;
     for m in &problem.mass_vertices {
         let lf = link_form.clone();
-        constraints.push(Constraint::Psd(Box::new(move |d| Problem::hessian(d, m) - &lf), zv.clone(), 1.0 / sc.energy));
+        constraints.push(Constraint::Psd(
+            Box::new(move |d| problem.lower_hessian(d, m) - &lf),
+            zv.clone(),
+            1.0 / sc.energy,
+        ));
         if let Some(f) = &problem.region {
             let ff = f.transpose() * f * 2.0;
             constraints.push(Constraint::Psd(
-                Box::new(move |d| Problem::hessian(d, m) - &ff * d.level),
+                Box::new(move |d| problem.lower_hessian(d, m) - &ff * d.level),
                 zv.clone(),
                 1.0 / sc.energy,
             ));

@@ -4,6 +4,7 @@
 use super::certificate::value_working;
 use super::features::{AffineDynamics, Parametrization, affine_dynamics};
 use super::lmi::{Decision, Problem, Vertex};
+use super::springs::{SpringSector, deflection_rad, spring_energy_sum};
 use crate::coordinates::Coordinates;
 use crate::error_system::{ErrorSystem, FeedforwardKind, mass_matrix};
 use crate::testing::{planar2_scenario, short_run};
@@ -30,13 +31,47 @@ fn mean_gradient(d: &AffineDynamics, qd: &[f64], dq: &[f64], m: usize) -> DMatri
     acc
 }
 
+/// planar2 with its elbow a harmonic drive whose corners (1.5, 4 N·m) its 5.9 N·m gravity load
+/// crosses; `config` gets the arm's model.
+fn with_elbow_harmonic_drive(mut config: fw_core::Config<2>) -> (plant::plant::Plant<2>, fw_core::Config<2>) {
+    let mut arm = plant::load::load_named("planar2").unwrap();
+    arm.joints[1].drive.spring = fw_core::SpringSpec::HarmonicDrive {
+        k1_link_side_nm_per_rad: 10e3,
+        k2_link_side_nm_per_rad: 16e3,
+        k3_link_side_nm_per_rad: 20e3,
+        t1_link_side_nm: 1.5,
+        t2_link_side_nm: 4.0,
+    };
+    config.model = arm.arm_model_spec::<2>().unwrap();
+    (plant::plant::Plant::<2>::new(&arm).unwrap(), config)
+}
+
 #[test]
 fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
     // [z; w]ᵀ L [z; w] at σ = 0, λ = 0 with the actual M(θ), C(θ,θ̇), C(θ,θ̇_d), Ḡ must equal
     // dV/dt from a central difference of V along the plant's motion: this checks the derivation
     // of V̇ (Christoffel identities, C(θ,a)b = C(θ,b)a, the mean-value Ḡ) behind every LMI.
-    for ff in [FeedforwardKind::Ff7, FeedforwardKind::Ff8, FeedforwardKind::Rigid] {
+    // With a harmonic drive at the elbow too, whose corners the gravity load crosses: `V` then holds
+    // the spring's energy term and `Ḡ` its mean remainder slope (springs.rs).
+    for (ff, harmonic) in [FeedforwardKind::Ff7, FeedforwardKind::Ff8, FeedforwardKind::Rigid]
+        .into_iter()
+        .flat_map(|ff| [(ff, false), (ff, true)])
+    {
         let (plant, config, trajectory) = planar2_scenario(ff);
+        let (plant, config) = if harmonic { with_elbow_harmonic_drive(config) } else { (plant, config) };
+        let energy_sector: Vec<SpringSector> = if harmonic && ff != FeedforwardKind::Ff8 {
+            vec![SpringSector {
+                joint: 1,
+                range_rad: f64::INFINITY,
+                desired_deflection_rad: 0.0,
+                linear_stiffness_nm_per_rad: plant.model().springs()[1].stiffness_at_zero_nm_per_rad(),
+                stiffness_range_nm_per_rad: (0.0, 0.0),
+                curvature_bound_nm_per_rad2: 0.0,
+                desired_deflection_rate_rad_per_s: 0.0,
+            }]
+        } else {
+            vec![]
+        };
         let trace = short_run(&plant, &config, &trajectory, 0.4);
         let mut system = ErrorSystem::new(&plant, &config).unwrap();
         let gear = *plant.model().gear_ratio();
@@ -76,6 +111,7 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
                 let dq = DVector::from_column_slice(&xs[..4]) - &d.angle;
                 let dqd = DVector::from_column_slice(&xs[4..]) - &d.velocity;
                 cert_like(&mass_matrix(&plant, &xs[..4]), &dq, &dqd)
+                    + decision.mu * spring_energy_sum(&system, &energy_sector, d.angle.as_slice(), dq.as_slice())
             };
             let h = 1e-6;
             let fd = (v_at(h) - v_at(-h)) / (2.0 * h);
@@ -83,6 +119,20 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
             let q = &tick.desired.angle + &tick.angle_error;
             let to = |a: Vec<Vec<f64>>| c.form(&DMatrix::from_fn(n, n, |r, k| a[r][k]));
             let dynamics_of = plant.dynamics();
+            // The spring's exact mean remainder slope over [δ_d, δ] and its energy's rate term.
+            let (mut spring, mut spring_rate) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+            for sector in &energy_sector {
+                let (j, law) = (sector.joint, plant.model().springs()[sector.joint]);
+                let (d, dd) = (
+                    deflection_rad(q.as_slice(), 2, j, gear[j]),
+                    deflection_rad(tick.desired.angle.as_slice(), 2, j, gear[j]),
+                );
+                let slope = (law.nonlinear_remainder(d).0 - law.nonlinear_remainder(dd).0) / (d - dd);
+                let rate = deflection_rad(tick.desired.velocity.as_slice(), 2, j, gear[j]);
+                let form = c.form(&sector.deflection_form(2, gear[j]));
+                spring += &form * slope;
+                spring_rate += form * ((slope - law.nonlinear_remainder(dd).1) * rate);
+            }
             let vertex = Vertex {
                 mass: c.form(&tick.mass),
                 coriolis_actual: to(dynamics_of.coriolis_christoffel(q.as_slice(), &x[4..])),
@@ -92,7 +142,9 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
                     &tick.desired.angle.as_slice()[..2],
                     &tick.angle_error.as_slice()[..2],
                     2,
-                ),
+                ) + &spring,
+                spring,
+                spring_rate,
             };
             let weight = if ff == FeedforwardKind::Ff8 { 0.0 } else { 1.0 };
             let problem = Problem {
@@ -102,12 +154,15 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
                 gradient_weight: weight,
                 vertices: vec![],
                 params: vec![],
-                constants: (DMatrix::zeros(n, n), DMatrix::zeros(n, n)),
+                constants: (DMatrix::zeros(n, n), DMatrix::zeros(n, n), DMatrix::zeros(n, n)),
+                spring_bounds: (DMatrix::zeros(n, n), DMatrix::zeros(n, n)),
+                initial_spring_energy: 0.0,
                 mass_vertices: vec![],
                 disturbance: DVector::zeros(n),
                 link: DMatrix::zeros(2, 2 * n),
                 region: None,
                 initial: (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n)),
+                springs: vec![],
             };
             let l = problem.dissipation(&decision, &vertex, 0.0, 1.0);
             // w = e + C(θ,θ̇_d)Δθ̇ + s_g(r̄(θ) − r̄(θ_d)), working coordinates.
@@ -125,7 +180,7 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
             let structured = zw.dot(&(&l * &zw));
             assert!(
                 (fd - structured).abs() < 1e-5 * fd.abs().max(1e-3),
-                "{ff:?} t = {}: finite difference {fd} vs LMI form {structured}",
+                "{ff:?} (harmonic drive: {harmonic}) t = {}: finite difference {fd} vs LMI form {structured}",
                 row.time_s
             );
         }
@@ -288,6 +343,8 @@ fn exact_matrices(
                 0.0
             }
         }),
+        spring: DMatrix::zeros(n, n),
+        spring_rate: DMatrix::zeros(n, n),
     }
 }
 
@@ -431,6 +488,7 @@ fn the_link_tube_disturbance_bound_covers_the_exact_w_within_the_tube() {
                 velocity_rad_per_s: vec![0.05; 2],
                 acceleration_rad_per_s2: vec![0.5; 2],
                 link_angle_rad: t.map(|t| t.to_vec()),
+                deflection_rad: None,
             };
             let options = super::options::SdpOptions {
                 disturbance_margin: 0.0,
@@ -496,6 +554,7 @@ fn hypotheses_compare_with_and_without_a_tube() {
         velocity_rad_per_s: vec![1.0, 1.0],
         acceleration_rad_per_s2: vec![1.0, 1.0],
         link_angle_rad: tube.map(|t| vec![t, 0.5]),
+        deflection_rad: None,
     };
     let stated = b(2.0, Some(2.0));
     assert!(!b(1.0, Some(1.0)).strictly_below(&stated), "1.0 is not below the stated 1.0 of the other rows");
@@ -515,4 +574,34 @@ fn hypotheses_compare_with_and_without_a_tube() {
     derived.link_angle_rad = Some(vec![9.0, 9.0]);
     assert!(derived.strictly_below(&untubed));
     assert_eq!(stated.scaled(2.0).link_angle_rad, Some(vec![4.0, 1.0]));
+}
+
+#[test]
+fn deflection_ranges_compare_and_a_linear_spring_states_none() {
+    use super::sampled_terms::MotorErrorBounds;
+    let b = |range: Option<Vec<f64>>| MotorErrorBounds {
+        angle_rad: vec![1.0, 1.0],
+        velocity_rad_per_s: vec![1.0, 1.0],
+        acceleration_rad_per_s2: vec![1.0, 1.0],
+        link_angle_rad: None,
+        deflection_rad: range,
+    };
+    let shrink = |r: Option<Vec<f64>>| MotorErrorBounds {
+        angle_rad: vec![0.5, 0.5],
+        velocity_rad_per_s: vec![0.5, 0.5],
+        acceleration_rad_per_s2: vec![0.5, 0.5],
+        ..b(r)
+    };
+    let stated = b(Some(vec![f64::INFINITY, 0.02]));
+    // Joint 1's spring is linear (∞ on both sides): only joint 2's range must be proven.
+    assert!(shrink(Some(vec![f64::INFINITY, 0.019])).strictly_below(&stated));
+    assert!(!shrink(Some(vec![f64::INFINITY, 0.02])).strictly_below(&stated));
+    assert!(!shrink(Some(vec![0.5, 0.019])).strictly_below(&b(Some(vec![0.4, 0.02]))));
+    // A stated range must be derived; none stated needs none.
+    assert!(!shrink(None).strictly_below(&stated));
+    assert!(shrink(Some(vec![f64::INFINITY, 9.0])).strictly_below(&b(None)));
+    assert_eq!(stated.scaled(2.0).deflection_rad, Some(vec![f64::INFINITY, 0.04]));
+    assert!(b(Some(vec![1.0])).validate(2).is_err());
+    assert!(b(Some(vec![1.0, 0.0])).validate(2).is_err());
+    assert!(b(Some(vec![f64::INFINITY, 1.0])).validate(2).is_ok());
 }

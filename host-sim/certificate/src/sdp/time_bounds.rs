@@ -12,9 +12,11 @@
 //! **The desired state's derivatives.** Link side `θ_ld` is the reference: `R_k = sup|θ_ld⁽ᵏ⁾|`,
 //! `k = 1, 2, 3`, proven by the trajectory. Motor side, in link-side coordinates `θ_md/N`:
 //! - rigid baseline: `θ_md/N = θ_ld`;
-//! - FF7 with linear springs (the SDP refuses others): (5.35) is
+//! - FF7 with linear springs: (5.35) is
 //!   `θ_md/N = θ_ld + g(θ_ld)/(N²K)` per joint, so `d⁽ᵏ⁾(θ_md/N) = θ_ld⁽ᵏ⁾ + y⁽ᵏ⁻¹⁾/(N²K)` with
-//!   `y = ∇g(θ_ld) θ̇_ld = d g/dt`.
+//!   `y = ∇g(θ_ld) θ̇_ld = d g/dt`; with a nonlinear spring `δ_d = k_1⁻¹(g/N)`, whose
+//!   `|δ̇_d| ≤ |y|/(N k_min)`, `|δ̈_d| ≤ |ẏ|/(N k_min) + k''_max δ̇²/k_min` on the stated range, and
+//!   the third row is the variation of `θ̈_md/N` over one sample step per step (`springs.rs`).
 //!
 //! With `∇g = G_0 + Σ_f φ_f(θ) G_f` (the checked fit, `φ_f = cos` or `sin` of a partial sum
 //! `ψ_f` of link angles, so `|φ_f| ≤ 1`, `|φ̇_f| ≤ |ψ̇_f|`, `|φ̈_f| ≤ |ψ̈_f| + ψ̇_f²`) and `|·|` taken
@@ -26,6 +28,7 @@
 //! from `ẏ = Σ φ̇_f G_f θ̇ + ∇g θ̈` and `ÿ = Σ φ̈_f G_f θ̇ + 2 Σ φ̇_f G_f θ̈ + ∇g θ⃛`.
 
 use super::features::{AffineDynamics, Feature};
+use super::springs::SpringSector;
 use crate::coordinates::Coordinates;
 use crate::error_system::{ErrorSystem, FeedforwardKind};
 use nalgebra::{DMatrix, DVector};
@@ -37,6 +40,9 @@ pub(super) struct DesiredRates {
     pub(super) rates: [DVector<f64>; 3],
     /// `sup|d/dt g(θ_ld)|` (link rows; zero on motor rows), N·m/s.
     pub(super) gravity_rate: DVector<f64>,
+    /// `sup|δ̇_d,i|` of each nonlinear spring's desired deflection (`springs`' order), rad/s: FF7's
+    /// `|y|/(N k_min)`, zero for the rigid baseline (`δ_d = 0`).
+    pub(super) deflection_rate: Vec<f64>,
 }
 
 /// The bounds of the module docs for `system`'s feedforward from the link reference's proven
@@ -46,6 +52,7 @@ pub(super) fn desired_rates<const M: usize>(
     coordinates: &Coordinates,
     dynamics: &AffineDynamics,
     reference: &[[f64; 3]],
+    (springs, step_s): (&[SpringSector], f64),
 ) -> DesiredRates {
     let n = 2 * M;
     let link = |k: usize| DVector::from_fn(M, |i, _| reference[i][k]);
@@ -79,9 +86,26 @@ pub(super) fn desired_rates<const M: usize>(
     let both = |link: &DVector<f64>, extra: &DVector<f64>| {
         DVector::from_fn(n, |i, _| if i < M { link[i] } else { link[i - M] + motor_gain(i - M) * extra[i - M] })
     };
-    let rates = [both(&r1, &y), both(&r2, &y1), both(&r3, &y2)];
+    let mut rates = [both(&r1, &y), both(&r2, &y1), both(&r3, &y2)];
+    let mut deflection_rate = vec![0.0; springs.len()];
+    if system.kind == FeedforwardKind::Ff7 {
+        // A nonlinear spring's δ_d = k_1⁻¹(g/N) (springs.rs): the linear rows above are replaced.
+        let gear = system.plant().model().gear_ratio();
+        for (sector, rate) in springs.iter().zip(deflection_rate.iter_mut()) {
+            let (i, n) = (sector.joint, gear[sector.joint]);
+            let (k_min, _) = sector.stiffness_range_nm_per_rad;
+            let deflection_rate = y[i] / (n * k_min);
+            *rate = deflection_rate;
+            let deflection_acceleration =
+                y1[i] / (n * k_min) + sector.curvature_bound_nm_per_rad2 * deflection_rate * deflection_rate / k_min;
+            rates[0][M + i] = r1[i] + deflection_rate / n;
+            rates[1][M + i] = r2[i] + deflection_acceleration / n;
+            // θ̈_md may jump (module docs of springs.rs): its variation over one step, per step.
+            rates[2][M + i] = r3[i] + 2.0 * deflection_acceleration / (n * step_s.max(f64::MIN_POSITIVE));
+        }
+    }
     y.extend(std::iter::repeat_n(0.0, M));
-    DesiredRates { rates, gravity_rate: y }
+    DesiredRates { rates, gravity_rate: y, deflection_rate }
 }
 
 /// `sup|ȧ_{k,i}|` per part `k` (`k = 0` the constant part, `k = f + 1` feature `f`), the parts

@@ -50,6 +50,8 @@ pub(super) fn row_gains(h: &DMatrix<f64>, g: &DMatrix<f64>) -> Option<Vec<f64>> 
 /// `ℓ* = max(V(0), V_∞)` of `verified`.
 ///
 /// - `|Δθ_l,i|`: the verified per-joint bound at `ℓ*` ([`Verified::joint_bounds`]).
+/// - a nonlinear spring's `|δ_j|`: `sup|δ_d,j| + sqrt(2ℓ* max bᵀH⁻¹b)`, `b` picking
+///   `Δδ_j = Δθ_m,j − N_jΔθ_l,j` (`springs.rs`), the same vertex maximum.
 /// - `|Δθ_m,i|`, `|Δθ̇_m,i|`: [`row_gains`] on the motor rows of `z`, maximized over the `M`
 ///   vertices (`H ↦ cᵀH⁻¹c` convex, `H` affine in the mass parameters).
 /// - `|Δθ̈_m,i|`: the error system gives `MΔθ̈ = w − K(p)z` with
@@ -74,8 +76,24 @@ pub(super) fn derived_motor_bounds(
     let mut angle = vec![0.0_f64; m];
     let mut velocity = vec![0.0_f64; m];
     let mut mass_min = f64::INFINITY;
+    // δ_j = θ_m,j − N_jθ_l,j = N_j(θ'_m,j − θ_l,j) in working coordinates.
+    let deflection_rows = DMatrix::from_fn(problem.springs.len(), 2 * n, |r, c| {
+        let j = problem.springs[r].joint;
+        let gear = 1.0 / scale[m + j];
+        if c == m + j {
+            gear
+        } else if c == j {
+            -gear
+        } else {
+            0.0
+        }
+    });
+    let mut deflection = vec![0.0_f64; problem.springs.len()];
     for mass in &problem.mass_vertices {
-        let h = Problem::hessian(d, mass);
+        let h = problem.lower_hessian(d, mass);
+        for (worst, g) in deflection.iter_mut().zip(row_gains(&h, &deflection_rows)?) {
+            *worst = worst.max(g);
+        }
         for (worst, g) in angle.iter_mut().zip(row_gains(&h, &angle_rows)?) {
             *worst = worst.max(g);
         }
@@ -91,7 +109,7 @@ pub(super) fn derived_motor_bounds(
     let mut stiffness_gain = 0.0_f64;
     for v in &problem.vertices {
         let k = problem.error_gain(v);
-        let h = Problem::hessian(d, &v.mass);
+        let h = problem.lower_hessian(d, &v.mass);
         stiffness_gain = stiffness_gain.max(1.0 / max_multiple(&h, &k)?);
     }
     let acceleration = (problem.disturbance.norm() + (2.0 * level * stiffness_gain).sqrt()) / mass_min;
@@ -104,6 +122,18 @@ pub(super) fn derived_motor_bounds(
             .map(|i| per_row.as_ref().map_or(acceleration, |r| r[i].min(acceleration)) / scale[m + i])
             .collect(),
         link_angle_rad: Some(verified.joint_bounds(level).iter().zip(scale).map(|(b, s)| b / s).collect()),
+        deflection_rad: (!problem.springs.is_empty()).then(|| {
+            (0..m)
+                .map(|j| {
+                    problem
+                        .springs
+                        .iter()
+                        .zip(&deflection)
+                        .find(|(s, _)| s.joint == j)
+                        .map_or(f64::INFINITY, |(s, g)| s.desired_deflection_rad + (2.0 * level * g).sqrt())
+                })
+                .collect()
+        }),
     })
 }
 
@@ -117,7 +147,7 @@ fn per_row_acceleration(problem: &Problem, d: &Decision, level: f64) -> Option<V
     let [mass] = problem.mass_vertices.as_slice() else { return None };
     let (n, m) = (problem.n, problem.n / 2);
     let inverse = mass.clone().try_inverse()?;
-    let h = Problem::hessian(d, mass);
+    let h = problem.lower_hessian(d, mass);
     let gains: Vec<DMatrix<f64>> = problem.vertices.iter().map(|v| problem.error_gain(v)).collect();
     (0..m)
         .map(|i| {
@@ -171,7 +201,7 @@ pub(super) fn verify(problem: &Problem, d: &Decision, sigma: f64) -> Result<Veri
     let mut hessian_min = f64::INFINITY;
     let mut link_gain = vec![0.0_f64; problem.link.nrows()];
     for m in &problem.mass_vertices {
-        let h = Problem::hessian(d, m);
+        let h = problem.lower_hessian(d, m);
         let e = h.clone().symmetric_eigen().eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
         hessian_min = hessian_min.min(e);
         kappa = kappa.min(max_multiple(&h, &problem.link).ok_or("H(θ) is not positive definite")?);
