@@ -42,7 +42,7 @@ mod step_hint;
 mod variant;
 
 pub use build::Experiment;
-pub use certify::{CertificatePolicy, certificate_policy};
+pub use certify::{CertificatePolicy, certificate_policy, loop_model};
 pub use error::{FieldError, ScenarioError, field_line};
 pub use faults::{FaultsSection, PerJoint, PlantFaultSection, RunFacts, SensorFaultEntry, SupervisionSection};
 pub use ranges::{MAX_DELAY_SAMPLES, MAX_GRID_POINTS, MAX_SAMPLE_RATE_HZ, MAX_SUBSTEPS, MAX_TICKS, tick_count};

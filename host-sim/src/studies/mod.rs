@@ -8,7 +8,8 @@
 //! - [`montecarlo`]: seeded random cases (arms, gains, trajectories, sensors, faults) under
 //!   `catch_unwind`, sharded like the sweep, with certificate, error and detection figures;
 //! - [`fixed_point`]: the fixed-point controller against the `f32` one;
-//! - [`pil_streams`]: processor-in-the-loop streams for the firmware.
+//! - [`pil_streams`]: processor-in-the-loop streams for the firmware;
+//! - [`tune`]: gains chosen by the SDP certificate.
 //!
 //! `demo` uses `sweep` (the certified speed limits in its certificate table); `answer` uses
 //! `demo` and `sweep`; `demo_report` uses all three; `sweep` uses none of them, and all run
@@ -21,3 +22,4 @@ pub mod fixed_point;
 pub mod montecarlo;
 pub mod pil_streams;
 pub mod sweep;
+pub mod tune;

@@ -15,3 +15,4 @@ mod paper;
 mod sampled;
 mod sdp;
 mod springs;
+mod tune;

@@ -14,6 +14,7 @@ mod cmd_pil_streams;
 mod cmd_run;
 mod cmd_sweep;
 mod cmd_sweep_merge;
+mod cmd_tune;
 mod progress;
 
 use clap::{Parser, Subcommand};
@@ -59,6 +60,10 @@ enum Command {
     /// Run a scenario file and write trace.csv, summary.json and SVG plots, then complete.json
     /// (exit status 2 if the controller latched a fault, 1 on an error).
     Run(cmd_run::Args),
+    /// Choose K_p, K_v by the SDP certificate: the hand-set gains × common factors, each
+    /// certified a priori on the sampled loop; prints the table and the chosen gains as a
+    /// scenario fragment.
+    Tune(cmd_tune::Args),
 }
 
 /// A run that finished, outputs written, but whose controller latched a fault: exit status 2.
@@ -78,6 +83,7 @@ impl std::error::Error for Faulted {}
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::Sweep(args) => cmd_sweep::run(args),
+        Command::Tune(args) => cmd_tune::run(args),
         Command::SweepMerge(args) => cmd_sweep_merge::run(args),
         Command::Montecarlo(args) => cmd_montecarlo::run(args),
         Command::MontecarloMerge(args) => cmd_montecarlo::merge(args),
