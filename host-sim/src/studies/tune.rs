@@ -8,12 +8,14 @@
 //! [`certificate::sdp::certify_a_priori`] on the loop as the scenario models it (period, delay,
 //! quantization, scalar), from rest with zero error at the trajectory's start — no run.
 //!
-//! **Ranking.** A candidate is *within the torque limits* when its certificate proves saturation
-//! absent on its certified set (`|u_i| ≤ sup|u_ff,i| + K_pE_i + K_vΓ_i + δ̄_i ≤` the drive limit).
-//! Those rank first, by the certified ultimate bound on `‖Δθ_l‖`; only when none is do the other
-//! certified candidates rank (their saturation stays a hypothesis, said so). Since the hand-set
-//! gains are a candidate, the chosen bound is never larger than theirs within the same class.
-//! FF8's certificate reads the run's measured state (a posteriori): not tuned here.
+//! **Ranking**, by tiers, then by the certified ultimate bound on `‖Δθ_l‖` within the best
+//! non-empty tier ([`Tier`]): *a priori* (every hypothesis derived, saturation included), then
+//! *within the torque limits* (saturation proven absent on the certified set,
+//! `|u_i| ≤ sup|u_ff,i| + K_pE_i + K_vΓ_i + δ̄_i ≤` the drive limit, some other hypothesis stated),
+//! then any certificate. A certificate below the first tier rests on stated hypotheses (its basis
+//! names them) that only a run of the chosen gains can check: no run is made here. Since the
+//! hand-set gains are a candidate, the chosen bound is never larger than theirs within the same
+//! tier. FF8's certificate reads the run's measured state (a posteriori): not tuned here.
 
 use crate::controllers::ControllerKind;
 use crate::scenario::{Experiment, Scenario, ScenarioError, loop_model};
@@ -40,6 +42,34 @@ impl Default for TuneOptions {
     }
 }
 
+/// How much of a candidate's certificate is derived (module docs), best first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Tier {
+    /// Every hypothesis derived from the reference and the model.
+    APriori,
+    /// Saturation proven absent; some other hypothesis stated.
+    WithinTorqueLimits,
+    /// Saturation (and perhaps more) stated.
+    Hypotheses,
+}
+
+impl Tier {
+    /// In words, for the report.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Tier::APriori => "a priori: every hypothesis derived, saturation proven absent",
+            Tier::WithinTorqueLimits => {
+                "within the torque limits (saturation proven absent), other hypotheses stated: run the chosen gains to \
+                 check them"
+            }
+            Tier::Hypotheses => {
+                "no candidate proves saturation absent: chosen among the certified ones; its stated hypotheses \
+                 (basis) hold only if a run of the chosen gains shows them"
+            }
+        }
+    }
+}
+
 /// One candidate's gains and its certificate (or why none).
 #[derive(Clone, Debug)]
 pub struct Candidate {
@@ -62,6 +92,18 @@ impl Candidate {
     /// Certified with saturation proven absent.
     pub fn within_torque_limits(&self) -> bool {
         self.certificate.as_ref().is_ok_and(|c| c.saturation_proven_absent)
+    }
+
+    /// The ranking tier (module docs); `None` when not certified.
+    pub fn tier(&self) -> Option<Tier> {
+        let c = self.certificate.as_ref().ok()?;
+        Some(if c.basis_reasons().is_empty() {
+            Tier::APriori
+        } else if c.saturation_proven_absent {
+            Tier::WithinTorqueLimits
+        } else {
+            Tier::Hypotheses
+        })
     }
 
     /// The gains as a scenario's `[controller]` lines.
@@ -109,8 +151,8 @@ impl TuneReport {
     /// The table, the chosen gains as a scenario fragment, and what the choice means.
     pub fn render(&self) -> String {
         let mut out = format!(
-            "tune {} {}: {} candidates (K_p, K_v = the hand-set gains × f_p, f_v), each certified a priori on the \
-             sampled loop from rest\n",
+            "tune {} {}: {} candidates (K_p, K_v = the hand-set gains × f_p, f_v), each certified without a run on the \
+             sampled loop from rest (the basis says what a certificate still assumes)\n",
             self.arm,
             self.controller.label(),
             self.candidates.len()
@@ -158,13 +200,8 @@ impl TuneReport {
         }
         match self.chosen() {
             Some(c) => {
-                let class = if c.within_torque_limits() {
-                    "within the torque limits (saturation proven absent on the certified set)"
-                } else {
-                    "no candidate proves saturation absent: chosen among the certified ones, saturation a hypothesis \
-                     the run check tests"
-                };
-                out.push_str(&format!("\nchosen: f_p = {}, f_v = {}, {class}\n", c.factors.0, c.factors.1));
+                let class = c.tier().map_or("", Tier::describe);
+                out.push_str(&format!("\nchosen: f_p = {:.4}, f_v = {:.4}, {class}\n", c.factors.0, c.factors.1));
                 if let (Some(b), Some(h)) = (c.bound_rad(), self.hand_set().bound_rad()) {
                     out.push_str(&format!(
                         "certified bound {b:.4e} rad against the hand-set gains' {h:.4e} rad (×{:.2})\n",
@@ -282,18 +319,14 @@ pub fn certify_experiment<const M: usize>(
     certify_a_priori(&system, &desired, &sampled, &SdpInitial::zero(start), options).map_err(|e| e.to_string())
 }
 
-/// The best candidate (module docs: within the torque limits first, then the smallest bound).
+/// The best candidate (module docs: the best tier, then the smallest bound).
 fn best_of(candidates: &[Candidate]) -> Option<usize> {
-    let rank = |within: bool| {
-        candidates
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.within_torque_limits() == within)
-            .filter_map(|(i, c)| c.bound_rad().map(|b| (i, b)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(i, _)| i)
-    };
-    rank(true).or_else(|| rank(false))
+    candidates
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| Some((i, c.tier()?, c.bound_rad()?)))
+        .min_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)))
+        .map(|(i, _, _)| i)
 }
 
 fn log_step(factors: &[f64]) -> f64 {

@@ -2,7 +2,7 @@
 //! from the printed scenario fragment alone, and are no worse than the hand-set gains.
 
 use host_sim::scenario::{Scenario, scenario_path};
-use host_sim::studies::tune::{TuneError, TuneOptions, certify_experiment, tune};
+use host_sim::studies::tune::{Tier, TuneError, TuneOptions, certify_experiment, tune};
 
 fn options() -> TuneOptions {
     TuneOptions { factors: vec![0.5, 1.0, 2.0], refine: false, ..TuneOptions::default() }
@@ -21,11 +21,12 @@ fn spong1_ff7_tuned_gains_are_certified_and_no_worse_than_the_hand_set_ones() {
     let chosen = report.chosen().expect("a certified candidate");
     let bound = chosen.bound_rad().unwrap();
     // spong1 FF7 at ×0.5 is a priori with saturation proven absent for the hand-set gains.
-    assert!(hand.within_torque_limits(), "{:?}", hand.certificate.as_ref().map(|c| &c.torque_bound_nm));
+    assert_eq!(hand.tier(), Some(Tier::APriori), "{:?}", hand.certificate.as_ref().map(|c| c.basis_label()));
+    assert_eq!(chosen.tier(), Some(Tier::APriori));
     assert!(chosen.within_torque_limits());
     assert!(bound <= hand.bound_rad().unwrap());
     for c in &report.candidates {
-        if c.within_torque_limits() {
+        if c.tier() == Some(Tier::APriori) {
             assert!(bound <= c.bound_rad().unwrap(), "{:?} beats the chosen {:?}", c.factors, chosen.factors);
         }
     }
