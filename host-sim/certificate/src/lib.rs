@@ -186,11 +186,7 @@ pub fn certify_run_substeps<const M: usize>(
         checked.push(CheckedVariant { variant, check });
     }
     let sdp = if options.sdp {
-        let initial = ticks.first().map(|t| sdp::SdpInitial {
-            configuration_rad: &t.desired.angle + &t.angle_error,
-            angle_error: t.angle_error.clone(),
-            velocity_error: t.velocity_error.clone(),
-        });
+        let initial = ticks.first().map(sdp::SdpInitial::at);
         let certified = match (initial, loop_model.sampled_data()) {
             (Some(i), Ok(sampled)) => {
                 Some(sdp::certify_a_priori(&system, &desired, &sampled, &i, &sdp::SdpOptions::default()))

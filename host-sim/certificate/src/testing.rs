@@ -79,11 +79,7 @@ pub fn sdp_inputs<const M: usize>(
         desired_along(system, trajectory, 1e-4)
     };
     let t0 = &ticks[0];
-    let initial = crate::sdp::SdpInitial {
-        configuration_rad: &t0.desired.angle + &t0.angle_error,
-        angle_error: t0.angle_error.clone(),
-        velocity_error: t0.velocity_error.clone(),
-    };
+    let initial = crate::sdp::SdpInitial::at(t0);
     SdpInputs { ticks, desired, initial, sampled }
 }
 

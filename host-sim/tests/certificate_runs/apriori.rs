@@ -3,14 +3,12 @@
 //! hypothesis below its derived bound refused by `reverify`, saturation proven absent only when the
 //! torque bound on the certified set is within the drive limit.
 
-use super::sampled::{run_rows_with, scenario};
+use super::sampled::{f32_loop_as_it_runs, scenario};
 use certificate::error_system::{ErrorSystem, desired_along};
 use certificate::sdp::{
     MotorErrorBasis, SdpCertificate, SdpError, SdpInitial, SdpOptions, certify_a_priori, check_sdp_run, reverify,
 };
-use certificate::{LoopScalar, ticks};
 use host_sim::controllers::ControllerKind;
-use plant::closed_loop::Sensors;
 
 /// A short search (the fixed point re-solves at the σ it finds).
 fn options() -> SdpOptions {
@@ -22,29 +20,11 @@ fn options() -> SdpOptions {
     }
 }
 
-/// Quantized encoders, one sample of delay, the f32 controller.
-fn sensors() -> Sensors {
-    Sensors { quantize: true, delay_samples: 1, ..Sensors::default() }
-}
-
 fn a_priori_on_the_loop_as_it_runs<const M: usize>(name: &str, ff: ControllerKind) {
     let (plant, config, trajectory) = scenario::<M>(name, ff);
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
-    let sensors = sensors();
-    let mut controller = config.validate::<f32>().unwrap();
+    let (rows, desired, sampled, initial) = f32_loop_as_it_runs(&plant, &config, &trajectory, &mut system);
     let duration_s = trajectory.duration_s();
-    let (rows, held) = run_rows_with(&plant, &config, &trajectory, &mut controller, duration_s, &sensors);
-    let rows = ticks::with_hold(ticks::ticks(&mut system, &rows, 1), &held);
-    let desired = desired_along(&mut system, &trajectory, 1e-4);
-    let sampled = certificate::LoopModel::new(&plant, &sensors, config.sample_period_s, LoopScalar::F32, &trajectory)
-        .sampled_data()
-        .unwrap();
-    let t0 = &rows[0];
-    let initial = SdpInitial {
-        configuration_rad: &t0.desired.angle + &t0.angle_error,
-        angle_error: t0.angle_error.clone(),
-        velocity_error: t0.velocity_error.clone(),
-    };
     let cert = certify_a_priori(&system, &desired, &sampled, &initial, &options())
         .unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
     let MotorErrorBasis::Derived { derived, iterations, .. } = &cert.motor_error_basis else {

@@ -120,6 +120,28 @@ where
     certificate::ticks::merged_with_hold(&trace, &substeps)
 }
 
+/// The loop as it runs (quantized encoders, one sample of delay, the f32 controller) over the
+/// whole trajectory: its substep rows with the hold, the desired state every 0.1 ms, the loop
+/// model's sampled data, and the first row's state.
+pub(super) fn f32_loop_as_it_runs<const M: usize>(
+    plant: &Plant<M>,
+    config: &Config<M>,
+    trajectory: &Trajectory<M>,
+    system: &mut ErrorSystem<'_, M>,
+) -> (Vec<certificate::ticks::Tick>, DesiredSamples, SampledData, certificate::sdp::SdpInitial) {
+    let sensors = plant::closed_loop::Sensors { quantize: true, delay_samples: 1, ..Default::default() };
+    let mut controller = config.validate::<f32>().unwrap();
+    let (rows, held) = run_rows_with(plant, config, trajectory, &mut controller, trajectory.duration_s(), &sensors);
+    let rows = certificate::ticks::with_hold(certificate::ticks::ticks(system, &rows, 1), &held);
+    let desired = desired_along(system, trajectory, 1e-4);
+    let sampled =
+        certificate::LoopModel::new(plant, &sensors, config.sample_period_s, certificate::LoopScalar::F32, trajectory)
+            .sampled_data()
+            .unwrap();
+    let initial = certificate::sdp::SdpInitial::at(&rows[0]);
+    (rows, desired, sampled, initial)
+}
+
 #[test]
 fn substep_rows_extend_the_run_bit_for_bit() {
     let (plant, config, trajectory) = scenario::<2>("planar2", ControllerKind::Ff7);
@@ -158,11 +180,7 @@ fn certified_between_ticks_and_one_tick_late_is_caught<const M: usize>(name: &st
     let desired = desired_along(&mut system, &trajectory, 1e-4);
     let sampled = certificate::testing::short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap();
     let t0 = &rows[0];
-    let initial = SdpInitial {
-        configuration_rad: &t0.desired.angle + &t0.angle_error,
-        angle_error: t0.angle_error.clone(),
-        velocity_error: t0.velocity_error.clone(),
-    };
+    let initial = SdpInitial::at(t0);
     let options = SdpOptions {
         sigma_grid_per_s: vec![3.0, 10.0, 30.0],
         golden_iterations: 2,
@@ -256,11 +274,7 @@ fn spong1_f32_controller_stays_within_the_derived_rounding_bound() {
     .sampled_data()
     .unwrap();
     let t0 = &rows[0];
-    let initial = SdpInitial {
-        configuration_rad: &t0.desired.angle + &t0.angle_error,
-        angle_error: t0.angle_error.clone(),
-        velocity_error: t0.velocity_error.clone(),
-    };
+    let initial = SdpInitial::at(t0);
     let options = SdpOptions { sigma_grid_per_s: vec![10.0, 30.0], golden_iterations: 1, ..SdpOptions::default() };
     let cert = certify(&system, &desired, &sampled, &initial, &options).unwrap();
     let check = check_sdp_run(&system, &cert, &rows).unwrap();

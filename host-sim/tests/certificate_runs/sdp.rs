@@ -26,14 +26,6 @@ fn scenario<const M: usize>(name: &str, ff: ControllerKind, speed: f64) -> (Plan
     (plant, config, trajectory)
 }
 
-fn initial_of(tick: &Tick) -> SdpInitial {
-    SdpInitial {
-        configuration_rad: &tick.desired.angle + &tick.angle_error,
-        angle_error: tick.angle_error.clone(),
-        velocity_error: tick.velocity_error.clone(),
-    }
-}
-
 #[test]
 fn planar2_dynamics_are_affine_in_the_planar_features_and_a_spatial_arm_is_rejected() {
     let (plant, config, _) = scenario::<2>("planar2", ControllerKind::Ff7, 1.0);
@@ -119,7 +111,7 @@ fn certify_and_check<const M: usize>(name: &str, ff: ControllerKind, speed: f64,
     } else {
         desired_along(&mut system, &trajectory, 1e-4)
     };
-    let initial = initial_of(&ticks[0]);
+    let initial = SdpInitial::at(&ticks[0]);
     let sampled = short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap();
     let cert = certify(&system, &desired, &sampled, &initial, &test_options())
         .unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
@@ -259,7 +251,7 @@ fn study() {
             &system,
             &desired,
             &short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap(),
-            &initial_of(&ticks[0]),
+            &SdpInitial::at(&ticks[0]),
             &SdpOptions::default(),
         ) {
             Ok(cert) => {
@@ -305,7 +297,7 @@ fn speed_scan() {
             &system,
             &desired,
             &short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap(),
-            &initial_of(&ticks[0]),
+            &SdpInitial::at(&ticks[0]),
             &SdpOptions::default(),
         ) {
             Ok(cert) => {
@@ -374,7 +366,7 @@ fn vertex_generation_is_verified_at_every_vertex_and_no_worse_than_the_full_sdp(
     let ticks = ticks::ticks(&mut system, &trace, 1);
     let desired = DesiredSamples::sampled(ticks.iter().map(|t| t.desired.clone()).collect(), config.sample_period_s);
     let sampled = short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap();
-    let initial = initial_of(&ticks[0]);
+    let initial = SdpInitial::at(&ticks[0]);
     let generated = test_options();
     assert!(generated.vertex_batch > 0);
     let full = SdpOptions { vertex_batch: 0, ..test_options() };

@@ -2,16 +2,12 @@
 //! corners the gravity load crosses is certified on the loop as it runs, with a stated deflection
 //! range the run's deflection stays inside; a range the run leaves is caught by the run check.
 
-use super::sampled::run_rows_with;
-use certificate::error_system::{ErrorSystem, desired_along};
-use certificate::sdp::{
-    MotorErrorBasis, SdpInitial, SdpOptions, certify_a_priori, check_sdp_run, deflection_rad, reverify,
-};
-use certificate::{LoopScalar, ticks};
+use super::sampled::f32_loop_as_it_runs;
+use certificate::error_system::ErrorSystem;
+use certificate::sdp::{MotorErrorBasis, SdpOptions, certify_a_priori, check_sdp_run, deflection_rad, reverify};
 use fw_core::SpringSpec;
 use host_sim::controllers::ControllerKind;
 use host_sim::scenario::{Experiment, Scenario};
-use plant::closed_loop::Sensors;
 
 /// spong1's 15 kN·m/rad joint as a harmonic drive whose first corner (2 N·m) and second (5 N·m)
 /// lie below the arm's 5.9 N·m peak gravity torque.
@@ -45,21 +41,7 @@ fn harmonic_drive_certified<const M: usize>(name: &str, joint: usize, spring: Sp
     assert!(!plant.model().springs()[joint].is_linear());
     let gear = plant.model().gear_ratio()[joint];
     let mut system = ErrorSystem::new(&plant, &config).unwrap();
-    let sensors = Sensors { quantize: true, delay_samples: 1, ..Sensors::default() };
-    let mut controller = config.validate::<f32>().unwrap();
-    let duration_s = trajectory.duration_s();
-    let (rows, held) = run_rows_with(&plant, &config, &trajectory, &mut controller, duration_s, &sensors);
-    let rows = ticks::with_hold(ticks::ticks(&mut system, &rows, 1), &held);
-    let desired = desired_along(&mut system, &trajectory, 1e-4);
-    let sampled = certificate::LoopModel::new(&plant, &sensors, config.sample_period_s, LoopScalar::F32, &trajectory)
-        .sampled_data()
-        .unwrap();
-    let t0 = &rows[0];
-    let initial = SdpInitial {
-        configuration_rad: &t0.desired.angle + &t0.angle_error,
-        angle_error: t0.angle_error.clone(),
-        velocity_error: t0.velocity_error.clone(),
-    };
+    let (rows, desired, sampled, initial) = f32_loop_as_it_runs(&plant, &config, &trajectory, &mut system);
     let cert = certify_a_priori(&system, &desired, &sampled, &initial, &options())
         .unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
     let sector = cert.springs.iter().find(|s| s.joint == joint).expect("a sector for the nonlinear joint");

@@ -22,6 +22,15 @@ impl SdpInitial {
         let n = q.len();
         Self { configuration_rad: q, angle_error: DVector::zeros(n), velocity_error: DVector::zeros(n) }
     }
+
+    /// The state of a run's row `tick` (its first, for the run's own `V(0)`).
+    pub fn at(tick: &crate::ticks::Tick) -> Self {
+        Self {
+            configuration_rad: &tick.desired.angle + &tick.angle_error,
+            angle_error: tick.angle_error.clone(),
+            velocity_error: tick.velocity_error.clone(),
+        }
+    }
 }
 
 /// A verified SDP certificate.
