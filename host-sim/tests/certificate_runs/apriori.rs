@@ -11,7 +11,7 @@ use certificate::sdp::{
 use host_sim::controllers::ControllerKind;
 
 /// A short search (the fixed point re-solves at the σ it finds).
-fn options() -> SdpOptions {
+pub(super) fn options() -> SdpOptions {
     SdpOptions {
         sigma_grid_per_s: vec![3.0, 10.0, 30.0],
         golden_iterations: 2,

@@ -2,9 +2,10 @@
 //! corners the gravity load crosses is certified on the loop as it runs, with a stated deflection
 //! range the run's deflection stays inside; a range the run leaves is caught by the run check.
 
+use super::apriori::options;
 use super::sampled::f32_loop_as_it_runs;
 use certificate::error_system::ErrorSystem;
-use certificate::sdp::{MotorErrorBasis, SdpOptions, certify_a_priori, check_sdp_run, deflection_rad, reverify};
+use certificate::sdp::{MotorErrorBasis, certify_a_priori, check_sdp_run, deflection_rad, reverify};
 use fw_core::SpringSpec;
 use host_sim::controllers::ControllerKind;
 use host_sim::scenario::{Experiment, Scenario};
@@ -18,15 +19,6 @@ fn harmonic_drive() -> SpringSpec {
         k3_link_side_nm_per_rad: 30e3,
         t1_link_side_nm: 2.0,
         t2_link_side_nm: 5.0,
-    }
-}
-
-fn options() -> SdpOptions {
-    SdpOptions {
-        sigma_grid_per_s: vec![3.0, 10.0, 30.0],
-        golden_iterations: 2,
-        region_factors: vec![12.0, 4.0],
-        ..SdpOptions::default()
     }
 }
 
