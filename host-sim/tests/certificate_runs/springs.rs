@@ -22,7 +22,7 @@ fn harmonic_drive() -> SpringSpec {
     }
 }
 
-/// `name` with joint `joint`'s spring replaced by `spring`, under `ff`: certified on the quantized,
+/// `name` with joint `joint`'s spring replaced by the nonlinear `spring`, under `ff`: certified on the quantized,
 /// delayed f32 loop; its stated range holds the run's deflection; a range the run leaves is caught.
 fn harmonic_drive_certified<const M: usize>(name: &str, joint: usize, spring: SpringSpec, ff: ControllerKind) {
     let mut arm = plant::load::load_named(name).unwrap();
@@ -45,7 +45,7 @@ fn harmonic_drive_certified<const M: usize>(name: &str, joint: usize, spring: Sp
         .fold(0.0, f64::max);
     let check = check_sdp_run(&system, &cert, &rows).unwrap_or_else(|e| panic!("{name} {ff:?}: {e}"));
     eprintln!(
-        "{name} HD joint {} {ff:?}: range {range:.4e} rad (sup|δ_d| {:.4e}), k' ∈ {:?}, measured |δ| ≤ {measured:.4e}, \
+        "{name} nonlinear spring at joint {} {ff:?}: range {range:.4e} rad (sup|δ_d| {:.4e}), k' ∈ {:?}, measured |δ| ≤ {measured:.4e}, \
          bound {:.3e} rad (per joint {:?}), measured {:.3e} ({:?}), ratio {:.2}, basis {}, closed {}, {:.1} s",
         joint + 1,
         sector.desired_deflection_rad,
@@ -99,4 +99,14 @@ fn planar2_with_a_harmonic_drive_elbow_is_certified_and_its_deflection_stays_in_
         t2_link_side_nm: 4.0,
     };
     harmonic_drive_certified::<2>("planar2", 1, elbow, ControllerKind::Ff7);
+}
+
+/// spong1's joint as a hardening cubic `τ = Kφ + K_3φ³` (link side) stiffening by half at the
+/// static deflection: certified like the harmonic drive.
+#[test]
+fn spong1_with_a_cubic_spring_is_certified_and_its_deflection_stays_in_the_stated_range() {
+    // φ_static ≈ 5.9 N·m / 15 kN·m/rad = 3.9e-4 rad; 3K_3φ² = K/2 there.
+    let cubic =
+        SpringSpec::CubicHardening { stiffness_link_side_nm_per_rad: 15e3, cubic_link_side_nm_per_rad3: 3.2e10 };
+    harmonic_drive_certified::<1>("spong1", 0, cubic, ControllerKind::Ff7);
 }
