@@ -57,12 +57,12 @@ pub struct TrigPolynomial {
 }
 
 /// The frequency of one axis's basis index.
-fn frequency(basis: u8) -> usize {
+pub(crate) fn frequency(basis: u8) -> usize {
     usize::from(basis).div_ceil(2)
 }
 
 /// `φ_b(θ)` for one axis.
-fn basis_value(basis: u8, angle: f64) -> f64 {
+pub(crate) fn basis_value(basis: u8, angle: f64) -> f64 {
     let k = frequency(basis) as f64;
     match basis {
         0 => 1.0,
@@ -153,6 +153,28 @@ impl TrigPolynomial {
     /// The zero polynomial.
     pub fn zero(axes: usize, degree: usize, (rows, cols): (usize, usize)) -> Self {
         Self { axes, degree, rows, cols, terms: BTreeMap::new(), dropped: 0.0 }
+    }
+
+    /// The polynomial with coefficients `terms` (basis tuples as in [`Self::interpolate`]) and
+    /// `dropped` the Frobenius norms of coefficients left out, summed.
+    pub fn from_terms(
+        axes: usize,
+        degree: usize,
+        (rows, cols): (usize, usize),
+        terms: BTreeMap<Vec<u8>, DMatrix<f64>>,
+        dropped: f64,
+    ) -> Self {
+        Self { axes, degree, rows, cols, terms, dropped }
+    }
+
+    /// The coefficients by basis tuple (per axis: 0 → 1, `2k−1` → `cos kθ`, `2k` → `sin kθ`).
+    pub fn terms(&self) -> &BTreeMap<Vec<u8>, DMatrix<f64>> {
+        &self.terms
+    }
+
+    /// Frobenius norms of the coefficients left out as round-off, summed.
+    pub fn dropped(&self) -> f64 {
+        self.dropped
     }
 
     /// Number of angles.

@@ -46,6 +46,9 @@ pub struct SdpCertificate {
     pub kinetic_weight: f64,
     /// Multipliers `λ_i` of the disturbance components.
     pub lambda: Vec<f64>,
+    /// A spatial arm's multipliers `τ` of the cover's norm-bounded remainders (`lmi.rs`,
+    /// `Margins`; empty for a planar arm).
+    pub multipliers: Vec<f64>,
     /// Disturbance bounds `w̄_i` (working coordinates, N·m).
     pub disturbance_bound: Vec<f64>,
     /// Desired-velocity box `sup|θ̇_dj|` (working coordinates, rad/s).
@@ -239,6 +242,18 @@ impl SdpCertificate {
     pub(super) fn pi_matrix(&self) -> DMatrix<f64> {
         let n = self.pi.len();
         DMatrix::from_fn(n, n, |r, c| self.pi[r][c])
+    }
+
+    /// The decision the certificate states (level 0: the checks recompute it).
+    pub(super) fn decision(&self) -> super::lmi::Decision {
+        super::lmi::Decision {
+            q: self.q_matrix(),
+            pi: self.pi_matrix(),
+            mu: self.kinetic_weight,
+            lambda: DVector::from_column_slice(&self.lambda),
+            level: 0.0,
+            multipliers: self.multipliers.clone(),
+        }
     }
 
     /// The quadratic part of `V` (all of it with linear springs) at an error state given in plant

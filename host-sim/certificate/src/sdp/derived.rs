@@ -54,7 +54,7 @@
 
 use super::certificate::{MotorErrorBasis, SdpCertificate, SdpInitial};
 use super::error::SdpError;
-use super::lmi::{Decision, Problem};
+use super::lmi::Problem;
 use super::options::SdpOptions;
 use super::sampled_terms::MotorErrorBounds;
 use super::search::certify;
@@ -62,7 +62,6 @@ use super::setup::Setup;
 use super::verify::{derived_motor_bounds, verify};
 use crate::error_system::{DesiredSamples, ErrorSystem, FeedforwardKind};
 use crate::sampled::SampledData;
-use nalgebra::DVector;
 
 /// A closed certificate replaces the best closed one only if its bound is smaller by this fraction.
 const TIGHTENING: f64 = 0.01;
@@ -212,13 +211,7 @@ pub fn derived_bounds<const M: usize>(
     let options = SdpOptions { motor_error_hypotheses: Some(cert.motor_error_hypotheses.bounds()), ..options.clone() };
     let setup = Setup::new(system, desired, sampled, initial, &options)?;
     let (problem, _) = Problem::new(&setup, &cert.region_rad_per_s, &options)?;
-    let d = Decision {
-        q: cert.q_matrix(),
-        pi: cert.pi_matrix(),
-        mu: cert.kinetic_weight,
-        lambda: DVector::from_column_slice(&cert.lambda),
-        level: 0.0,
-    };
+    let d = cert.decision();
     let v = verify(&problem, &d, cert.sigma_per_s).map_err(SdpError::Verification)?;
     derived_motor_bounds(&problem, &d, &v, &setup.coordinates.scale)
         .ok_or_else(|| SdpError::Verification("H(θ) is not positive definite".into()))

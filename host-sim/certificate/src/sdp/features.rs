@@ -8,8 +8,10 @@
 use super::error::SdpError;
 use crate::coordinates::Coordinates;
 use crate::error_system::{ErrorSystem, christoffel_slices, mass_derivatives, mass_matrix};
+use crate::trig::{ChainPolynomials, MASS_DEGREE, TrigPolynomial};
 use nalgebra::{DMatrix, DVector};
 use rand::{RngExt, SeedableRng};
+use std::collections::{BTreeMap, BTreeSet};
 
 /// A trigonometric function of a partial sum of link angles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -28,7 +30,17 @@ pub enum Feature {
         /// Last link.
         last: usize,
     },
+    /// `Π_a φ_{b_a}(θ_a)` with `φ_0 = 1`, `φ_{2k−1} = cos kθ`, `φ_{2k} = sin kθ`: one basis term of
+    /// a serial chain's exact trigonometric polynomial ([`crate::trig`]). Axes past the chain's
+    /// joints are `0`.
+    Product {
+        /// Per-axis basis index.
+        basis: [u8; MAX_PRODUCT_AXES],
+    },
 }
+
+/// Joints a [`Feature::Product`] can span.
+pub const MAX_PRODUCT_AXES: usize = 8;
 
 impl Feature {
     /// Value at link angles `link_rad`.
@@ -36,6 +48,22 @@ impl Feature {
         match *self {
             Feature::Cos { first, last } => link_rad[first..=last].iter().sum::<f64>().cos(),
             Feature::Sin { first, last } => link_rad[first..=last].iter().sum::<f64>().sin(),
+            Feature::Product { basis } => {
+                basis.iter().zip(link_rad).map(|(&b, &t)| crate::trig::basis_value(b, t)).product()
+            }
+        }
+    }
+
+    /// `Σ_a w_a r_a` with `w_a` the feature's slope along link `a` (`1` on a partial sum's links,
+    /// the frequency `k` for a product's `cos kθ_a`, `sin kθ_a`): since every factor is within
+    /// `[−1, 1]` with unit-bounded derivatives, `|φ(θ) − φ(θ')| ≤ Σ_a w_a|θ_a − θ'_a|`,
+    /// `|φ̇| ≤ Σ_a w_a|θ̇_a|` and `|φ̈| ≤ Σ_a w_a|θ̈_a| + (Σ_a w_a|θ̇_a|)²`.
+    pub fn weighted(&self, r: &[f64]) -> f64 {
+        match *self {
+            Feature::Cos { first, last } | Feature::Sin { first, last } => r[first..=last].iter().sum(),
+            Feature::Product { basis } => {
+                basis.iter().zip(r).map(|(&b, &x)| crate::trig::frequency(b) as f64 * x).sum()
+            }
         }
     }
 
@@ -44,6 +72,19 @@ impl Feature {
         let (f, first, last) = match *self {
             Feature::Cos { first, last } => ("cos", first, last),
             Feature::Sin { first, last } => ("sin", first, last),
+            Feature::Product { basis } => {
+                let factors: Vec<String> = basis
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, b)| **b != 0)
+                    .map(|(a, &b)| {
+                        let k = crate::trig::frequency(b);
+                        let trig = if b % 2 == 1 { "cos" } else { "sin" };
+                        if k == 1 { format!("{trig} θ{}", a + 1) } else { format!("{trig} {k}θ{}", a + 1) }
+                    })
+                    .collect();
+                return factors.join("·");
+            }
         };
         let sum: Vec<String> = (first..=last).map(|i| format!("θ{}", i + 1)).collect();
         format!("{f}({})", sum.join("+"))
@@ -86,6 +127,27 @@ impl AffineMatrix {
     /// Evaluate at feature values `phi`.
     pub fn at(&self, phi: &[f64]) -> DMatrix<f64> {
         self.terms.iter().fold(self.constant.clone(), |acc, (k, a)| acc + a * phi[*k])
+    }
+
+    /// Evaluate at link angles `link_rad`.
+    pub fn at_angles(&self, features: &[Feature], link_rad: &[f64]) -> DMatrix<f64> {
+        self.terms.iter().fold(self.constant.clone(), |acc, (k, a)| acc + a * features[*k].value(link_rad))
+    }
+
+    /// Per link `a`, `L_a ≥ sup_θ ‖∂A/∂θ_a(θ)‖₂` ([`TrigPolynomial::lipschitz`], derived from the
+    /// coefficients; the fit's residual is added to both ends); `None` unless every feature is a
+    /// [`Feature::Product`].
+    pub fn lipschitz(&self, features: &[Feature], axes: usize) -> Option<Vec<f64>> {
+        let mut terms = BTreeMap::new();
+        terms.insert(vec![0u8; axes], self.constant.clone());
+        for (k, a) in &self.terms {
+            let Feature::Product { basis } = features[*k] else { return None };
+            terms.insert(basis[..axes].to_vec(), a.clone());
+        }
+        let shape = self.constant.shape();
+        // The residual bounds entries: its Frobenius norm is at most √(entries) times it.
+        let residual = self.residual * ((shape.0 * shape.1) as f64).sqrt();
+        Some(TrigPolynomial::from_terms(axes, MASS_DEGREE, shape, terms, residual).lipschitz())
     }
 }
 
@@ -204,4 +266,83 @@ pub fn affine_dynamics<const M: usize>(
         })
     })?;
     Ok(AffineDynamics { parametrization: parametrization.clone(), mass, christoffel, rbar_gradient })
+}
+
+/// `M`, the Christoffel slices and `∇r̄` of a serial revolute chain (spatial or planar) in the
+/// working coordinates, exactly: the chain's trigonometric polynomials of [`crate::trig`]
+/// (interpolated and checked there), one [`Feature::Product`] per basis term that occurs. The
+/// residual of each matrix is the size of the coefficients the interpolation left out as
+/// round-off.
+pub fn chain_affine_dynamics<const M: usize>(
+    system: &ErrorSystem<'_, M>,
+    coordinates: &Coordinates,
+) -> Result<AffineDynamics, SdpError> {
+    if M > MAX_PRODUCT_AXES {
+        return Err(SdpError::Unsupported(format!("{M} joints: products of at most {MAX_PRODUCT_AXES} angles")));
+    }
+    let n = 2 * M;
+    let chain = ChainPolynomials::of(system.plant()).map_err(|e| SdpError::Unsupported(e.to_string()))?;
+    // Working-coordinate coefficients by basis tuple.
+    let mass: BTreeMap<Vec<u8>, DMatrix<f64>> =
+        chain.mass.terms().iter().map(|(b, a)| (b.clone(), coordinates.form(a))).collect();
+    let keys: BTreeSet<Vec<u8>> = chain.mass_derivatives.iter().flat_map(|p| p.terms().keys().cloned()).collect();
+    let mut slices: Vec<BTreeMap<Vec<u8>, DMatrix<f64>>> = vec![BTreeMap::new(); n];
+    for key in &keys {
+        let dm: Vec<DMatrix<f64>> = chain
+            .mass_derivatives
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                p.terms().get(key).map_or_else(|| DMatrix::zeros(n, n), |a| coordinates.form_derivative(i, a))
+            })
+            .collect();
+        for (j, c) in christoffel_slices(&dm).into_iter().enumerate() {
+            if c.amax() > 0.0 {
+                slices[j].insert(key.clone(), c);
+            }
+        }
+    }
+    let gradient: BTreeMap<Vec<u8>, DMatrix<f64>> = chain
+        .gravity_gradient
+        .terms()
+        .iter()
+        .map(|(b, a)| {
+            let g = DMatrix::from_fn(n, n, |r, c| {
+                if r < M && c < M { a[(r, c)] / (coordinates.scale[r] * coordinates.scale[c]) } else { 0.0 }
+            });
+            (b.clone(), g)
+        })
+        .collect();
+    let zero = vec![0u8; M];
+    let all: BTreeSet<Vec<u8>> = mass
+        .keys()
+        .chain(slices.iter().flat_map(|s| s.keys()))
+        .chain(gradient.keys())
+        .filter(|k| **k != zero)
+        .cloned()
+        .collect();
+    let index: BTreeMap<Vec<u8>, usize> = all.iter().enumerate().map(|(i, k)| (k.clone(), i)).collect();
+    let features: Vec<Feature> = all
+        .iter()
+        .map(|k| {
+            let mut basis = [0u8; MAX_PRODUCT_AXES];
+            basis[..M].copy_from_slice(k);
+            Feature::Product { basis }
+        })
+        .collect();
+    let affine = |terms: &BTreeMap<Vec<u8>, DMatrix<f64>>, residual: f64| AffineMatrix {
+        constant: terms.get(&zero).cloned().unwrap_or_else(|| DMatrix::zeros(n, n)),
+        terms: terms.iter().filter(|(k, _)| **k != zero).map(|(k, a)| (index[k], a.clone())).collect(),
+        residual,
+    };
+    let scale_min = coordinates.scale.iter().copied().fold(f64::INFINITY, f64::min);
+    // Dropped coefficients (plant coordinates) through the diagonal change: gain ≤ 1/t_min².
+    let form_gain = 1.0 / (scale_min * scale_min);
+    let derivative_dropped: f64 = chain.mass_derivatives.iter().map(TrigPolynomial::dropped).sum();
+    Ok(AffineDynamics {
+        parametrization: Parametrization { features },
+        mass: affine(&mass, chain.mass.dropped() * form_gain),
+        christoffel: slices.iter().map(|s| affine(s, 1.5 * derivative_dropped * form_gain / scale_min)).collect(),
+        rbar_gradient: affine(&gradient, chain.gravity_gradient.dropped() * form_gain),
+    })
 }

@@ -69,7 +69,9 @@
 //! an error). The SDP is posed in scaled units (quasi-static deflection, `ω = sqrt(P_ii/M_ii)`):
 //! positive congruences and scalings of each cone constraint, so equivalent.
 //!
-//! **What it does not do.** Only planar arms (others are rejected by the fit, not attempted);
+//! **What it does not do.** Only planar arms by default (others are rejected by the fit). The cover
+//! of `cover.rs` takes any serial chain, but on rrr3 its remainders together leave the SDP
+//! infeasible so far, so it is opt-in;
 //! the quasi-static deflection `K⁻¹e_nom(t)` is not subtracted (the whole `w` is a disturbance);
 //! static `K_v` only; the velocity region is a fixed grid of factors, not sized from the
 //! certified set. The sampled-data term's motor-error hypotheses are derived from the certified
@@ -86,6 +88,9 @@
 //!
 //! **Files.**
 //! - `features.rs`: the trigonometric features and the checked affine fit of `M`, `C^(j)`, `∇r̄`.
+//! - `cover.rs`: any serial chain's configurations along the desired path as boxes with derived
+//!   Lipschitz remainders (opt-in, [`SdpOptions::configuration_cover`]; the remainders enter
+//!   the LMIs as norm-bounded uncertainties, `lmi.rs`'s `Margins`).
 //! - `time_bounds.rs`: the desired state's derivative bounds and the Lipschitz margins of `w̄`.
 //! - `sampled_terms.rs`: the sampled-data part of `w̄` and its hypotheses.
 //! - `setup.rs`: what every SDP of one certification shares (applicability, the fit, `w̄`, the
@@ -104,6 +109,7 @@
 
 mod certificate;
 mod check;
+mod cover;
 mod derived;
 mod error;
 mod features;
@@ -124,7 +130,7 @@ pub use certificate::{BasisReason, MotorErrorBasis, SdpCertificate, SdpInitial, 
 pub use check::{SdpEnvelopeViolated, SdpRunCheck, check_sdp_run};
 pub use derived::{certify_a_priori, derived_bounds, torque_needed};
 pub use error::SdpError;
-pub use features::{AffineDynamics, AffineMatrix, Feature, Parametrization, affine_dynamics};
+pub use features::{AffineDynamics, AffineMatrix, Feature, Parametrization, affine_dynamics, chain_affine_dynamics};
 pub use options::SdpOptions;
 pub use sampled_terms::{MotorErrorBounds, MotorErrorHypotheses};
 pub use search::certify;

@@ -51,6 +51,17 @@ pub struct SdpOptions {
     /// After a verified candidate, only the working-set vertices whose scaled largest eigenvalue
     /// is above `−working_set_slack` are carried to the next `σ` (0: the set only grows).
     pub working_set_slack: f64,
+    /// The configuration dependence by the cover of the desired path (`cover.rs`: the chain's
+    /// exact trigonometric polynomials, boxes along the path, norm-bounded remainders), for any
+    /// serial revolute chain, spatial ones included, instead of the planar fit's vertices. Off by
+    /// default: on rrr3 the remainders together leave the SDP infeasible so far
+    /// (`docs/results.md`).
+    pub configuration_cover: bool,
+    /// The cover's link tube `|Δθ_l,i| ≤ this`, rad, when none is stated (the first search of
+    /// the fixed point; a hypothesis the run check tests, `cover.rs`).
+    pub default_link_tube_rad: f64,
+    /// Largest half-spread of the desired link angles within one box of the cover, rad.
+    pub cover_half_width_rad: f64,
 }
 
 impl Default for SdpOptions {
@@ -73,6 +84,9 @@ impl Default for SdpOptions {
             max_parameters: 10,
             vertex_batch: 8,
             working_set_slack: 0.05,
+            configuration_cover: false,
+            default_link_tube_rad: 0.01,
+            cover_half_width_rad: 0.005,
         }
     }
 }

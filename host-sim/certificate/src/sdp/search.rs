@@ -232,6 +232,7 @@ pub fn certify<const M: usize>(
         let t = std::time::Instant::now();
         let (problem, parameters) = Problem::new(&setup, &region, options)?;
         let assembly_s = t.elapsed().as_secs_f64();
+        let scaling = scaling.with_multipliers(&problem);
         let mut found = search_factor(&problem, &scaling, options);
         found.profile.assembly_s += assembly_s;
         Ok((factor, region, problem, parameters, found))
@@ -267,6 +268,7 @@ pub fn certify<const M: usize>(
         pi: rows(&d.pi),
         kinetic_weight: d.mu,
         lambda: d.lambda.iter().copied().collect(),
+        multipliers: d.multipliers.clone(),
         disturbance_bound: setup.w_bar.iter().copied().collect(),
         desired_velocity_bound: setup.velocity_box.clone(),
         region_rad_per_s: region,
@@ -284,16 +286,26 @@ pub fn certify<const M: usize>(
         vertices: problem.vertices.len(),
         method: format!(
             "matrix-weighted V (8.19 with Q, Π), dissipation LMI V̇ ≤ −σV + Σλ_i w_i² at {} vertices of a {}-parameter box \
-             (features {}), region Σ(Δθ̇_j/γ_j)² ≤ 1 with γ = {factor}×sup|θ̇_dj|, Clarabel SDP per σ (log grid + golden section, \
+             ({}), region Σ(Δθ̇_j/γ_j)² ≤ 1 with γ = {factor}×sup|θ̇_dj|, Clarabel SDP per σ (log grid + golden section, \
              {solves} solves), candidate re-verified by exact eigenvalues at every vertex",
             problem.vertices.len(),
             parameters.len(),
-            setup.labels.join(", "),
+            match &setup.cover {
+                Some(c) => format!(
+                    "per box of a cover of the path: {} configuration boxes, half-widths ≤ {:.3e} rad including the link \
+                     tube |Δθ_l| ≤ {:.3e} rad; M, C, ∇r̄ exact at each centre, their derived Lipschitz remainders \
+                     norm-bounded with multipliers τ",
+                    c.boxes.len(),
+                    c.largest_half_width_rad,
+                    c.tube_rad.iter().copied().fold(0.0, f64::max)
+                ),
+                None => format!("features {}", setup.labels.join(", ")),
+            },
         ),
         parameters,
         feedforward: system.kind,
         knowledge: Knowledge::of(system.kind),
-        assumptions: assumptions(system, desired.proven(), sampled, options, &setup.springs),
+        assumptions: assumptions(system, desired.proven(), sampled, options, &setup.springs, setup.cover.is_some()),
         springs: setup.springs.clone(),
         sampled_disturbance_bound: setup.sampled_bound.iter().copied().collect(),
         motor_error_hypotheses: setup.hypotheses.clone(),
@@ -366,6 +378,7 @@ fn assumptions<const M: usize>(
     sampled: &SampledData,
     options: &SdpOptions,
     springs: &[SpringSector],
+    cover: bool,
 ) -> Vec<String> {
     let knowledge = Knowledge::of(system.kind);
     let spring_assumption = if springs.is_empty() {
@@ -404,9 +417,16 @@ fn assumptions<const M: usize>(
          torque saturation"
             .into(),
         spring_assumption,
-        "M, the Christoffel slices and ∇r̄ affine in the stated trigonometric features (fit checked at random \
-         configurations); features treated as independent in [−1, 1]"
-            .into(),
+        if cover {
+            "configurations within the link tube around the desired path (a hypothesis like E, Γ, A); M, the \
+             Christoffel slices and ∇r̄ the chain's exact trigonometric polynomials, their remainders over each box of \
+             the cover bounded by derived Lipschitz constants"
+                .into()
+        } else {
+            "M, the Christoffel slices and ∇r̄ affine in the stated trigonometric features (fit checked at random \
+             configurations); features treated as independent in [−1, 1]"
+                .into()
+        },
         if proven {
             format!(
                 "desired-state suprema (θ̇_d box, w̄) over all time, proven: the samples plus a Lipschitz margin from \

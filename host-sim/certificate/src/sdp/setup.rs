@@ -5,7 +5,7 @@
 
 use super::certificate::SdpInitial;
 use super::error::SdpError;
-use super::features::{AffineDynamics, Feature, Parametrization, affine_dynamics};
+use super::features::{AffineDynamics, Feature, Parametrization, affine_dynamics, chain_affine_dynamics};
 use super::options::SdpOptions;
 use super::sampled_terms::{MotorErrorHypotheses, sampled_terms};
 use super::springs::{SpringSector, check_desired_deflection, spring_energy_sum, spring_sectors};
@@ -50,6 +50,8 @@ pub(super) struct Setup {
     pub(super) springs: Vec<SpringSector>,
     /// Their energy term `Σ_j B_j` at `t = 0` (FF7 and rigid; zero for FF8).
     pub(super) initial_spring_energy: f64,
+    /// A spatial arm's configuration boxes along the path (`cover.rs`; `None`: planar vertices).
+    pub(super) cover: Option<super::cover::Cover>,
 }
 
 impl Setup {
@@ -73,9 +75,15 @@ impl Setup {
         }
         let gear = *model.gear_ratio();
         let coordinates = Coordinates::link_side(&gear);
-        let parametrization = Parametrization::planar(M);
-        let dynamics = affine_dynamics(system, &coordinates, &parametrization, options.fit_tolerance)?;
-        let labels: Vec<String> = parametrization.features.iter().map(Feature::label).collect();
+        // The affine planar fit and the vertices of its box (spatial arms refused by the fit); or,
+        // with `configuration_cover`, the exact trigonometric polynomials of any serial chain and
+        // the cover of the path (`cover.rs`).
+        let (dynamics, spatial) = if options.configuration_cover {
+            (chain_affine_dynamics(system, &coordinates)?, true)
+        } else {
+            (affine_dynamics(system, &coordinates, &Parametrization::planar(M), options.fit_tolerance)?, false)
+        };
+        let labels: Vec<String> = dynamics.parametrization.features.iter().map(Feature::label).collect();
         let d0 = coordinates.form(&system.d0);
         if let Some(b) = &options.motor_error_hypotheses {
             b.validate(M).map_err(SdpError::Unsupported)?;
@@ -84,8 +92,10 @@ impl Setup {
         // sample); a nonlinear spring gets a stated deflection range and its sector.
         let stated_ranges = options.motor_error_hypotheses.as_ref().and_then(|b| b.deflection_rad.as_deref());
         let mut springs = spring_sectors(system, desired, stated_ranges).map_err(SdpError::Unsupported)?;
-        let tube = options.motor_error_hypotheses.as_ref().and_then(|b| b.link_angle_rad.as_deref());
-        let epsilon = tube.map(|t| tube_widths(&dynamics.parametrization, t));
+        let stated_tube = options.motor_error_hypotheses.as_ref().and_then(|b| b.link_angle_rad.clone());
+        // The cover needs a tube: stated, or the default (a hypothesis the run checks).
+        let tube = stated_tube.or_else(|| spatial.then(|| vec![options.default_link_tube_rad; M]));
+        let epsilon = tube.as_deref().map(|t| tube_widths(&dynamics.parametrization, t));
         let (mut w_bar, mut w_tube, mut velocity_box) =
             disturbance_bounds(system, &coordinates, &dynamics, desired, epsilon.as_deref());
         // Between the samples: the Lipschitz margins of time_bounds.rs (proven), when the
@@ -104,13 +114,39 @@ impl Setup {
                 *v += rates.rates[1][j] * desired.step_s;
             }
         }
+        let cover = match (&tube, spatial) {
+            (Some(tube), true) => {
+                let acceleration_box: Vec<f64> = match &rates {
+                    Some(r) => r.rates[1].iter().copied().collect(),
+                    None => (0..n)
+                        .map(|j| {
+                            desired.iter().map(|d| (d.acceleration[j] * coordinates.scale[j]).abs()).fold(0.0, f64::max)
+                        })
+                        .collect(),
+                };
+                let c = super::cover::cover(
+                    &dynamics,
+                    &coordinates,
+                    desired,
+                    desired.step_s,
+                    (&velocity_box, &acceleration_box),
+                    tube,
+                    options.cover_half_width_rad,
+                )
+                .ok_or_else(|| {
+                    SdpError::Unsupported("the chain's features are not all trigonometric products".into())
+                })?;
+                Some(c)
+            }
+            _ => None,
+        };
         check_desired_deflection(&mut springs, rates.as_ref().map(|r| r.deflection_rate.as_slice()), desired.step_s)
             .map_err(SdpError::Unsupported)?;
         // Both are bounds on the same |w_i|: the smaller holds.
         if let Some(w) = &w_tube {
             w_bar = w_bar.zip_map(w, f64::min);
         }
-        let (sampled_bound, hypotheses) = sampled_terms(
+        let (sampled_bound, mut hypotheses) = sampled_terms(
             system,
             &coordinates,
             &dynamics,
@@ -125,6 +161,9 @@ impl Setup {
             ),
         )
         .map_err(SdpError::Unsupported)?;
+        if cover.is_some() {
+            hypotheses.link_angle_rad = tube.clone();
+        }
         let w_bar =
             (w_bar + coordinates.force(&system.coulomb_nm)) * (1.0 + options.disturbance_margin) + &sampled_bound;
         // Velocity coordinates C depends on: the region is needed on those.
@@ -164,6 +203,7 @@ impl Setup {
             initial_w,
             initial_spring_energy,
             springs,
+            cover,
         })
     }
 
@@ -187,18 +227,11 @@ impl Setup {
     }
 }
 
-/// `ε_f = min(2, Σ_{j ∈ ψ_f} tube_j)`: on the tube `|Δθ_l,j| ≤ tube_j`, a feature `φ_f` (`cos` or
-/// `sin` of the partial sum `ψ_f`, 1-Lipschitz and within `[−1, 1]`) is within `ε_f` of its value
-/// at the desired configuration.
+/// `ε_f = min(2, Σ_j w_fj tube_j)` ([`Feature::weighted`]): on the tube `|Δθ_l,j| ≤ tube_j`, a
+/// feature `φ_f` (within `[−1, 1]`, slope `w_fj` along link `j`) is within `ε_f` of its value at
+/// the desired configuration.
 fn tube_widths(parametrization: &Parametrization, tube: &[f64]) -> Vec<f64> {
-    parametrization
-        .features
-        .iter()
-        .map(|f| {
-            let (Feature::Cos { first, last } | Feature::Sin { first, last }) = *f;
-            tube[first..=last].iter().sum::<f64>().min(2.0)
-        })
-        .collect()
+    parametrization.features.iter().map(|f| f.weighted(tube).min(2.0)).collect()
 }
 
 /// What [`disturbance_bounds`] returns: `w̄` over every configuration, over the tube (with one),

@@ -3,7 +3,7 @@
 //! candidate only: [`super::verify`] decides.
 
 use super::certificate::SdpProfile;
-use super::lmi::{Decision, Problem};
+use super::lmi::{Decision, Problem, tau};
 use super::verify::max_multiple;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -22,6 +22,10 @@ pub(super) struct Scaling {
     w: DVector<f64>,
     energy: f64,
     rate: f64,
+    /// Typical sizes of a spatial cover's multipliers `τ` (the solver's unit of each).
+    multipliers: Vec<f64>,
+    /// Scale of the Schur rows of each multiplier.
+    rows: Vec<f64>,
 }
 
 impl Scaling {
@@ -35,7 +39,38 @@ impl Scaling {
         let energy = 0.5 * (0..n).map(|i| p[(i, i)] * x[i] * x[i]).sum::<f64>();
         let w = DVector::from_fn(n, |i, _| w_bar[i].max(1e-12));
         let rate = omega.iter().copied().fold(0.0, f64::max);
-        Self { x, v, w, energy, rate }
+        Self { x, v, w, energy, rate, multipliers: Vec::new(), rows: Vec::new() }
+    }
+
+    /// The same units with the multipliers `τ` of `problem`'s cover: each `τ_t ε_t²‖B_t z‖²` is of
+    /// the order of the LMI's other entries (`V_ref ω` in the dissipation LMI, `V_ref` in `H`'s) at
+    /// the largest `ε_t` and the reference `z`, and its Schur rows are scaled by `ε_t‖B_t z_ref‖`.
+    pub(super) fn with_multipliers(&self, problem: &Problem) -> Self {
+        let m = self.v.len() / 2;
+        let link_v = self.v.rows(0, m).amax().max(1e-12);
+        let link_x = self.x.rows(0, m).amax().max(1e-12);
+        let largest = |f: &dyn Fn(&super::lmi::Margins) -> f64| {
+            problem.vertices.iter().map(|v| f(&v.margins)).fold(0.0, f64::max).max(1e-12)
+        };
+        let mut rows = vec![1.0; problem.multipliers];
+        for (t, row) in rows.iter_mut().enumerate() {
+            *row = match t {
+                tau::MASS | tau::HESSIAN => largest(&|g| g.mass) * link_v,
+                tau::CORIOLIS => largest(&|g| g.error_coriolis + g.desired_coriolis) * link_v,
+                tau::DESIRED_CORIOLIS => largest(&|g| g.desired_coriolis) * link_v,
+                tau::GRADIENT => largest(&|g| g.gradient) * link_x,
+                j => {
+                    let (f, h, _) = &problem.spring_rows[j - tau::SPRINGS];
+                    h * f.iter().zip(self.x.iter()).map(|(f, x)| (f * x).abs()).sum::<f64>().max(1e-12)
+                }
+            };
+        }
+        let multipliers = rows
+            .iter()
+            .enumerate()
+            .map(|(t, e)| if t == tau::HESSIAN { self.energy / (e * e) } else { self.energy * self.rate / (e * e) })
+            .collect();
+        Self { multipliers, rows, ..self.clone() }
     }
 
     /// The decision of the solver's variables `y` (scaled units).
@@ -58,13 +93,15 @@ impl Scaling {
         let mu = y[k];
         k += 1;
         let lambda = DVector::from_fn(n, |i, _| y[k + i] * sc.energy * sc.rate / (sc.w[i] * sc.w[i]));
-        Decision { q, pi, mu, lambda, level: y[k + n] * sc.energy }
+        let multipliers = y[k + n + 1..].iter().zip(&sc.multipliers).map(|(y, t)| y * t).collect();
+        Decision { q, pi, mu, lambda, level: y[k + n] * sc.energy, multipliers }
     }
 }
 
-/// Number of scalar variables: `Q` (upper triangle), `Π`, `μ`, `λ`, `ℓ`.
-fn variables(n: usize) -> usize {
-    n * (n + 1) / 2 + n * n + 1 + n + 1
+/// Number of scalar variables: `Q` (upper triangle), `Π`, `μ`, `λ`, `ℓ`, and a spatial cover's
+/// `multipliers` `τ`.
+fn variables(n: usize, multipliers: usize) -> usize {
+    n * (n + 1) / 2 + n * n + 1 + n + 1 + multipliers
 }
 
 /// `svec` of a symmetric matrix, Clarabel's `PSDTriangleConeT` order (upper triangle by columns,
@@ -102,36 +139,73 @@ pub(super) fn solve(
     profile: &mut SdpProfile,
 ) -> Result<Decision, String> {
     let start = std::time::Instant::now();
-    let nv = variables(problem.n);
+    let nv = variables(problem.n, problem.multipliers);
     let mut constraints: Vec<Constraint<'_>> = Vec::new();
     let sc = scaling;
     let zv: Vec<f64> = sc.x.iter().chain(sc.v.iter()).copied().collect();
     let zw: Vec<f64> = zv.iter().chain(sc.w.iter()).copied().collect();
     let (zv, zw) = (DVector::from_vec(zv), DVector::from_vec(zw));
     let rate_energy = 1.0 / (sc.energy * sc.rate);
+    let zero = sc.decision(&vec![0.0; nv]);
     for v in active.iter().map(|&i| &problem.vertices[i]) {
         // −L ⪰ 0 at σ(1+δ) and (1−δ)Λ.
+        let mut rows: Vec<f64> = zw.iter().copied().collect();
+        if !v.margins.is_zero() {
+            for (a, _, _, t) in problem.uncertainties(&zero, v, sigma) {
+                rows.extend(std::iter::repeat_n(sc.rows[t], a.nrows()));
+            }
+        }
+        let rows = DVector::from_vec(rows);
         constraints.push(Constraint::Psd(
             Box::new(move |d| -problem.dissipation(d, v, sigma * (1.0 + margin), 1.0 - margin)),
-            zw.clone(),
+            rows,
             rate_energy,
         ));
     }
     // Normalization H ⪰ κ₀LᵀL with κ₀ the κ of ½ΔθᵀPΔθ (only fixes the scale of V).
     let kappa0 = max_multiple(&problem.p, &problem.link.columns(0, problem.n).clone_owned()).unwrap_or(1.0);
     let link_form = problem.link.transpose() * &problem.link * kappa0;
-    for m in &problem.mass_vertices {
+    for t in 0..problem.multipliers {
+        // τ > 0 (its scale, `Scaling::multipliers`, is positive).
+        constraints.push(Constraint::Scalar(Box::new(move |d| d.multipliers[t] / sc.multipliers[t])));
+    }
+    // H(θ) ⪰ X at every configuration: H(c) − X − τ_Hε²BᵀB − AᵀA/(4τ_H) ⪰ 0, posed by its Schur
+    // complement [[H(c) − X − τ_Hε²BᵀB, ½Aᵀ], [½A, τ_HI]] ⪰ 0 (lmi.rs, Margins).
+    let robust = move |d: &Decision, m: &DMatrix<f64>, margin: f64, x: &DMatrix<f64>| -> DMatrix<f64> {
+        let h = problem.lower_hessian_at_centre(d, m) - x;
+        if margin == 0.0 {
+            return h;
+        }
+        let (a, b) = problem.hessian_uncertainty(d);
+        let t = d.multipliers[tau::HESSIAN];
+        let (k, size) = (a.nrows(), h.nrows());
+        let mut out = DMatrix::zeros(size + k, size + k);
+        out.view_mut((0, 0), (size, size)).copy_from(&(h - b.transpose() * &b * (t * margin * margin)));
+        out.view_mut((size, 0), (k, size)).copy_from(&(&a * 0.5));
+        out.view_mut((0, size), (size, k)).copy_from(&(a.transpose() * 0.5));
+        for i in 0..k {
+            out[(size + i, size + i)] = t;
+        }
+        out
+    };
+    let hessian_rows = |margin: f64| -> DVector<f64> {
+        let extra = if margin > 0.0 { problem.n / 2 } else { 0 };
+        let row = sc.rows.get(tau::HESSIAN).copied().unwrap_or(1.0);
+        DVector::from_iterator(zv.len() + extra, zv.iter().copied().chain((0..extra).map(|_| row)))
+    };
+    for (m, margin) in &problem.mass_vertices {
         let lf = link_form.clone();
+        let margin = *margin;
         constraints.push(Constraint::Psd(
-            Box::new(move |d| problem.lower_hessian(d, m) - &lf),
-            zv.clone(),
+            Box::new(move |d| robust(d, m, margin, &lf)),
+            hessian_rows(margin),
             1.0 / sc.energy,
         ));
         if let Some(f) = &problem.region {
             let ff = f.transpose() * f * 2.0;
             constraints.push(Constraint::Psd(
-                Box::new(move |d| problem.lower_hessian(d, m) - &ff * d.level),
-                zv.clone(),
+                Box::new(move |d| robust(d, m, margin, &(&ff * d.level))),
+                hessian_rows(margin),
                 1.0 / sc.energy,
             ));
         }
@@ -143,7 +217,6 @@ pub(super) fn solve(
         constraints.push(Constraint::Scalar(Box::new(|d| d.level)));
         constraints.push(Constraint::Scalar(Box::new(|d| -d.level)));
     }
-    let zero = sc.decision(&vec![0.0; nv]);
     let unit = |k: usize| {
         let mut y = vec![0.0; nv];
         y[k] = 1.0;
@@ -199,7 +272,7 @@ pub(super) fn solve(
     let a = CscMatrix::new(rows, nv, colptr, rowval, nzval);
     // Objective V_∞ / V_ref.
     let mut q = vec![0.0; nv];
-    let lambda_start = nv - 1 - problem.n;
+    let lambda_start = variables(problem.n, 0) - 1 - problem.n;
     for i in 0..problem.n {
         // Σλ_i w̄_i² / (σ V_ref) per unit of the scaled variable.
         q[lambda_start + i] = problem.disturbance[i].powi(2) * sc.rate / (sc.w[i] * sc.w[i] * sigma);

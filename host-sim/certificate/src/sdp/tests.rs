@@ -88,6 +88,7 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
             mu: 0.7,
             lambda: DVector::zeros(n),
             level: 0.0,
+            multipliers: vec![],
         };
         let cert_like = |mass: &DMatrix<f64>, dq: &DVector<f64>, dqd: &DVector<f64>| {
             value_working(
@@ -145,6 +146,7 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
                 ) + &spring,
                 spring,
                 spring_rate,
+                margins: Default::default(),
             };
             let weight = if ff == FeedforwardKind::Ff8 { 0.0 } else { 1.0 };
             let problem = Problem {
@@ -158,6 +160,8 @@ fn dissipation_matrix_reproduces_v_dot_along_the_exact_motion() {
                 spring_bounds: (DMatrix::zeros(n, n), DMatrix::zeros(n, n)),
                 initial_spring_energy: 0.0,
                 mass_vertices: vec![],
+                spring_rows: vec![],
+                multipliers: 0,
                 disturbance: DVector::zeros(n),
                 link: DMatrix::zeros(2, 2 * n),
                 region: None,
@@ -345,6 +349,7 @@ fn exact_matrices(
         }),
         spring: DMatrix::zeros(n, n),
         spring_rate: DMatrix::zeros(n, n),
+        margins: Default::default(),
     }
 }
 
@@ -440,13 +445,7 @@ fn the_reduced_vertex_lmis_hold_at_random_states_in_the_box() {
     let q0 = desired.first().unwrap().angle.clone();
     let cert = certify(&system, &desired, &sampled, &super::certificate::SdpInitial::zero(q0), &options).unwrap();
     assert_eq!(cert.region_rad_per_s, region);
-    let d = Decision {
-        q: cert.q_matrix(),
-        pi: cert.pi_matrix(),
-        mu: cert.kinetic_weight,
-        lambda: DVector::from_column_slice(&cert.lambda),
-        level: 0.0,
-    };
+    let d = cert.decision();
     let c = setup.coordinates.clone();
     let mut rng = rand::rngs::StdRng::seed_from_u64(29);
     let mut worst = f64::NEG_INFINITY;
@@ -604,4 +603,151 @@ fn deflection_ranges_compare_and_a_linear_spring_states_none() {
     assert!(b(Some(vec![1.0])).validate(2).is_err());
     assert!(b(Some(vec![1.0, 0.0])).validate(2).is_err());
     assert!(b(Some(vec![f64::INFINITY, 1.0])).validate(2).is_ok());
+}
+
+/// The cover's problem (`cover.rs`) of planar2 FF7 (the cover applies to any serial chain).
+fn planar2_cover() -> (super::setup::Setup, Problem, Plant2) {
+    let (plant, config, trajectory) = planar2_scenario(FeedforwardKind::Ff7);
+    let mut system = ErrorSystem::new(&plant, &config).unwrap();
+    let sampled = crate::testing::short_run_loop(&plant, &config, &trajectory).sampled_data().unwrap();
+    let options = super::options::SdpOptions { configuration_cover: true, ..Default::default() };
+    let (setup, _, problem, _) = planar2_problem(&mut system, &trajectory, &sampled, &options);
+    drop(system);
+    (setup, problem, plant)
+}
+
+type Plant2 = plant::plant::Plant<2>;
+
+/// Each remainder of a cover box enters `zᵀLz` exactly as `Problem::uncertainties` states
+/// (`lmi.rs`, `Margins`): the dissipation matrix re-assembled with the perturbed matrix, minus the
+/// unperturbed one, against `(Az)ᵀE(Bz)`, for random decisions, remainders `E` and states `z`; and
+/// `H`'s remainder as `Problem::hessian_uncertainty` states.
+#[test]
+fn cover_remainders_enter_the_lmis_as_stated() {
+    use super::lmi::{Margins, tau};
+    let (_, problem, _) = planar2_cover();
+    let (n, m) = (problem.n, problem.n / 2);
+    assert!(problem.multipliers > tau::HESSIAN, "a cover problem has multipliers");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(0xc0);
+    let mut random = |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.random_range(-1.0..1.0));
+    let sigma = 7.0;
+    let base = problem.vertices[problem.vertices.len() / 2].clone();
+    let plain = |v: &Vertex, d: &Decision| {
+        let mut v = v.clone();
+        v.margins = Margins::default();
+        problem.dissipation(d, &v, sigma, 1.0).view((0, 0), (2 * n, 2 * n)).clone_owned()
+    };
+    for trial in 0..20 {
+        let q = random(n, n);
+        let d = Decision {
+            q: &q * q.transpose(),
+            pi: random(n, n) * 3.0,
+            mu: 0.7,
+            lambda: DVector::from_element(n, 1.0),
+            level: 0.0,
+            multipliers: vec![1.0; problem.multipliers],
+        };
+        let e = random(m, m);
+        let e_sym = (&e + e.transpose()) * 0.5;
+        let embed = |e: &DMatrix<f64>| {
+            let mut out = DMatrix::zeros(n, n);
+            out.view_mut((0, 0), (m, m)).copy_from(e);
+            out
+        };
+        let z = DVector::from_fn(2 * n, |i, _| (i as f64 * 0.37 + trial as f64).sin());
+        let quad = |l: &DMatrix<f64>| (z.transpose() * l * &z)[0];
+        let mut unit = base.clone();
+        unit.margins = Margins { mass: 1.0, desired_coriolis: 1.0, error_coriolis: 1.0, gradient: 1.0, spring: 0.0 };
+        let terms = problem.uncertainties(&d, &unit, sigma);
+        let term = |t: usize| {
+            let (a, b, _, _) = terms.iter().find(|x| x.3 == t).unwrap();
+            (a * &z, b * &z)
+        };
+        let before = quad(&plain(&base, &d));
+        let check = |what: &str, perturbed: Vertex, want: f64| {
+            let got = quad(&plain(&perturbed, &d)) - before;
+            assert!((got - want).abs() <= 1e-9 * (1.0 + want.abs()), "{what}: {got} vs {want}");
+        };
+        // M: (Az)ᵀE(Bz), E symmetric.
+        let (a, b) = term(tau::MASS);
+        let mut v = base.clone();
+        v.mass += embed(&e_sym);
+        check("M", v, (a.transpose() * &e_sym * &b)[0]);
+        // C(θ, Δθ̇) alone: (Az)ᵀEᵀ(Bz) with the CORIOLIS term.
+        let (a, b) = term(tau::CORIOLIS);
+        let mut v = base.clone();
+        v.coriolis_actual += embed(&e);
+        check("C_e", v, (a.transpose() * e.transpose() * &b)[0]);
+        // C(θ, θ̇_d) in both places: the CORIOLIS term plus −(Az)ᵀE(Bz) of DESIRED_CORIOLIS.
+        let (a2, b2) = term(tau::DESIRED_CORIOLIS);
+        let mut v = base.clone();
+        v.coriolis_actual += embed(&e);
+        v.coriolis_desired += embed(&e);
+        check("C_d", v, (a.transpose() * e.transpose() * &b)[0] - (a2.transpose() * &e * &b2)[0]);
+        // Ḡ: −(Az)ᵀE(Bz).
+        let (a, b) = term(tau::GRADIENT);
+        let mut v = base.clone();
+        v.gradient += embed(&e);
+        check("Ḡ", v, -(a.transpose() * &e * &b)[0]);
+        // H: (Az)ᵀE(Bz), E symmetric.
+        let (a, b) = problem.hessian_uncertainty(&d);
+        let h = |mass: &DMatrix<f64>| quad(&problem.lower_hessian_at_centre(&d, mass));
+        let got = h(&(&base.mass + embed(&e_sym))) - h(&base.mass);
+        let want = ((&a * &z).transpose() * &e_sym * (&b * &z))[0];
+        assert!((got - want).abs() <= 1e-9 * (1.0 + want.abs()), "H: {got} vs {want}");
+    }
+}
+
+/// The cover's remainder bounds hold for the plant itself: at random configurations in each box,
+/// `‖M(θ) − M(c_k)‖ ≤ ε_M`, `‖C^(j)(θ) − C^(j)(c_k)‖ ≤ ε_j`, `‖∇g(θ) − ∇g(c_k)‖ ≤ ε_G` (spectral
+/// norms, working coordinates), and the box's matrices are the plant's at its centre.
+#[test]
+fn cover_remainder_bounds_hold_at_random_configurations_in_each_box() {
+    use crate::error_system::{christoffel_slices, mass_derivatives};
+    let (setup, _, plant) = planar2_cover();
+    let cover = setup.cover.as_ref().expect("a cover");
+    let c = &setup.coordinates;
+    let norm = |a: &DMatrix<f64>| a.clone().singular_values().max();
+    let gravity = plant.model().gravity();
+    let at = |theta: &[f64]| {
+        let q = [theta[0], theta[1], 0.3, -1.1];
+        let mass = c.form(&mass_matrix(&plant, &q));
+        let dm: Vec<DMatrix<f64>> =
+            mass_derivatives(&plant, &q).iter().enumerate().map(|(i, d)| c.form_derivative(i, d)).collect();
+        let ql = [theta[0], theta[1]];
+        let g = DMatrix::from_fn(4, 4, |r, k| {
+            if r < 2 && k < 2 {
+                let e: [f64; 2] = core::array::from_fn(|i| if i == k { 1.0 } else { 0.0 });
+                gravity.torques_and_rate(&ql, &e).1[r] / (c.scale[r] * c.scale[k])
+            } else {
+                0.0
+            }
+        });
+        (mass, christoffel_slices(&dm), g)
+    };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(0xb0);
+    let mut worst = 0.0f64;
+    assert!(cover.boxes.len() > 10, "{} boxes", cover.boxes.len());
+    for b in &cover.boxes {
+        let (m0, c0, g0) = at(&b.centre_rad);
+        let scale = norm(&m0);
+        assert!(norm(&(&m0 - &b.mass)) <= 1e-9 * scale, "M at the centre");
+        assert!(norm(&(&g0 - &b.gradient)) <= 1e-9 * (1.0 + norm(&g0)), "∇g at the centre");
+        for _ in 0..20 {
+            let theta: Vec<f64> =
+                b.centre_rad.iter().zip(&b.half_width_rad).map(|(x, r)| x + r * rng.random_range(-1.0..1.0)).collect();
+            let (m1, c1, g1) = at(&theta);
+            let dm = norm(&(&m1 - &m0));
+            assert!(dm <= b.mass_margin + 1e-12 * scale, "ε_M {} < {dm}", b.mass_margin);
+            worst = worst.max(dm / b.mass_margin);
+            for j in 0..4 {
+                let dc = norm(&(&c1[j] - &c0[j]));
+                assert!(dc <= b.slice_margin[j] + 1e-12 * scale, "ε_{j} {} < {dc}", b.slice_margin[j]);
+            }
+            let dg = norm(&(&g1 - &g0));
+            assert!(dg <= b.gradient_margin + 1e-12 * (1.0 + norm(&g0)), "ε_G {} < {dg}", b.gradient_margin);
+        }
+    }
+    // The bound is a worst case over the box, yet the samples reach a fair part of it.
+    assert!(worst > 0.1, "sampled remainders reach only {worst:.3} of ε_M");
 }

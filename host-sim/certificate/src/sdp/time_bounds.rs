@@ -18,9 +18,11 @@
 //!   `|δ̇_d| ≤ |y|/(N k_min)`, `|δ̈_d| ≤ |ẏ|/(N k_min) + k''_max δ̇²/k_min` on the stated range, and
 //!   the third row is the variation of `θ̈_md/N` over one sample step per step (`springs.rs`).
 //!
-//! With `∇g = G_0 + Σ_f φ_f(θ) G_f` (the checked fit, `φ_f = cos` or `sin` of a partial sum
-//! `ψ_f` of link angles, so `|φ_f| ≤ 1`, `|φ̇_f| ≤ |ψ̇_f|`, `|φ̈_f| ≤ |ψ̈_f| + ψ̇_f²`) and `|·|` taken
-//! entrywise, `Ĝ = |G_0| + Σ_f |G_f|`, `p_f⁽ᵏ⁾ = Σ_{i ∈ ψ_f} R_k,i ≥ |ψ_f⁽ᵏ⁾|`:
+//! With `∇g = G_0 + Σ_f φ_f(θ) G_f` (the checked features: `cos` or `sin` of a partial sum of
+//! link angles, or a product of `cos kθ_a`, `sin kθ_a`; with slopes `w_fa` of
+//! [`Feature::weighted`], `|φ_f| ≤ 1`, `|φ̇_f| ≤ Σ_a w_fa|θ̇_a|`,
+//! `|φ̈_f| ≤ Σ_a w_fa|θ̈_a| + (Σ_a w_fa|θ̇_a|)²`) and `|·|` taken entrywise,
+//! `Ĝ = |G_0| + Σ_f |G_f|`, `p_f⁽ᵏ⁾ = Σ_a w_fa R_k,a`:
 //! - `|y| ≤ Ĝ R_1`,
 //! - `|ẏ| ≤ Σ_f p_f⁽¹⁾ |G_f| R_1 + Ĝ R_2`,
 //! - `|ÿ| ≤ Σ_f (p_f⁽²⁾ + (p_f⁽¹⁾)²) |G_f| R_1 + 2 Σ_f p_f⁽¹⁾ |G_f| R_2 + Ĝ R_3`,
@@ -63,10 +65,7 @@ pub(super) fn desired_rates<const M: usize>(
     for (_, a) in &grad.terms {
         g_hat += block(a);
     }
-    let partial = |f: &Feature, r: &DVector<f64>| {
-        let (Feature::Cos { first, last } | Feature::Sin { first, last }) = *f;
-        r.rows(first, last - first + 1).sum()
-    };
+    let partial = |f: &Feature, r: &DVector<f64>| f.weighted(r.as_slice());
     let features = &dynamics.parametrization.features;
     let mut y = &g_hat * &r1;
     let mut y1 = &g_hat * &r2;
@@ -147,7 +146,7 @@ pub(super) fn disturbance_rate(
 }
 
 /// `sup|Ḟ_i|` of the tube's `F_i = |a_0 + Σ_f φ_f(θ_ld) a_f|_i + Σ_f ε_f |a_{f,i}|` (`setup.rs`):
-/// `Σ_k sup|ȧ_{k,i}|` (`|φ_f| ≤ 1`) `+ Σ_f p_f sup|a_{f,i}|` (`|φ̇_f| ≤ p_f = Σ_{j ∈ ψ_f} sup|θ̇_lj|`)
+/// `Σ_k sup|ȧ_{k,i}|` (`|φ_f| ≤ 1`) `+ Σ_f p_f sup|a_{f,i}|` (`|φ̇_f| ≤ p_f = Σ_j w_fj sup|θ̇_lj|`)
 /// `+ Σ_f ε_f sup|ȧ_{f,i}|`, with `sup|a_f| ≤ |A_f| sup|θ̈_d| + Σ_j |C^(j)_f| sup|θ̇_d| sup|θ̇_dj|`.
 pub(super) fn tube_disturbance_rate(
     dynamics: &AffineDynamics,
@@ -170,8 +169,7 @@ pub(super) fn tube_disturbance_rate(
         }
     }
     for (f, feature) in features.iter().enumerate() {
-        let (Feature::Cos { first, last } | Feature::Sin { first, last }) = *feature;
-        let p: f64 = r1.rows(first, last - first + 1).sum();
+        let p = feature.weighted(&r1.as_slice()[..r1.len() / 2]);
         out += &size[f] * p + &parts[f + 1] * epsilon[f];
     }
     out

@@ -12,7 +12,7 @@ use super::sampled_terms::MotorErrorBounds;
 use super::setup::Setup;
 use crate::error_system::{DesiredSamples, ErrorSystem};
 use crate::sampled::SampledData;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 /// `λ_max(D A D)` with `D = diag(1/sqrt|A_ii|)` (a congruence: same inertia as `A`), and the
 /// rounding tolerance of that eigenvalue.
@@ -89,8 +89,8 @@ pub(super) fn derived_motor_bounds(
         }
     });
     let mut deflection = vec![0.0_f64; problem.springs.len()];
-    for mass in &problem.mass_vertices {
-        let h = problem.lower_hessian(d, mass);
+    for (mass, margin) in &problem.mass_vertices {
+        let h = problem.lower_hessian(d, mass, *margin);
         for (worst, g) in deflection.iter_mut().zip(row_gains(&h, &deflection_rows)?) {
             *worst = worst.max(g);
         }
@@ -100,17 +100,31 @@ pub(super) fn derived_motor_bounds(
         for (worst, g) in velocity.iter_mut().zip(row_gains(&h, &velocity_rows)?) {
             *worst = worst.max(g);
         }
-        let e = mass.clone().symmetric_eigen().eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
+        // Weyl: λ_min(M(θ)) ≥ λ_min(M(c_k)) − ε_M in a cover box.
+        let e = mass.clone().symmetric_eigen().eigenvalues.iter().copied().fold(f64::INFINITY, f64::min) - margin;
         mass_min = mass_min.min(e);
     }
     if mass_min <= 0.0 {
         return None;
     }
+    // sup ‖Kz‖ / sqrt(2ℓ) per vertex; in a cover box K(θ) = K(c_k) + [s_gE_G, E_e + 2E_d] on the
+    // link rows (and the springs' κ̄ deviation on every angle row), so add s_gε_G sup‖S_lΔθ‖ +
+    // s_gε_κ sup‖Δθ‖ + (ε_e + 2ε_d) sup‖S_lΔθ̇‖ (each from H's lower bound).
+    let link_rows = |offset: usize| DMatrix::from_fn(m, 2 * n, |r, c| if c == offset + r { 1.0 } else { 0.0 });
+    let (link_angles, link_velocities) = (link_rows(0), link_rows(n));
     let mut stiffness_gain = 0.0_f64;
     for v in &problem.vertices {
         let k = problem.error_gain(v);
-        let h = problem.lower_hessian(d, &v.mass);
-        stiffness_gain = stiffness_gain.max(1.0 / max_multiple(&h, &k)?);
+        let h = problem.lower_hessian(d, &v.mass, v.margins.mass);
+        let mut gain = (1.0 / max_multiple(&h, &k)?).sqrt();
+        let mg = &v.margins;
+        if !mg.is_zero() {
+            let angles = DMatrix::from_fn(n, 2 * n, |r, c| if c == r { 1.0 } else { 0.0 });
+            gain += problem.gradient_weight * mg.gradient / max_multiple(&h, &link_angles)?.sqrt()
+                + problem.gradient_weight * mg.spring / max_multiple(&h, &angles)?.sqrt()
+                + (mg.error_coriolis + 2.0 * mg.desired_coriolis) / max_multiple(&h, &link_velocities)?.sqrt();
+        }
+        stiffness_gain = stiffness_gain.max(gain * gain);
     }
     let acceleration = (problem.disturbance.norm() + (2.0 * level * stiffness_gain).sqrt()) / mass_min;
     let per_row = per_row_acceleration(problem, d, level);
@@ -144,10 +158,10 @@ pub(super) fn derived_motor_bounds(
 /// vertex). Both it and the row-blind bound (which charges `‖w̄‖` to every row through
 /// `1/λ_min(M)`) hold; [`derived_motor_bounds`] takes the smaller.
 fn per_row_acceleration(problem: &Problem, d: &Decision, level: f64) -> Option<Vec<f64>> {
-    let [mass] = problem.mass_vertices.as_slice() else { return None };
+    let [(mass, 0.0)] = problem.mass_vertices.as_slice() else { return None };
     let (n, m) = (problem.n, problem.n / 2);
     let inverse = mass.clone().try_inverse()?;
-    let h = problem.lower_hessian(d, mass);
+    let h = problem.lower_hessian(d, mass, 0.0);
     let gains: Vec<DMatrix<f64>> = problem.vertices.iter().map(|v| problem.error_gain(v)).collect();
     (0..m)
         .map(|i| {
@@ -187,6 +201,9 @@ pub(super) struct Verified {
 
 /// Check candidate `d` of `problem` at `σ = sigma` exactly (module docs).
 pub(super) fn verify(problem: &Problem, d: &Decision, sigma: f64) -> Result<Verified, String> {
+    if d.multipliers.len() != problem.multipliers || d.multipliers.iter().any(|t| !(*t > 0.0 && t.is_finite())) {
+        return Err(format!("multipliers τ {:?}: need {} positive", d.multipliers, problem.multipliers));
+    }
     let mut worst = f64::NEG_INFINITY;
     for (i, v) in problem.vertices.iter().enumerate() {
         let l = problem.dissipation(d, v, sigma, 1.0);
@@ -200,8 +217,8 @@ pub(super) fn verify(problem: &Problem, d: &Decision, sigma: f64) -> Result<Veri
     let mut region_level = f64::INFINITY;
     let mut hessian_min = f64::INFINITY;
     let mut link_gain = vec![0.0_f64; problem.link.nrows()];
-    for m in &problem.mass_vertices {
-        let h = problem.lower_hessian(d, m);
+    for (m, margin) in &problem.mass_vertices {
+        let h = problem.lower_hessian(d, m, *margin);
         let e = h.clone().symmetric_eigen().eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
         hessian_min = hessian_min.min(e);
         kappa = kappa.min(max_multiple(&h, &problem.link).ok_or("H(θ) is not positive definite")?);
@@ -250,13 +267,7 @@ pub fn reverify<const M: usize>(
     let options = &SdpOptions { motor_error_hypotheses: Some(stated.clone()), ..options.clone() };
     let setup = Setup::new(system, desired, sampled, initial, options)?;
     let (problem, _) = Problem::new(&setup, &certificate.region_rad_per_s, options)?;
-    let d = Decision {
-        q: certificate.q_matrix(),
-        pi: certificate.pi_matrix(),
-        mu: certificate.kinetic_weight,
-        lambda: DVector::from_column_slice(&certificate.lambda),
-        level: 0.0,
-    };
+    let d = certificate.decision();
     let v = verify(&problem, &d, certificate.sigma_per_s).map_err(SdpError::Verification)?;
     let bound = (2.0 * v.ultimate_v / v.kappa).sqrt();
     if bound > certificate.ultimate_link_error_bound_rad * (1.0 + 1e-9) {
