@@ -244,18 +244,6 @@ impl SdpCertificate {
         DMatrix::from_fn(n, n, |r, c| self.pi[r][c])
     }
 
-    /// The decision the certificate states (level 0: the checks recompute it).
-    pub(super) fn decision(&self) -> super::lmi::Decision {
-        super::lmi::Decision {
-            q: self.q_matrix(),
-            pi: self.pi_matrix(),
-            mu: self.kinetic_weight,
-            lambda: DVector::from_column_slice(&self.lambda),
-            level: 0.0,
-            multipliers: self.multipliers.clone(),
-        }
-    }
-
     /// The quadratic part of `V` (all of it with linear springs) at an error state given in plant
     /// (motor-side) coordinates: `mass = M(θ)`, `dq = Δθ`,
     /// `dqd = Δθ̇`.

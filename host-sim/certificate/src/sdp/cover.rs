@@ -25,7 +25,7 @@
 //!   `C(c_k, Δθ̇)` is affine in `Δθ̇` and enters as box parameters (its vertices).
 //!
 //! How these norm-bounded remainders enter the LMIs, with `π ≥ ‖S_lΠ‖₂` (`S_l` the link rows, where
-//! every remainder lives), is [`super::lmi::Margins`].
+//! every remainder lives), is `Margins` in `lmi.rs`.
 
 use super::features::{AffineDynamics, AffineMatrix};
 use crate::coordinates::Coordinates;

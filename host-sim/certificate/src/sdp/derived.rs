@@ -54,7 +54,7 @@
 
 use super::certificate::{MotorErrorBasis, SdpCertificate, SdpInitial};
 use super::error::SdpError;
-use super::lmi::Problem;
+use super::lmi::{Decision, Problem};
 use super::options::SdpOptions;
 use super::sampled_terms::MotorErrorBounds;
 use super::search::certify;
@@ -211,7 +211,7 @@ pub fn derived_bounds<const M: usize>(
     let options = SdpOptions { motor_error_hypotheses: Some(cert.motor_error_hypotheses.bounds()), ..options.clone() };
     let setup = Setup::new(system, desired, sampled, initial, &options)?;
     let (problem, _) = Problem::new(&setup, &cert.region_rad_per_s, &options)?;
-    let d = cert.decision();
+    let d = Decision::of(cert);
     let v = verify(&problem, &d, cert.sigma_per_s).map_err(SdpError::Verification)?;
     derived_motor_bounds(&problem, &d, &v, &setup.coordinates.scale)
         .ok_or_else(|| SdpError::Verification("H(θ) is not positive definite".into()))

@@ -184,6 +184,20 @@ pub(super) struct Decision {
     pub(super) multipliers: Vec<f64>,
 }
 
+impl Decision {
+    /// The decision `certificate` states (level 0: the checks recompute it).
+    pub(super) fn of(certificate: &super::certificate::SdpCertificate) -> Self {
+        Self {
+            q: certificate.q_matrix(),
+            pi: certificate.pi_matrix(),
+            mu: certificate.kinetic_weight,
+            lambda: DVector::from_column_slice(&certificate.lambda),
+            level: 0.0,
+            multipliers: certificate.multipliers.clone(),
+        }
+    }
+}
+
 impl Problem {
     /// The vertex problem of `setup` for region half-widths `region`, and the labels of the
     /// box parameters.
@@ -284,7 +298,7 @@ impl Problem {
         let (springs, spring_constant, spring_bounds) = spring_params(setup);
         // The springs' parameters as norm-bounded remainders (their matrices are `±` half-width
         // times `F_j`), not as vertices: every box would have `2^(2·springs)` times as many.
-        let spring_rows = spring_rows(setup);
+        let spring_rows = super::springs::rank_one_rows(&setup.coordinates, setup.energy_springs(), n);
         let spring_margin: f64 = spring_rows.iter().map(|(f, h, _)| h * f.norm_squared()).sum();
         let per_box = setup.coupled.len();
         if per_box > options.max_parameters {
@@ -645,27 +659,6 @@ fn vertex_params(dynamics: &AffineDynamics, velocity_box: &[f64], group: Group, 
         }
     }
     out
-}
-
-/// A spatial cover's springs as `(f_j, h_j, rate_j)` of [`Problem::spring_rows`].
-fn spring_rows(setup: &Setup) -> Vec<(DVector<f64>, f64, f64)> {
-    let n = setup.n;
-    let m = n / 2;
-    setup
-        .energy_springs()
-        .iter()
-        .filter_map(|sector| {
-            let j = sector.joint;
-            let form = setup.coordinates.form(&sector.deflection_form(m, 1.0 / setup.coordinates.scale[m + j]));
-            let (lo, hi) = sector.remainder_slope_range();
-            // Rank one: F = ffᵀ, f = F e_k / sqrt(F_kk) at the largest diagonal entry.
-            let k = (0..n).max_by(|a, b| form[(*a, *a)].total_cmp(&form[(*b, *b)]))?;
-            (form[(k, k)] > 0.0 && hi > lo).then(|| {
-                let f = form.column(k) / form[(k, k)].sqrt();
-                (f, 0.5 * (hi - lo), (hi - lo) * sector.desired_deflection_rate_rad_per_s)
-            })
-        })
-        .collect()
 }
 
 /// The nonlinear springs' parameters (`springs.rs`): per spring its mean remainder slope `κ̄` and

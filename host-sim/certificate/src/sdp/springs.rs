@@ -191,3 +191,28 @@ pub fn spring_energy_sum<const M: usize>(
         })
         .sum()
 }
+
+/// The springs `sectors` as `(f_j, h_j, rate_j)` in `coordinates` (`n` of them): `F_j = f_jf_jᵀ`
+/// the deflection form, `h_j` the half-width of the mean remainder slope `κ̄_j` about its sector
+/// centre, `rate_j = (κ_hi − κ_lo) sup|δ̇_d|` (the cover's norm-bounded springs, `lmi.rs`).
+pub(super) fn rank_one_rows(
+    coordinates: &crate::coordinates::Coordinates,
+    sectors: &[SpringSector],
+    n: usize,
+) -> Vec<(nalgebra::DVector<f64>, f64, f64)> {
+    let m = n / 2;
+    sectors
+        .iter()
+        .filter_map(|sector| {
+            let j = sector.joint;
+            let form = coordinates.form(&sector.deflection_form(m, 1.0 / coordinates.scale[m + j]));
+            let (lo, hi) = sector.remainder_slope_range();
+            // Rank one: F = ffᵀ, f = F e_k / sqrt(F_kk) at the largest diagonal entry.
+            let k = (0..n).max_by(|a, b| form[(*a, *a)].total_cmp(&form[(*b, *b)]))?;
+            (form[(k, k)] > 0.0 && hi > lo).then(|| {
+                let f = form.column(k) / form[(k, k)].sqrt();
+                (f, 0.5 * (hi - lo), (hi - lo) * sector.desired_deflection_rate_rad_per_s)
+            })
+        })
+        .collect()
+}

@@ -445,7 +445,7 @@ fn the_reduced_vertex_lmis_hold_at_random_states_in_the_box() {
     let q0 = desired.first().unwrap().angle.clone();
     let cert = certify(&system, &desired, &sampled, &super::certificate::SdpInitial::zero(q0), &options).unwrap();
     assert_eq!(cert.region_rad_per_s, region);
-    let d = cert.decision();
+    let d = Decision::of(&cert);
     let c = setup.coordinates.clone();
     let mut rng = rand::rngs::StdRng::seed_from_u64(29);
     let mut worst = f64::NEG_INFINITY;

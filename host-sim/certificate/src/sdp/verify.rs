@@ -267,7 +267,7 @@ pub fn reverify<const M: usize>(
     let options = &SdpOptions { motor_error_hypotheses: Some(stated.clone()), ..options.clone() };
     let setup = Setup::new(system, desired, sampled, initial, options)?;
     let (problem, _) = Problem::new(&setup, &certificate.region_rad_per_s, options)?;
-    let d = certificate.decision();
+    let d = Decision::of(certificate);
     let v = verify(&problem, &d, certificate.sigma_per_s).map_err(SdpError::Verification)?;
     let bound = (2.0 * v.ultimate_v / v.kappa).sqrt();
     if bound > certificate.ultimate_link_error_bound_rad * (1.0 + 1e-9) {
