@@ -24,8 +24,8 @@
 //! - `‖C(θ, Δθ̇) − C(c_k, Δθ̇)‖ ≤ ε_e = Σ_j γ_j ε_j` on the region `|Δθ̇_j| ≤ γ_j`, where
 //!   `C(c_k, Δθ̇)` is affine in `Δθ̇` and enters as box parameters (its vertices).
 //!
-//! How these norm-bounded remainders enter the LMIs, with `π ≥ ‖S_lΠ‖₂` (`S_l` the link rows, where
-//! every remainder lives), is `Margins` in `lmi.rs`.
+//! How these norm-bounded remainders enter the LMIs (one multiplier `τ` per kind, Petersen's lemma)
+//! is `Margins` in `lmi.rs`.
 
 use super::features::{AffineDynamics, AffineMatrix};
 use crate::coordinates::Coordinates;

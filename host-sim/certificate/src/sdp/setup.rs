@@ -78,7 +78,7 @@ impl Setup {
         // The affine planar fit and the vertices of its box (spatial arms refused by the fit); or,
         // with `configuration_cover`, the exact trigonometric polynomials of any serial chain and
         // the cover of the path (`cover.rs`).
-        let (dynamics, spatial) = if options.configuration_cover {
+        let (dynamics, covered) = if options.configuration_cover {
             (chain_affine_dynamics(system, &coordinates)?, true)
         } else {
             (affine_dynamics(system, &coordinates, &Parametrization::planar(M), options.fit_tolerance)?, false)
@@ -94,7 +94,7 @@ impl Setup {
         let mut springs = spring_sectors(system, desired, stated_ranges).map_err(SdpError::Unsupported)?;
         let stated_tube = options.motor_error_hypotheses.as_ref().and_then(|b| b.link_angle_rad.clone());
         // The cover needs a tube: stated, or the default (a hypothesis the run checks).
-        let tube = stated_tube.or_else(|| spatial.then(|| vec![options.default_link_tube_rad; M]));
+        let tube = stated_tube.or_else(|| covered.then(|| vec![options.default_link_tube_rad; M]));
         let epsilon = tube.as_deref().map(|t| tube_widths(&dynamics.parametrization, t));
         let (mut w_bar, mut w_tube, mut velocity_box) =
             disturbance_bounds(system, &coordinates, &dynamics, desired, epsilon.as_deref());
@@ -114,7 +114,7 @@ impl Setup {
                 *v += rates.rates[1][j] * desired.step_s;
             }
         }
-        let cover = match (&tube, spatial) {
+        let cover = match (&tube, covered) {
             (Some(tube), true) => {
                 let acceleration_box: Vec<f64> = match &rates {
                     Some(r) => r.rates[1].iter().copied().collect(),
